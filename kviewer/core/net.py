@@ -1,0 +1,363 @@
+"""The discrete K-net: Hirota's equation, its Lax frame, Sym formula and Baecklund chains.
+
+Layout on the grid of (n + 1) x (n + 1) vertices (x, y) = (i eps, j eps), eps = r / n:
+
+* ``a[i, j]`` lives on the horizontal edge (i, j) -> (i + 1, j): array (n, n + 1);
+* ``b[i, j]`` lives on the vertical edge (i, j) -> (i, j + 1): array (n + 1, n);
+* ``theta[k, i, j]`` (Baecklund angle of step k) and ``phi[i, j]`` live on vertices.
+
+:func:`solve_net` solves the lambda-independent part (Hirota + Baecklund angles) once;
+:meth:`KNet.surfaces` then evaluates the frame (discrU, discrV, discFrame) with its exact
+lambda-derivative and the Sym formula (discrSym) for any real lambda > 0, which is what
+the associated-family animation needs. :func:`iter_surface_rows` does the same in bands
+of rows, for grids too large to hold (the convergence study).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from . import _kernels as K
+from .curves import CurveLike, as_curve
+
+__all__ = [
+    "SAMPLINGS",
+    "KNet",
+    "check_backlund",
+    "check_grid",
+    "iter_surface_rows",
+    "sample_goursat",
+    "solve_net",
+]
+
+SAMPLINGS = ("vertex", "midpoint")
+BacklundChain = Sequence[tuple[float, float]]
+
+
+def _available_bytes() -> int:
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+
+
+def check_grid(r: float, n: int, *, bytes_per_vertex: float = 0.0) -> float:
+    """Validate the domain [0, r]^2 with n cells a side and return eps = r / n.
+
+    Raises ValueError for n < 1, r <= 0, eps >= 2 (Hirota's equation needs eps^2/4 < 1),
+    and for a grid whose arrays (``bytes_per_vertex`` each vertex) exceed the free memory.
+    """
+    if isinstance(n, bool) or int(n) != n:
+        raise ValueError(f"n must be an integer, got {n!r}")
+    n = int(n)
+    if n < 1:
+        raise ValueError(f"n must be at least 1, got {n}")
+    if not (np.isfinite(r) and r > 0):
+        raise ValueError(f"r must be positive and finite, got {r!r}")
+    eps = r / n
+    if eps >= 2.0:
+        raise ValueError(f"eps = r/n = {eps:g} must be below 2 (Hirota needs eps^2/4 < 1)")
+    need = bytes_per_vertex * (n + 1) ** 2
+    if need > 0.8 * _available_bytes():
+        raise ValueError(
+            f"a grid of {n + 1} x {n + 1} vertices needs about {need / 2**30:.1f} GiB, "
+            f"more than the {_available_bytes() / 2**30:.1f} GiB free; "
+            "use a smaller n (the convergence study streams large grids)"
+        )
+    return eps
+
+
+def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[float, float]]:
+    """Validate a chain of Baecklund steps (alpha, theta0); return it as floats.
+
+    The discrete steps dBTx, dBTy need eps alpha / 2 < 1 and eps / (2 alpha) < 1.
+    """
+    chain = []
+    for k, step in enumerate(backlund):
+        try:
+            alpha, theta0 = (float(v) for v in step)
+        except (TypeError, ValueError):
+            raise ValueError(f"Baecklund step {k + 1} must be a pair (alpha, theta0)") from None
+        if not (np.isfinite(alpha) and np.isfinite(theta0)):
+            raise ValueError(f"Baecklund step {k + 1}: alpha and theta0 must be finite")
+        if alpha <= 0:
+            raise ValueError(f"Baecklund step {k + 1}: alpha = {alpha:g} must be positive")
+        if eps is not None:
+            if eps * alpha / 2 >= 1:
+                raise ValueError(
+                    f"Baecklund step {k + 1}: eps*alpha/2 = {eps * alpha / 2:.3g} must be "
+                    f"below 1 (alpha < {2 / eps:.3g} at eps = {eps:.3g})"
+                )
+            if eps / (2 * alpha) >= 1:
+                raise ValueError(
+                    f"Baecklund step {k + 1}: eps/(2 alpha) = {eps / (2 * alpha):.3g} must be "
+                    f"below 1 (alpha > {eps / 2:.3g} at eps = {eps:.3g})"
+                )
+        chain.append((alpha, theta0))
+    return chain
+
+
+def sample_goursat(
+    a0: CurveLike, b0: CurveLike, r: float, n: int, sampling: str = "midpoint"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Discrete Goursat data: a on the bottom edges and b on the left edges.
+
+    ``"vertex"`` takes a0(i eps), b0(j eps), the left/bottom vertex of each edge, as in
+    Theorem Kapprox; ``"midpoint"`` takes a0((i + 1/2) eps), b0((j + 1/2) eps).
+
+    Returns
+    -------
+    a_row, b_col : float arrays of shape (n,).
+    """
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+    eps = r / n
+    t = (np.arange(n) + (0.5 if sampling == "midpoint" else 0.0)) * eps
+    a_row = np.asarray(as_curve(a0)(t), dtype=float)
+    b_col = np.asarray(as_curve(b0)(t), dtype=float)
+    for name, v in (("a0", a_row), ("b0", b_col)):
+        if v.shape != (n,):
+            raise ValueError(f"{name} must give one value per sample point")
+        if not np.all(np.isfinite(v)):
+            bad = t[~np.isfinite(v)][0]
+            raise ValueError(f"{name} is not finite at {bad:g}")
+    return a_row, b_col
+
+
+def _stage_fields(A_row: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Horizontal edge field of the next stage, exp(i eps a~/2), from dBTfin."""
+    return A_row * T[1:] * T[:-1].conj()
+
+
+@dataclass
+class KNet:
+    """A solved discrete K-net and its Baecklund chain (lambda-independent data).
+
+    Attributes
+    ----------
+    r, n, eps : domain [0, r]^2, cells a side, mesh size.
+    A : complex array (n, n + 1), exp(i eps a / 2) on horizontal edges (seed).
+    B : complex array (n + 1, n), exp(i b) on vertical edges (seed).
+    T : complex array (R, n + 1, n + 1), exp(i theta_k) on vertices, step k = 1..R.
+    chain : the R steps (alpha, theta0).
+    a_row, b_col : the real Goursat samples of the seed, arrays (n,).
+    """
+
+    r: float
+    n: int
+    eps: float
+    A: np.ndarray
+    B: np.ndarray
+    T: np.ndarray
+    chain: list[tuple[float, float]]
+    a_row: np.ndarray
+    b_col: np.ndarray
+
+    @property
+    def stages(self) -> int:
+        """Number of surfaces in the chain, seed included (R + 1)."""
+        return len(self.chain) + 1
+
+    def _stage(self, stage: int) -> int:
+        stage = stage if stage >= 0 else self.stages + stage
+        if not 0 <= stage < self.stages:
+            raise IndexError(f"stage {stage} out of range 0..{self.stages - 1}")
+        return stage
+
+    def surfaces(self, lam: float = 1.0, stages: Sequence[int] | None = None) -> np.ndarray:
+        """Immersions F_lambda of the requested stages (default: all).
+
+        Returns
+        -------
+        float array of shape (S, n + 1, n + 1, 3); F[s, i, j] is the point at (i eps, j eps)
+        of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
+        """
+        lam = _check_lam(lam)
+        st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
+        order = np.argsort(st, kind="stable")
+        st_sorted = np.asarray(st, dtype=np.int64)[order]
+        F = np.empty((len(st), self.n + 1, self.n + 1, 3))
+        psi = np.empty((self.n + 1, 4), dtype=np.complex128)
+        K.frame_row0(self.A[:, 0], self.eps, lam, psi)
+        alpha = np.array([s[0] for s in self.chain], dtype=float)
+        F_sorted = np.empty_like(F)
+        K.frame_band(psi, self.B, self.eps, lam, self.T, alpha, st_sorted, F_sorted)
+        F[order] = F_sorted
+        return F
+
+    def surface(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
+        """F_lambda of one stage (default: the last): float array (n + 1, n + 1, 3)."""
+        return self.surfaces(lam, [stage])[0]
+
+    # --- real fields -------------------------------------------------------------------
+    def a(self, stage: int = 0) -> np.ndarray:
+        """a = delta_x phi on horizontal edges of a stage: float array (n, n + 1)."""
+        stage = self._stage(stage)
+        # column j + 1 from column j: the increments are O(eps) angles, so no unwrapping
+        # ambiguity; start from the real samples.
+        A = self.A
+        steps = np.angle(A[:, 1:] * A[:, :-1].conj()) * (2.0 / self.eps)
+        a = np.concatenate([self.a_row[:, None], steps], axis=1).cumsum(axis=1)
+        for k in range(stage):
+            dtheta = np.angle(self.T[k, 1:, :] * self.T[k, :-1, :].conj())
+            a = a + 2.0 * dtheta / self.eps
+        return a
+
+    def b(self, stage: int = 0) -> np.ndarray:
+        """b = (phi(x, y) + phi(x, y + eps)) / 2 on vertical edges: float (n + 1, n)."""
+        stage = self._stage(stage)
+        a0 = self.a(0)
+        b = np.empty((self.n + 1, self.n))
+        b[0] = self.b_col
+        b[1:] = self.b_col + np.cumsum(0.5 * self.eps * (a0[:, :-1] + a0[:, 1:]), axis=0)
+        for k in range(stage):
+            th = self.theta(k + 1)
+            b = b + th[:, :-1] + th[:, 1:]
+        return b
+
+    def theta(self, step: int) -> np.ndarray:
+        """Real Baecklund angle of step ``step`` (1..R) on vertices: float (n + 1, n + 1)."""
+        if not 1 <= step <= len(self.chain):
+            raise IndexError(f"Baecklund step {step} out of range 1..{len(self.chain)}")
+        T = self.T[step - 1]
+        theta0 = self.chain[step - 1][1]
+        col0 = theta0 + np.concatenate([[0.0], np.angle(T[1:, 0] * T[:-1, 0].conj()).cumsum()])
+        inc = np.angle(T[:, 1:] * T[:, :-1].conj()).cumsum(axis=1)
+        return np.concatenate([col0[:, None], col0[:, None] + inc], axis=1)
+
+    def phi(self, stage: int = 0) -> np.ndarray:
+        """The angle phi on vertices, float array (n + 1, n + 1).
+
+        phi is defined from (a, b) by dAB up to a mode c (-1)^j; the choice made here,
+        phi(0, 0) = (3 b[0, 0] - b[0, 1]) / 2, removes that mode to second order so that
+        phi is a smooth function of y. The edge angles of the net do not depend on it.
+        """
+        stage = self._stage(stage)
+        a, b0 = self.a(0), self.b_col
+        phi_y = np.empty(self.n + 1)
+        phi_y[0] = (3 * b0[0] - b0[1]) / 2 if self.n > 1 else b0[0]
+        for j in range(self.n):  # phi(0, j + 1) = 2 b(0, j) - phi(0, j): alternating sums
+            phi_y[j + 1] = 2 * b0[j] - phi_y[j]
+        phi = np.empty((self.n + 1, self.n + 1))
+        phi[0] = phi_y
+        phi[1:] = phi_y + self.eps * np.cumsum(a, axis=0)
+        for k in range(stage):
+            phi = phi + 2 * self.theta(k + 1)
+        return phi
+
+
+def _check_lam(lam: float) -> float:
+    lam = float(lam)
+    if not (np.isfinite(lam) and lam > 0):
+        raise ValueError(f"lambda must be positive and finite, got {lam!r}")
+    return lam
+
+
+def _start(a_row: np.ndarray, b_col: np.ndarray, eps: float, chain):
+    """Bottom-row state: edge fields of every stage and the angles T of every step."""
+    A_row = np.exp(0.5j * eps * a_row)
+    B_left = np.exp(1j * b_col)
+    T_rows = np.empty((len(chain), len(a_row) + 1), dtype=np.complex128)
+    A_stage = A_row
+    for k, (alpha, theta0) in enumerate(chain):
+        K.backlund_row0(A_stage, np.exp(1j * theta0), eps * alpha / 2, T_rows[k])
+        A_stage = _stage_fields(A_stage, T_rows[k])
+    return A_row, B_left, T_rows
+
+
+def _solve_band(A_row, B_left, T_rows, eps, chain):
+    """m rows of Hirota and the Baecklund angles above the rows given."""
+    n, m = len(A_row), len(B_left)
+    A = np.empty((n, m + 1), dtype=np.complex128)
+    B = np.empty((n + 1, m), dtype=np.complex128)
+    K.hirota_band(A_row, B_left, eps * eps / 4, A, B)
+    T = np.empty((len(chain), n + 1, m + 1), dtype=np.complex128)
+    B_stage = B
+    for k, (alpha, _) in enumerate(chain):
+        K.backlund_band(T_rows[k], B_stage, eps / (2 * alpha), T[k])
+        if k + 1 < len(chain):
+            B_stage = B_stage * T[k, :, :-1] * T[k, :, 1:]
+    return A, B, T
+
+
+def _prepare(a0, b0, r, n, backlund, sampling, bytes_per_vertex):
+    eps = check_grid(r, n, bytes_per_vertex=bytes_per_vertex)
+    chain = check_backlund(backlund, eps)
+    a_row, b_col = sample_goursat(a0, b0, r, n, sampling)
+    return eps, chain, a_row, b_col
+
+
+def solve_net(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    n: int,
+    *,
+    backlund: BacklundChain = (),
+    sampling: str = "midpoint",
+) -> KNet:
+    """Solve Hirota's equation and a Baecklund chain on [0, r]^2 with n cells a side.
+
+    Parameters
+    ----------
+    a0, b0 : curves (or numbers, formula strings, vectorised callables) on [0, r].
+    backlund : sequence of (alpha, theta0): step k has parameter alpha_k > 0 and
+        theta_k(0, 0) = theta0_k, applied to the surface of step k - 1.
+    sampling : ``"midpoint"`` (default, second order) or ``"vertex"`` (Theorem Kapprox).
+    """
+    R = len(backlund)
+    # A, B, T (16 B each) and F for every stage (24 B) plus transients
+    eps, chain, a_row, b_col = _prepare(
+        a0, b0, r, n, backlund, sampling, bytes_per_vertex=32 + 16 * R + 24 * (R + 1)
+    )
+    A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
+    A, B, T = _solve_band(A_row, B_left, T_rows, eps, chain)
+    return KNet(r=float(r), n=int(n), eps=eps, A=A, B=B, T=T, chain=chain,
+                a_row=a_row, b_col=b_col)
+
+
+def iter_surface_rows(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    n: int,
+    *,
+    lam: float = 1.0,
+    backlund: BacklundChain = (),
+    sampling: str = "midpoint",
+    band: int = 64,
+) -> Iterator[tuple[int, np.ndarray]]:
+    """The last surface of the chain, in bands of rows, in O(n * band) memory.
+
+    Yields
+    ------
+    (j0, F) with F float (n + 1, m, 3): the points (i eps, (j0 + l) eps), l < m. The bands
+    cover j = 0..n exactly once, in order.
+    """
+    lam = _check_lam(lam)
+    eps, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling, 0.0)
+    A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
+    psi = np.empty((n + 1, 4), dtype=np.complex128)
+    K.frame_row0(A_row, eps, lam, psi)
+    alpha = np.array([s[0] for s in chain], dtype=float)
+    stage = np.array([len(chain)], dtype=np.int64)
+    j0 = 0
+    while j0 < n:
+        m = min(band, n - j0)
+        A, B, T = _solve_band(A_row, B_left[j0 : j0 + m], T_rows, eps, chain)
+        F = np.empty((1, n + 1, m + 1, 3))
+        K.frame_band(psi, B, eps, lam, T, alpha, stage, F)
+        last = j0 + m == n
+        yield j0, F[0] if last else F[0, :, :m]
+        A_row, T_rows = A[:, -1].copy(), T[:, :, -1].copy()
+        # psi now holds row j0 + m; the next band starts there and recomputes that row
+        # through frame_band's j = 0 branch, which does not advance psi.
+        j0 += m

@@ -1,0 +1,151 @@
+"""Built-in scenes as data: Goursat curves, domain, resolution and Baecklund chain.
+
+The soliton presets carry the exact Goursat data of closed-form solutions of
+phi_xy = sin phi, written as formula curves (so they can be read and edited):
+
+* 1-soliton  phi = 4 arctan exp(u),  u = alpha x + y / alpha + c  (pseudosphere for
+  alpha = 1, Dini's surface otherwise); it is also one Baecklund transform of the vacuum;
+* 2-soliton  phi = 4 arctan(K sinh((u1 - u2)/2) / cosh((u1 + u2)/2)),
+  K = (alpha1 + alpha2)/(alpha2 - alpha1), the Bianchi superposition of two 1-solitons;
+* breather   phi = 4 arctan(k sin(w T) / cosh(v X)),  X = x + y - r, T = x - y,
+  v = sqrt(1 - w^2), k = v / w.
+
+The tests check each closed form against the solver (tests/core/test_presets.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import sqrt
+
+import numpy as np
+
+from .curves import Constant, Curve, Formula, Spline
+
+__all__ = ["PRESETS", "Preset", "get_preset"]
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named scene. ``chain`` is a tuple of Baecklund steps (alpha, theta0)."""
+
+    name: str
+    title: str
+    a0: Curve
+    b0: Curve
+    r: float
+    n: int = 128
+    chain: tuple[tuple[float, float], ...] = ()
+    description: str = ""
+    params: dict = field(default_factory=dict)
+
+
+def _f(v: float) -> str:
+    return repr(float(v))
+
+
+def one_soliton_data(alpha: float, c: float) -> tuple[Formula, Formula]:
+    """Goursat data of phi = 4 arctan exp(alpha x + y/alpha + c)."""
+    a0 = Formula(f"2*{_f(alpha)}/cosh({_f(alpha)}*x + {_f(c)})")
+    b0 = Formula(f"4*arctan(exp(x/{_f(alpha)} + {_f(c)}))")
+    return a0, b0
+
+
+def two_soliton_data(a1: float, a2: float, c1: float, c2: float) -> tuple[Formula, Formula]:
+    """Goursat data of the 2-soliton superposing parameters a1 != a2."""
+    K = (a1 + a2) / (a2 - a1)
+    pd, qd = (a1 - a2) / 2, (a1 + a2) / 2
+    p = f"({_f(pd)}*x + {_f((c1 - c2) / 2)})"
+    q = f"({_f(qd)}*x + {_f((c1 + c2) / 2)})"
+    G = f"({_f(K)}*sinh({p})/cosh({q}))"
+    Gx = f"({_f(K)}*({_f(pd)}*cosh({p})*cosh({q}) - {_f(qd)}*sinh({p})*sinh({q}))/cosh({q})**2)"
+    a0 = Formula(f"4*{Gx}/(1 + {G}**2)")
+    py = f"({_f((1 / a1 - 1 / a2) / 2)}*x + {_f((c1 - c2) / 2)})"
+    qy = f"({_f((1 / a1 + 1 / a2) / 2)}*x + {_f((c1 + c2) / 2)})"
+    b0 = Formula(f"4*arctan({_f(K)}*sinh({py})/cosh({qy}))")
+    return a0, b0
+
+
+def breather_data(w: float, r: float) -> tuple[Formula, Formula]:
+    """Goursat data of the breather of frequency w (0 < w < 1) centred on [0, r]^2."""
+    v = sqrt(1 - w * w)
+    k = v / w
+    G = f"({_f(k)}*sin({_f(w)}*x)/cosh({_f(v)}*(x - {_f(r)})))"
+    Gx = (
+        f"({_f(k)}*({_f(w)}*cos({_f(w)}*x)*cosh({_f(v)}*(x - {_f(r)})) - "
+        f"{_f(v)}*sin({_f(w)}*x)*sinh({_f(v)}*(x - {_f(r)})))/cosh({_f(v)}*(x - {_f(r)}))**2)"
+    )
+    a0 = Formula(f"4*{Gx}/(1 + {G}**2)")
+    b0 = Formula(f"-4*arctan({_f(k)}*sin({_f(w)}*x)/cosh({_f(v)}*(x - {_f(r)})))")
+    return a0, b0
+
+
+def _generic_knots(r: float) -> tuple[Spline, Spline]:
+    x = np.linspace(0.0, r, 9)
+    a = 0.45 + 0.35 * np.sin(1.1 * x + 0.3) + 0.1 * np.cos(2.3 * x)
+    b = 1.25 + 0.45 * np.sin(0.9 * x + 0.4)
+    return Spline(tuple(np.round(x, 6)), tuple(np.round(a, 4))), Spline(
+        tuple(np.round(x, 6)), tuple(np.round(b, 4))
+    )
+
+
+def _build() -> dict[str, Preset]:
+    P: dict[str, Preset] = {}
+    ga, gb = _generic_knots(4.0)
+    P["generic"] = Preset(
+        "generic", "Generic smooth data", ga, gb, 4.0, 128,
+        description="Spline Goursat data with no special symmetry (the default scene).",
+    )
+    P["amsler"] = Preset(
+        "amsler", "Amsler surface", Constant(0.0), Constant(1.2), 4.0, 128,
+        description="a0 = 0, b0 = const: phi is constant on both axes, which are straight "
+        "asymptotic lines meeting at the angle b0.", params={"angle": 1.2},
+    )
+    a0, b0 = one_soliton_data(1.0, -4.0)
+    P["pseudosphere"] = Preset(
+        "pseudosphere", "Pseudosphere", a0, b0, 4.0, 128,
+        description="1-soliton with alpha = 1: phi = 4 arctan exp(x + y - 4).",
+        params={"alpha": 1.0, "c": -4.0},
+    )
+    alpha = 1.6
+    c = -2.0 * (alpha + 1 / alpha)
+    a0, b0 = one_soliton_data(alpha, c)
+    P["dini"] = Preset(
+        "dini", "Dini's surface", a0, b0, 4.0, 128,
+        description=f"1-soliton with alpha = {alpha}: phi = 4 arctan exp(u), "
+        "u = alpha x + y/alpha + c.", params={"alpha": alpha, "c": c},
+    )
+    a1, a2 = 0.8, 1.25
+    c1, c2 = -2.0 * (a1 + 1 / a1), -2.0 * (a2 + 1 / a2)
+    a0, b0 = two_soliton_data(a1, a2, c1, c2)
+    P["two-soliton"] = Preset(
+        "two-soliton", "2-soliton (Kuen-type)", a0, b0, 4.0, 128,
+        description="Bianchi superposition of two 1-solitons, alpha = 0.8 and 1.25.",
+        params={"alpha1": a1, "alpha2": a2, "c1": c1, "c2": c2},
+    )
+    a0, b0 = breather_data(0.6, 4.0)
+    P["breather"] = Preset(
+        "breather", "Breather", a0, b0, 4.0, 192,
+        description="Breather of frequency w = 0.6: phi = 4 arctan(k sin(wT)/cosh(vX)).",
+        params={"w": 0.6},
+    )
+    P["vacuum"] = Preset(
+        "vacuum", "Vacuum and its Baecklund transform", Constant(0.0), Constant(0.0), 4.0,
+        128, chain=((1.0, 2 * np.arctan(np.exp(-4.0))),),
+        description="a0 = b0 = 0 is a straight line (stage 0); one Baecklund step with "
+        "alpha = 1 gives the pseudosphere.",
+    )
+    return P
+
+
+PRESETS: dict[str, Preset] = _build()
+
+
+def get_preset(name: str) -> Preset:
+    """The preset called ``name``; ValueError listing the names otherwise."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+
+
