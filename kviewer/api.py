@@ -10,7 +10,7 @@ that offset, F~ = F + (F~ - F), rather than being moved back to the origin.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

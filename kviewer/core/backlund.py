@@ -41,8 +41,9 @@ def bianchi_theta0(
     Returns (theta12, theta21): the chain [(alpha1, theta1), (alpha2, theta12)] and the
     chain [(alpha2, theta2), (alpha1, theta21)] end on the same surface F12 = F21.
     """
-    eS = permutability_phase(alpha1, np.exp(1j * np.array(theta1)), alpha2,
-                             np.exp(1j * np.array(theta2)))
+    eS = permutability_phase(
+        alpha1, np.exp(1j * np.array(theta1)), alpha2, np.exp(1j * np.array(theta2))
+    )
     S = float(np.angle(eS))
     return S - theta1, S - theta2
 
@@ -58,6 +59,14 @@ def bianchi_fourth(net1: KNet, net2: KNet) -> KNet:
     T1, T2 = net1.T[0], net2.T[0]
     T12 = permutability_phase(alpha1, T1, alpha2, T2) * T1.conj()
     th12, _ = bianchi_theta0(alpha1, th1, alpha2, th2)
-    return KNet(r=net1.r, n=net1.n, eps=net1.eps, A=net1.A, B=net1.B,
-                T=np.stack([T1, T12]), chain=[(alpha1, th1), (alpha2, th12)],
-                a_row=net1.a_row, b_col=net1.b_col)
+    return KNet(
+        r=net1.r,
+        n=net1.n,
+        eps=net1.eps,
+        A=net1.A,
+        B=net1.B,
+        T=np.stack([T1, T12]),
+        chain=[(alpha1, th1), (alpha2, th12)],
+        a_row=net1.a_row,
+        b_col=net1.b_col,
+    )

@@ -14,8 +14,8 @@ eps = 2^-11 on [0, 4]^2 (67 million vertices).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -125,8 +125,16 @@ def convergence_study(
     if use_finest:
         err_f[:-1] = 0.0
     gens = [
-        iter_surface_rows(a0, b0, r, n, lam=lam, backlund=backlund, sampling=sampling,
-                          band=max(1, band * n // ns[-1]) if use_finest else band)
+        iter_surface_rows(
+            a0,
+            b0,
+            r,
+            n,
+            lam=lam,
+            backlund=backlund,
+            sampling=sampling,
+            band=max(1, band * n // ns[-1]) if use_finest else band,
+        )
         for n in ns
     ]
     # coarse rows wait in a buffer until the finest net reaches them
@@ -138,7 +146,9 @@ def convergence_study(
     def consume(i: int, j0: int, F: np.ndarray) -> None:
         nonlocal done
         if use_smooth:
-            err_s[i] = max(err_s[i], float(np.max(np.linalg.norm(F - rows_ref[i](j0, F.shape[1]), axis=-1))))
+            err_s[i] = max(
+                err_s[i], float(np.max(np.linalg.norm(F - rows_ref[i](j0, F.shape[1]), axis=-1)))
+            )
         done += F.shape[0] * F.shape[1]
 
     finest = len(ns) - 1
@@ -165,9 +175,12 @@ def convergence_study(
             report(done / work, f"eps = 2^-{ks[i]} done")
     report(1.0, "done")
     return ConvergenceResult(
-        r=float(r), ks=ks, sampling=sampling,
+        r=float(r),
+        ks=ks,
+        sampling=sampling,
         err_smooth=err_s if use_smooth else None,
         err_finest=err_f if use_finest else None,
-        seconds=time.perf_counter() - t_start, lam=float(lam),
+        seconds=time.perf_counter() - t_start,
+        lam=float(lam),
         chain=check_backlund(backlund, None),
     )

@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import ast
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Union
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -110,7 +111,7 @@ class Spline(Curve):
     def breakpoints(self) -> np.ndarray:
         return np.asarray(self.x)
 
-    def with_knot(self, k: int, x: float, y: float) -> "Spline":
+    def with_knot(self, k: int, x: float, y: float) -> Spline:
         """A copy with knot ``k`` moved to ``(x, y)``."""
         xs, ys = list(self.x), list(self.y)
         xs[k], ys[k] = x, y
@@ -129,9 +130,7 @@ _FUNCTIONS: dict[str, Callable[..., Any]] = {
         "exp log log10 log2 sqrt abs sign floor ceil minimum maximum hypot"
     ).split()
 }
-_FUNCTIONS.update(
-    {"asin": np.arcsin, "acos": np.arccos, "atan": np.arctan, "atan2": np.arctan2}
-)
+_FUNCTIONS.update({"asin": np.arcsin, "acos": np.arccos, "atan": np.arctan, "atan2": np.arctan2})
 _FUNCTIONS["sech"] = lambda t: 1.0 / np.cosh(t)
 _CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
 _BINOPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.FloorDiv)
@@ -152,8 +151,10 @@ def _check_formula(expression: str) -> ast.Expression:
             continue
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, _UNARYOPS):
             continue
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(
-            node.value, bool
+        if (
+            isinstance(node, ast.Constant)
+            and isinstance(node.value, (int, float))
+            and not isinstance(node.value, bool)
         ):
             continue
         if isinstance(node, ast.Name):
@@ -227,7 +228,7 @@ class Function(Curve):
         raise TypeError("a curve given by a Python function cannot be saved; use a formula")
 
 
-CurveLike = Union[Curve, float, int, str, Callable[[np.ndarray], np.ndarray]]
+CurveLike = Curve | float | int | str | Callable[[np.ndarray], np.ndarray]
 
 
 def as_curve(obj: CurveLike) -> Curve:

@@ -16,8 +16,8 @@ of rows, for grids too large to hold (the convergence study).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -320,8 +320,7 @@ def solve_net(
     )
     A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
     A, B, T = _solve_band(A_row, B_left, T_rows, eps, chain)
-    return KNet(r=float(r), n=int(n), eps=eps, A=A, B=B, T=T, chain=chain,
-                a_row=a_row, b_col=b_col)
+    return KNet(r=float(r), n=int(n), eps=eps, A=A, B=B, T=T, chain=chain, a_row=a_row, b_col=b_col)
 
 
 def iter_surface_rows(

@@ -93,17 +93,33 @@ def _build() -> dict[str, Preset]:
     P: dict[str, Preset] = {}
     ga, gb = _generic_knots(4.0)
     P["generic"] = Preset(
-        "generic", "Generic smooth data", ga, gb, 4.0, 128,
+        "generic",
+        "Generic smooth data",
+        ga,
+        gb,
+        4.0,
+        128,
         description="Spline Goursat data with no special symmetry (the default scene).",
     )
     P["amsler"] = Preset(
-        "amsler", "Amsler surface", Constant(0.0), Constant(1.2), 4.0, 128,
+        "amsler",
+        "Amsler surface",
+        Constant(0.0),
+        Constant(1.2),
+        4.0,
+        128,
         description="a0 = 0, b0 = const: phi is constant on both axes, which are straight "
-        "asymptotic lines meeting at the angle b0.", params={"angle": 1.2},
+        "asymptotic lines meeting at the angle b0.",
+        params={"angle": 1.2},
     )
     a0, b0 = one_soliton_data(1.0, -4.0)
     P["pseudosphere"] = Preset(
-        "pseudosphere", "Pseudosphere", a0, b0, 4.0, 128,
+        "pseudosphere",
+        "Pseudosphere",
+        a0,
+        b0,
+        4.0,
+        128,
         description="1-soliton with alpha = 1: phi = 4 arctan exp(x + y - 4).",
         params={"alpha": 1.0, "c": -4.0},
     )
@@ -111,27 +127,48 @@ def _build() -> dict[str, Preset]:
     c = -2.0 * (alpha + 1 / alpha)
     a0, b0 = one_soliton_data(alpha, c)
     P["dini"] = Preset(
-        "dini", "Dini's surface", a0, b0, 4.0, 128,
+        "dini",
+        "Dini's surface",
+        a0,
+        b0,
+        4.0,
+        128,
         description=f"1-soliton with alpha = {alpha}: phi = 4 arctan exp(u), "
-        "u = alpha x + y/alpha + c.", params={"alpha": alpha, "c": c},
+        "u = alpha x + y/alpha + c.",
+        params={"alpha": alpha, "c": c},
     )
     a1, a2 = 0.8, 1.25
     c1, c2 = -2.0 * (a1 + 1 / a1), -2.0 * (a2 + 1 / a2)
     a0, b0 = two_soliton_data(a1, a2, c1, c2)
     P["two-soliton"] = Preset(
-        "two-soliton", "2-soliton (Kuen-type)", a0, b0, 4.0, 128,
+        "two-soliton",
+        "2-soliton (Kuen-type)",
+        a0,
+        b0,
+        4.0,
+        128,
         description="Bianchi superposition of two 1-solitons, alpha = 0.8 and 1.25.",
         params={"alpha1": a1, "alpha2": a2, "c1": c1, "c2": c2},
     )
     a0, b0 = breather_data(0.6, 4.0)
     P["breather"] = Preset(
-        "breather", "Breather", a0, b0, 4.0, 192,
+        "breather",
+        "Breather",
+        a0,
+        b0,
+        4.0,
+        192,
         description="Breather of frequency w = 0.6: phi = 4 arctan(k sin(wT)/cosh(vX)).",
         params={"w": 0.6},
     )
     P["vacuum"] = Preset(
-        "vacuum", "Vacuum and its Baecklund transform", Constant(0.0), Constant(0.0), 4.0,
-        128, chain=((1.0, 2 * np.arctan(np.exp(-4.0))),),
+        "vacuum",
+        "Vacuum and its Baecklund transform",
+        Constant(0.0),
+        Constant(0.0),
+        4.0,
+        128,
+        chain=((1.0, 2 * np.arctan(np.exp(-4.0))),),
         description="a0 = b0 = 0 is a straight line (stage 0); one Baecklund step with "
         "alpha = 1 gives the pseudosphere.",
     )
@@ -147,5 +184,3 @@ def get_preset(name: str) -> Preset:
         return PRESETS[name]
     except KeyError:
         raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}") from None
-
-

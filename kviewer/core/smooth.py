@@ -22,8 +22,8 @@ on the closed-form pseudosphere and Dini surfaces for r <= 4 in well under a sec
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 from numpy.polynomial import chebyshev as C
@@ -55,7 +55,9 @@ class ElementAxis:
         N = self.degree
         t = -np.cos(np.pi * np.arange(N + 1) / N)  # Lobatto nodes on [-1, 1], increasing
         V = C.chebvander(t, N)
-        Vint = np.stack([C.chebval(t, C.chebint(np.eye(N + 1)[j], lbnd=-1)) for j in range(N + 1)], 1)
+        Vint = np.stack(
+            [C.chebval(t, C.chebint(np.eye(N + 1)[j], lbnd=-1)) for j in range(N + 1)], 1
+        )
         self.t = t
         self.S = Vint @ np.linalg.inv(V)
         self.S[0] = 0.0
@@ -212,8 +214,14 @@ class SmoothSolution:
             p, q, dp, dq = Y[..., 0], Y[..., 1], Y[..., 2], Y[..., 3]
             up, uq = 0.5j * (ae * p - lam * q), 0.5j * (-lam * p - ae * q)
             return np.stack(
-                [up, uq, 0.5j * (ae * dp - lam * dq) - 0.5j * q,
-                 0.5j * (-lam * dp - ae * dq) - 0.5j * p], axis=-1)
+                [
+                    up,
+                    uq,
+                    0.5j * (ae * dp - lam * dq) - 0.5j * q,
+                    0.5j * (-lam * dp - ae * dq) - 0.5j * p,
+                ],
+                axis=-1,
+            )
 
         start = np.array([[1.0 + 0j, 0, 0, 0]])
         bottom = _march(self.x, start, along_x).reshape(Ex * N1, 4)
@@ -235,8 +243,13 @@ class SmoothSolution:
             alpha = self.chain[k][0]
             s2 = alpha**2 + lam**2
             t = np.exp(1j * self.theta[k])
-            psi = _su2_apply(alpha * t / np.sqrt(s2), -1j * lam / np.sqrt(s2) + 0 * t,
-                             -alpha * lam * t / s2**1.5, -1j * alpha**2 / s2**1.5 + 0 * t, psi)
+            psi = _su2_apply(
+                alpha * t / np.sqrt(s2),
+                -1j * lam / np.sqrt(s2) + 0 * t,
+                -alpha * lam * t / s2**1.5,
+                -1j * alpha**2 / s2**1.5 + 0 * t,
+                psi,
+            )
         return psi
 
     def surface_nodes(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
@@ -325,8 +338,9 @@ def solve_smooth(
     for alpha, theta0 in chain:
         a_k, b_k = A[-1], B[-1]
         a_axis = a_k[:, 0].reshape(Ex, N1)
-        th_x = _march(ax, np.array([theta0]),
-                      lambda e, T: -a_axis[e][:, None] + alpha * np.sin(T)).reshape(-1)
+        th_x = _march(
+            ax, np.array([theta0]), lambda e, T: -a_axis[e][:, None] + alpha * np.sin(T)
+        ).reshape(-1)
         bk = b_k.reshape(Ex * N1, Ey, N1).transpose(1, 2, 0)
         th = _march(ay, th_x, lambda e, T: np.sin(bk[e] + T) / alpha)
         th = th.reshape(Ey * N1, Ex * N1).T

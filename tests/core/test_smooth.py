@@ -1,0 +1,61 @@
+"""The smooth reference against closed forms, and its own accuracy."""
+
+import numpy as np
+import pytest
+
+from kviewer import smooth_surface
+from kviewer.core import Spline, get_preset, solve_net, solve_smooth
+
+from .closed_forms import grid, kabsch_distance, tractroid, vacuum_soliton
+
+
+def test_pseudosphere_is_the_tractroid():
+    theta0 = 2 * np.arctan(np.exp(-4.0))
+    F = smooth_surface(0.0, 0.0, 4.0, 64, backlund=[(1.0, theta0)])
+    T = tractroid(*grid(4.0, 64), -4.0)
+    # exactly the tractroid (profile sech u, axis e1), moved along its axis by -c = 4
+    assert np.abs(F - T - [4.0, 0, 0]).max() < 1e-9
+
+
+@pytest.mark.parametrize("name", ["pseudosphere", "dini"])
+def test_soliton_goursat_data_give_the_closed_form_surface(name):
+    p = get_preset(name)
+    alpha, c = p.params["alpha"], p.params["c"]
+    F = smooth_surface(p.a0, p.b0, p.r, 40)
+    # the same surface as the vacuum transform, up to the rigid motion of the base frame
+    G = vacuum_soliton(*grid(p.r, 40), alpha, 2 * np.arctan(np.exp(c)))
+    assert kabsch_distance(F, G) < 1e-8
+    # and phi = b is the closed-form angle on the nodes
+    sol = solve_smooth(p.a0, p.b0, p.r)
+    X, Y = np.meshgrid(sol.x.flat, sol.y.flat, indexing="ij")
+    np.testing.assert_allclose(
+        sol.b[0], 4 * np.arctan(np.exp(alpha * X + Y / alpha + c)), atol=1e-11
+    )
+
+
+def test_smooth_reference_on_spline_data_is_converged():
+    # knots sit on element boundaries, so raising the degree changes nothing visible
+    a0 = Spline((0, 0.7, 1.5, 2.2, 3.1, 4.0), (0.3, 0.9, 0.1, -0.4, 0.5, 0.2))
+    b0 = Spline((0, 1.2, 2.0, 4.0), (1.0, 1.8, 0.6, 1.1))
+    F1 = solve_smooth(a0, b0, 4.0).surface(32)
+    F2 = solve_smooth(a0, b0, 4.0, degree=30, h_max=0.2).surface(32)
+    assert np.abs(F1 - F2).max() < 1e-9
+
+
+def test_smooth_and_discrete_agree_to_second_order():
+    p = get_preset("generic")
+    F = smooth_surface(p.a0, p.b0, p.r, 32)
+    errs = [
+        np.abs(solve_net(p.a0, p.b0, p.r, 32 * m).surface()[::m, ::m] - F).max() for m in (1, 2, 4)
+    ]
+    ratios = np.array(errs[:-1]) / np.array(errs[1:])
+    assert np.all((ratios > 3.8) & (ratios < 4.2)), ratios
+
+
+def test_associated_family_edge_speeds():
+    sol = solve_smooth("0.5 + 0.4*sin(x)", 1.0, 2.0, lam_range=(0.5,))
+    F = sol.surface(400, 0.5)
+    e = 2.0 / 400
+    # |F_x| = lam, |F_y| = 1/lam along the associated family
+    np.testing.assert_allclose(np.linalg.norm(np.diff(F, axis=0), axis=-1) / e, 0.5, rtol=1e-4)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(F, axis=1), axis=-1) / e, 2.0, rtol=1e-4)
