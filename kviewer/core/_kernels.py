@@ -38,6 +38,9 @@ def _div(u, v):
     return u * vc / (v.real * v.real + v.imag * v.imag)
 
 
+_STRIP = 4  # columns swept together: independent dependency chains for the CPU to overlap
+
+
 @njit(**_OPTS)
 def hirota_band(A_row, B_left, q, A_out, B_out):
     """Solve m rows of quads upward from one row of horizontal edges.
@@ -47,22 +50,31 @@ def hirota_band(A_row, B_left, q, A_out, B_out):
     A_out : complex (n, m + 1), filled; column 0 is A_row.
     B_out : complex (n + 1, m), filled.
 
-    The sweep goes column by column (cell (i, j) needs only cells (i - 1, j) and
-    (i, j - 1)), so that every access runs along the contiguous last axis.
+    Cell (i, j) needs only cells (i - 1, j) and (i, j - 1). The sweep runs up strips of
+    _STRIP columns, column i + w lagging w rows behind column i, so that every access runs
+    along the contiguous last axis and the strip's cells are independent of each other.
     """
     n = A_row.shape[0]
     m = B_left.shape[0]
     for j in range(m):
         B_out[0, j] = B_left[j]
-    for i in range(n):
-        A = A_row[i]
-        A_out[i, 0] = A
-        for j in range(m):
-            B = B_out[i, j]
-            A2 = _div(A - q * B.conjugate(), 1.0 - q * A * B)
-            B_out[i + 1, j] = B * A * A2
-            A_out[i, j + 1] = A2
-            A = A2
+    Acur = np.empty(_STRIP, np.complex128)
+    for i0 in range(0, n, _STRIP):
+        width = min(_STRIP, n - i0)
+        for w in range(width):
+            Acur[w] = A_row[i0 + w]
+            A_out[i0 + w, 0] = A_row[i0 + w]
+        for jj in range(m + width - 1):
+            for w in range(width):
+                j = jj - w
+                if 0 <= j < m:
+                    i = i0 + w
+                    A = Acur[w]
+                    B = B_out[i, j]
+                    A2 = _div(A - q * B.conjugate(), 1.0 - q * A * B)
+                    B_out[i + 1, j] = B * A * A2
+                    A_out[i, j + 1] = A2
+                    Acur[w] = A2
 
 
 @njit(**_OPTS)

@@ -183,14 +183,14 @@ class KNet:
         lam = _check_lam(lam)
         st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
         order = np.argsort(st, kind="stable")
-        st_sorted = np.asarray(st, dtype=np.int64)[order]
         F = np.empty((len(st), self.n + 1, self.n + 1, 3))
         psi = np.empty((self.n + 1, 4), dtype=np.complex128)
         K.frame_row0(self.A[:, 0], self.eps, lam, psi)
         alpha = np.array([s[0] for s in self.chain], dtype=float)
-        F_sorted = np.empty_like(F)
-        K.frame_band(psi, self.B, self.eps, lam, self.T, alpha, st_sorted, F_sorted)
-        F[order] = F_sorted
+        st_sorted = np.asarray(st, dtype=np.int64)[order]
+        K.frame_band(psi, self.B, self.eps, lam, self.T, alpha, st_sorted, F)
+        if np.any(order != np.arange(len(st))):
+            F[order] = F.copy()
         return F
 
     def surface(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:

@@ -74,17 +74,20 @@ class ElementAxis:
         """All nodes, element by element: float (E (N + 1),)."""
         return self.nodes.ravel()
 
-    def cumulative(self) -> np.ndarray:
-        """Matrix I with (I f)[k] = int_0^{node k} f, exact for piecewise polynomials of
-        degree N: float (E (N + 1), E (N + 1))."""
+    def integrate(self, f: np.ndarray) -> np.ndarray:
+        """int_0^{node} f along axis 0 (nodes, ...), exact for piecewise polynomials of
+        degree N: the element-local integrals plus the running sum of element totals, in
+        O(E N^2) per column rather than a dense (E N)^2 product."""
         E, N1 = self.nodes.shape
-        I = np.zeros((E * N1, E * N1))
-        for e in range(E):
-            rows = slice(e * N1, (e + 1) * N1)
-            I[rows, rows] = self.S * (self.h[e] / 2)
-            for f in range(e):
-                I[rows, f * N1 : (f + 1) * N1] = self.S[-1] * (self.h[f] / 2)
-        return I
+        fe = f.reshape((E, N1) + f.shape[1:])
+        local = (
+            np.einsum("km,em...->ek...", self.S, fe)
+            * self.h.reshape((E, 1) + (1,) * (f.ndim - 1))
+            / 2
+        )
+        offsets = np.cumsum(local[:, -1], axis=0)
+        local[1:] += offsets[:-1, None]
+        return local.reshape(f.shape)
 
     def interpolation_blocks(self, x: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray]]:
         """Barycentric interpolation to the points x, element by element.
@@ -137,17 +140,19 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
     E, N1 = axis.nodes.shape
     out = np.empty((E, N1) + y0.shape, dtype=y0.dtype)
     start = y0
+    real = np.float64
     for e in range(E):
         Y = np.broadcast_to(start, (N1,) + start.shape).copy()
         Sh = axis.S * (axis.h[e] / 2)
+        scale = tol * max(1.0, float(np.abs(np.asarray(start).view(real)).max()))
         for _ in range(200):
             f = np.ascontiguousarray(rhs(e, Y)).reshape(N1, -1)
             # a real matrix on the real view: one dgemm instead of a complex product
-            Sf = Sh @ (f.view(np.float64) if f.dtype == np.complex128 else f)
+            Sf = Sh @ (f.view(real) if f.dtype == np.complex128 else f)
             Ynew = start + Sf.view(f.dtype).reshape(Y.shape)
-            change = np.max(np.abs(Ynew - Y))
+            change = float(np.abs((Ynew - Y).view(real)).max())
             Y = Ynew
-            if change <= tol * max(1.0, np.max(np.abs(Y))):
+            if change <= scale:
                 break
         else:
             raise RuntimeError("smooth solver: Picard iteration did not converge on an element")
@@ -313,18 +318,17 @@ def solve_smooth(
     # bound on |a| over the chain: |a| <= |a0| + r for the seed, |a~| <= |a| + 2 alpha
     L = 0.5 * (amax + r + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
     L = max(L, alphas.max(), 1 / alphas.min())
-    h = min(0.5, 1.0 / L) if h_max is None else float(h_max)
+    # Picard on an element of size h contracts like (L h)^k / k!
+    h = min(0.5, 2.0 / L) if h_max is None else float(h_max)
     ax = _axis(r, a0.breakpoints, h, degree)
     ay = _axis(r, b0.breakpoints, h, degree)
     X, Y = ax.flat, ay.flat
     a0X, b0Y = a0(X), b0(Y)
-    Ix, Iy = ax.cumulative(), ay.cumulative()
-
     a = np.repeat(a0X[:, None], len(Y), axis=1)
-    b = b0Y[None, :] + Ix @ a
+    b = b0Y[None, :] + ax.integrate(a)
     for _ in range(500):  # Picard on the integral equations of contABeqn
-        a_new = a0X[:, None] + np.sin(b) @ Iy.T
-        b = b0Y[None, :] + Ix @ a_new
+        a_new = a0X[:, None] + ay.integrate(np.sin(b).T).T
+        b = b0Y[None, :] + ax.integrate(a_new)
         change = np.max(np.abs(a_new - a))
         a = a_new
         if change <= 1e-14 * max(1.0, np.max(np.abs(a))):
