@@ -1,0 +1,35 @@
+# kviewer: `make run` launches the app, `make test` runs the tests; each sets up what it needs.
+PY ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+XVFB := xvfb-run -a -s "-screen 0 1600x1000x24"
+
+.PHONY: env run test lint bench clean
+
+$(STAMP): pyproject.toml
+	bash .ci/system-deps.sh
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test]'
+	touch $(STAMP)
+
+env: $(STAMP)
+
+# With no display (a headless machine) the window opens on a virtual X server.
+run: env
+	@if [ -n "$$DISPLAY" ]; then $(BIN)/kviewer $(ARGS); else $(XVFB) $(BIN)/kviewer $(ARGS); fi
+
+test: env
+	$(XVFB) $(BIN)/python -m pytest $(PYTEST_ARGS)
+
+lint: env
+	$(BIN)/ruff check kviewer tests
+	$(BIN)/ruff format --check kviewer tests
+
+bench: env
+	$(BIN)/python -m kviewer.bench
+	$(XVFB) $(BIN)/python -m kviewer.app.bench
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,125 @@
+"""From a session to the arrays a view shows, with caches keyed by what each step reads.
+
+The steps and what invalidates them:
+
+* the discrete net (Hirota + Baecklund angles): curves, r, n, sampling, chain;
+* its surfaces F_lambda: additionally lambda (cheap: frame + Sym only);
+* the smooth solution: curves, r, chain (not n, not lambda);
+* the smooth surface at the net's vertices: additionally n and lambda.
+
+One :class:`Pipeline` belongs to one thread (the app gives each worker its own).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .net import KNet, solve_net
+from .session import Session
+from .smooth import SmoothSolution, solve_smooth
+
+__all__ = ["NetFrame", "Pipeline", "SmoothFrame"]
+
+
+@dataclass
+class NetFrame:
+    """What the view shows of the discrete net.
+
+    F : float (n + 1, n + 1, 3), the shown stage; F_prev: the stage before it or None;
+    phi : float (n + 1, n + 1), the angle of the shown stage on vertices.
+    """
+
+    n: int
+    lam: float
+    stage: int
+    F: np.ndarray
+    F_prev: np.ndarray | None
+    phi: np.ndarray
+    solve_ms: float
+
+
+@dataclass
+class SmoothFrame:
+    """The smooth surface at the net's vertices and the distance to the net."""
+
+    n: int
+    lam: float
+    stage: int
+    F: np.ndarray
+    F_prev: np.ndarray | None
+    phi: np.ndarray
+    solve_ms: float
+
+
+def _net_key(s: Session, n: int):
+    return (s.a0, s.b0, s.r, n, s.sampling, s.chain)
+
+
+def _smooth_key(s: Session):
+    return (s.a0, s.b0, s.r, s.chain)
+
+
+class Pipeline:
+    """Caching evaluator of sessions (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self._net: tuple[object, KNet] | None = None
+        self._smooth: tuple[object, SmoothSolution] | None = None
+        self._smooth_grid: tuple[object, SmoothFrame] | None = None
+
+    def net(self, s: Session, n: int | None = None) -> KNet:
+        n = s.n if n is None else n
+        key = _net_key(s, n)
+        if self._net is None or self._net[0] != key:
+            self._net = (key, solve_net(s.a0, s.b0, s.r, n, backlund=s.chain, sampling=s.sampling))
+        return self._net[1]
+
+    def net_frame(self, s: Session, n: int | None = None, lam: float | None = None) -> NetFrame:
+        """The shown stage of the net (n defaults to the session's, lam likewise)."""
+        t = time.perf_counter()
+        net = self.net(s, n)
+        lam = s.lam if lam is None else lam
+        stage = s.shown_stage
+        stages = [stage - 1, stage] if stage > 0 else [stage]
+        F = net.surfaces(lam, stages)
+        return NetFrame(
+            n=net.n,
+            lam=lam,
+            stage=stage,
+            F=F[-1],
+            F_prev=F[0] if stage > 0 else None,
+            phi=net.phi(stage),
+            solve_ms=(time.perf_counter() - t) * 1e3,
+        )
+
+    def smooth(self, s: Session, lam_range=(1.0,)) -> SmoothSolution:
+        key = _smooth_key(s)
+        if self._smooth is None or self._smooth[0] != key:
+            self._smooth = (
+                key,
+                solve_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range),
+            )
+        return self._smooth[1]
+
+    def smooth_frame(
+        self, s: Session, n: int | None = None, lam: float | None = None
+    ) -> SmoothFrame:
+        """The smooth surface of the shown stage at the vertices of the n x n net."""
+        t = time.perf_counter()
+        n = s.n if n is None else n
+        lam = s.lam if lam is None else lam
+        stage = s.shown_stage
+        key = (_smooth_key(s), n, lam, stage)
+        if self._smooth_grid is None or self._smooth_grid[0] != key:
+            sol = self.smooth(s, lam_range=(lam, 1.0))
+            F = sol.on_grid(sol.surface_nodes(lam, stage), n)
+            Fp = sol.on_grid(sol.surface_nodes(lam, stage - 1), n) if stage > 0 else None
+            phi = sol.on_grid(sol.b[stage], n)
+            self._smooth_grid = (
+                key,
+                SmoothFrame(n, lam, stage, F, Fp, phi, (time.perf_counter() - t) * 1e3),
+            )
+        return self._smooth_grid[1]

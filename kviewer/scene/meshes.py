@@ -1,0 +1,61 @@
+"""Meshes from (n + 1, n + 1, 3) point arrays F[i, j] (i along x, j along y)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+
+__all__ = ["grid_mesh", "grid_points", "line_points", "polylines", "segments", "stride_for"]
+
+
+def grid_points(F: np.ndarray) -> np.ndarray:
+    """VTK's structured order (i fastest): float (N, 3)."""
+    return np.ascontiguousarray(F.transpose(1, 0, 2).reshape(-1, 3))
+
+
+def grid_mesh(F: np.ndarray, **point_data: np.ndarray) -> pv.StructuredGrid:
+    """The quads of the net as a StructuredGrid; point_data arrays have shape (n + 1, n + 1)."""
+    mesh = pv.StructuredGrid()
+    mesh.points = grid_points(F)
+    mesh.dimensions = (F.shape[0], F.shape[1], 1)
+    for name, v in point_data.items():
+        mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
+    return mesh
+
+
+def stride_for(n: int, most: int = 32) -> int:
+    """Draw every k-th asymptotic line so that at most ``most`` lines show per family."""
+    return max(1, int(np.ceil(n / most)))
+
+
+def line_points(F: np.ndarray, axis: int, stride: int = 1) -> np.ndarray:
+    """Points of the asymptotic polylines running along ``axis`` (0: x-lines j = const)."""
+    if axis == 0:
+        P = F[:, ::stride].transpose(1, 0, 2)  # (lines, points along x, 3)
+    else:
+        P = F[::stride, :]  # (lines, points along y, 3)
+    return np.ascontiguousarray(P.reshape(-1, 3))
+
+
+def polylines(F: np.ndarray, axis: int, stride: int = 1) -> pv.PolyData:
+    """One family of asymptotic lines of the net as polylines (a0-lines for axis 0)."""
+    pts = line_points(F, axis, stride)
+    n_lines = len(range(0, F.shape[1 - axis], stride))
+    length = F.shape[axis]
+    idx = np.arange(n_lines * length).reshape(n_lines, length)
+    cells = np.hstack([np.full((n_lines, 1), length), idx]).ravel()
+    return pv.PolyData(pts, lines=cells)
+
+
+def segment_points(F0: np.ndarray, F1: np.ndarray, stride: int) -> np.ndarray:
+    a = F0[::stride, ::stride].reshape(-1, 3)
+    b = F1[::stride, ::stride].reshape(-1, 3)
+    return np.ascontiguousarray(np.stack([a, b], axis=1).reshape(-1, 3))
+
+
+def segments(F0: np.ndarray, F1: np.ndarray, stride: int) -> pv.PolyData:
+    """Straight segments F0[i, j] -> F1[i, j] on every stride-th vertex (Baecklund pairs)."""
+    pts = segment_points(F0, F1, stride)
+    m = len(pts) // 2
+    cells = np.hstack([np.full((m, 1), 2), np.arange(2 * m).reshape(m, 2)]).ravel()
+    return pv.PolyData(pts, lines=cells)

@@ -1,0 +1,195 @@
+"""KScene: the actors of one 3D view (net, asymptotic lines, smooth surface, segments).
+
+Data arrive as core arrays; meshes are updated in place when the grid size is unchanged
+(``mesh.points = ...``), and copied into the existing mesh otherwise, so that actors are
+created once. Works with any pyvista Plotter (pyvistaqt's QtInteractor included).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+
+from .meshes import (
+    grid_mesh,
+    grid_points,
+    line_points,
+    polylines,
+    segment_points,
+    segments,
+    stride_for,
+)
+
+__all__ = ["COLORS", "KScene"]
+
+COLORS = {
+    "background": "#f4f4f0",
+    "background_top": "#dfe5ec",
+    "x_lines": "#9b2226",  # the a0-family (y = const)
+    "y_lines": "#0a4c86",  # the b0-family (x = const)
+    "plain": "#d8d2c4",
+    "smooth": "#8fbf9a",
+    "segments": "#222222",
+    "highlight": "#ff9f1c",
+}
+CMAPS = {"phi": "PuOr", "distance": "viridis"}
+
+
+class KScene:
+    """Owns the meshes and actors; ``update_*`` methods take core arrays."""
+
+    def __init__(self, plotter: pv.Plotter) -> None:
+        self.plotter = plotter
+        plotter.set_background(COLORS["background"], top=COLORS["background_top"])
+        self.meshes: dict[str, pv.DataSet] = {}
+        self.actors: dict[str, pv.Actor] = {}
+        self.color_by = "phi"
+        self._axes = False
+        self._camera_set = False
+
+    # --- generic in-place update ---------------------------------------------------
+    def _put(self, name: str, make, points: np.ndarray, **style) -> pv.DataSet:
+        mesh = self.meshes.get(name)
+        if mesh is not None and mesh.n_points == len(points):
+            mesh.points = points  # in place: no new actor, no new mapper
+        elif mesh is not None:
+            mesh.copy_from(make(), deep=True)
+        else:
+            mesh = make()
+            self.meshes[name] = mesh
+            self.actors[name] = self.plotter.add_mesh(mesh, name=name, reset_camera=False, **style)
+        return mesh
+
+    def set_visible(self, name: str, visible: bool) -> None:
+        if name in self.actors:
+            self.actors[name].SetVisibility(bool(visible))
+
+    def is_visible(self, name: str) -> bool:
+        return name in self.actors and bool(self.actors[name].GetVisibility())
+
+    # --- the net -------------------------------------------------------------------
+    def update_net(
+        self, F: np.ndarray, phi: np.ndarray, distance: np.ndarray | None = None
+    ) -> None:
+        """The discrete net: quads coloured by phi, distance or plain, and its two
+        families of asymptotic lines in two colours."""
+        n = F.shape[0] - 1
+        # the angle between the asymptotic lines, folded into [0, pi]: white at pi/2, the
+        # saturated ends mark the singular curves phi = 0 mod pi where the surface folds
+        scal = {"phi": np.arccos(np.cos(phi))}
+        if distance is not None:
+            scal["distance"] = distance
+        mesh = self._put(
+            "net",
+            lambda: grid_mesh(F, **scal),
+            grid_points(F),
+            scalars="phi",
+            cmap=CMAPS["phi"],
+            clim=(0, np.pi),
+            smooth_shading=False,
+            show_scalar_bar=False,
+            ambient=0.25,
+            diffuse=0.75,
+            specular=0.1,
+        )
+        for name, v in scal.items():
+            mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
+        self._apply_color()
+        k = stride_for(n)
+        for axis, name in ((0, "x_lines"), (1, "y_lines")):
+            self._put(
+                name,
+                lambda a=axis: polylines(F, a, k),
+                line_points(F, axis, k),
+                color=COLORS[name],
+                line_width=1.2,
+            )
+        self._fit_camera_once()
+
+    def set_color_by(self, mode: str) -> None:
+        self.color_by = mode
+        self._apply_color()
+
+    def _apply_color(self) -> None:
+        mesh, actor = self.meshes.get("net"), self.actors.get("net")
+        if mesh is None:
+            return
+        mapper = actor.mapper
+        mode = self.color_by if self.color_by in mesh.point_data else "plain"
+        if mode == "plain":
+            mapper.scalar_visibility = False
+            actor.prop.color = COLORS["plain"]
+        else:
+            mapper.scalar_visibility = True
+            mesh.set_active_scalars(mode)
+            mapper.lookup_table = pv.LookupTable(CMAPS[mode])
+            hi = float(np.max(mesh.point_data[mode])) if mode == "distance" else np.pi
+            mapper.scalar_range = (0.0, hi if hi > 0 else 1.0)
+            mapper.SetScalarModeToUsePointFieldData()
+            mapper.SelectColorArray(mode)
+
+    # --- the smooth surface, segments, highlights ----------------------------------
+    def update_smooth(self, F: np.ndarray, opacity: float) -> None:
+        self._put(
+            "smooth",
+            lambda: grid_mesh(F),
+            grid_points(F),
+            color=COLORS["smooth"],
+            opacity=opacity,
+            smooth_shading=True,
+            specular=0.3,
+        )
+        self.actors["smooth"].prop.opacity = opacity
+
+    def update_segments(self, F0: np.ndarray | None, F1: np.ndarray | None) -> None:
+        if F0 is None or F1 is None:
+            self.set_visible("segments", False)
+            return
+        k = max(1, (F0.shape[0] - 1) // 16)
+        self._put(
+            "segments",
+            lambda: segments(F0, F1, k),
+            segment_points(F0, F1, k),
+            color=COLORS["segments"],
+            line_width=1.2,
+        )
+        self.set_visible("segments", True)
+
+    def update_highlight(self, F: np.ndarray | None) -> None:
+        """Thick lines along the two coordinate axes (Amsler's straight lines)."""
+        if F is None:
+            self.set_visible("highlight", False)
+            return
+        pts = np.concatenate([F[:, 0], F[0, :]])
+        m = F.shape[0]
+
+        def make():
+            cells = np.concatenate([[m], np.arange(m), [m], np.arange(m, 2 * m)])
+            return pv.PolyData(pts, lines=cells)
+
+        self._put("highlight", make, pts, color=COLORS["highlight"], line_width=5)
+        self.set_visible("highlight", True)
+
+    # --- camera, axes, pictures ----------------------------------------------------
+    def _fit_camera_once(self) -> None:
+        if not self._camera_set:
+            self.reset_camera()
+            self._camera_set = True
+
+    def reset_camera(self) -> None:
+        self.plotter.view_isometric()
+        self.plotter.reset_camera()
+
+    def show_axes(self, on: bool) -> None:
+        if on and not self._axes:
+            self.plotter.add_axes()
+        elif not on and self._axes:
+            self.plotter.hide_axes()
+        self._axes = on
+
+    def render(self) -> None:
+        self.plotter.render()
+
+    def screenshot(self, path: str | None = None, scale: int = 1, transparent: bool = False):
+        """PNG of the 3D view at window size times ``scale``."""
+        return self.plotter.screenshot(path, transparent_background=transparent, scale=scale)
