@@ -39,19 +39,21 @@ class NetFrame:
     F_prev: np.ndarray | None
     phi: np.ndarray
     solve_ms: float
+    data: tuple = ()
+
+    def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
+        """Whether ``other`` shows the same data, grid, lambda and stage."""
+        return other is not None and (self.data, self.n, self.lam, self.stage) == (
+            other.data,
+            other.n,
+            other.lam,
+            other.stage,
+        )
 
 
 @dataclass
-class SmoothFrame:
-    """The smooth surface at the net's vertices and the distance to the net."""
-
-    n: int
-    lam: float
-    stage: int
-    F: np.ndarray
-    F_prev: np.ndarray | None
-    phi: np.ndarray
-    solve_ms: float
+class SmoothFrame(NetFrame):
+    """The smooth surface of the same data at the vertices of the n x n net."""
 
 
 def _net_key(s: Session, n: int):
@@ -60,6 +62,11 @@ def _net_key(s: Session, n: int):
 
 def _smooth_key(s: Session):
     return (s.a0, s.b0, s.r, s.chain)
+
+
+def data_key(s: Session) -> tuple:
+    """What both the net and the smooth surface are computed from."""
+    return _smooth_key(s)
 
 
 class Pipeline:
@@ -93,6 +100,7 @@ class Pipeline:
             F_prev=F[0] if stage > 0 else None,
             phi=net.phi(stage),
             solve_ms=(time.perf_counter() - t) * 1e3,
+            data=data_key(s),
         )
 
     def smooth(self, s: Session, lam_range=(1.0,)) -> SmoothSolution:
@@ -120,6 +128,8 @@ class Pipeline:
             phi = sol.on_grid(sol.b[stage], n)
             self._smooth_grid = (
                 key,
-                SmoothFrame(n, lam, stage, F, Fp, phi, (time.perf_counter() - t) * 1e3),
+                SmoothFrame(
+                    n, lam, stage, F, Fp, phi, (time.perf_counter() - t) * 1e3, data_key(s)
+                ),
             )
         return self._smooth_grid[1]

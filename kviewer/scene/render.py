@@ -14,7 +14,7 @@ __all__ = ["distance", "render_session", "show_frames"]
 
 def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
     """|F^eps - F| per vertex when the smooth frame matches the net, else None."""
-    if smooth is None or smooth.n != net.n or smooth.lam != net.lam or smooth.stage != net.stage:
+    if not net.matches(smooth):
         return None
     return np.linalg.norm(net.F - smooth.F, axis=-1)
 

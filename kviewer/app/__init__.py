@@ -1,0 +1,1 @@
+"""The PySide6 + pyvistaqt desktop app. Thin: it edits a SessionModel and shows results."""

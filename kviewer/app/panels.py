@@ -1,0 +1,302 @@
+"""Control panels: domain and resolution, lambda, display, and the Baecklund chain.
+
+Each panel shows a Session (``show``) without emitting anything back, and reports user
+edits as ``edited(text, merge_key, changes)`` for the window to apply to the model.
+"""
+
+from __future__ import annotations
+
+import math
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QCheckBox,
+    QComboBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QPushButton,
+    QSlider,
+    QSpinBox,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..core.session import COLOR_MODES, Session
+
+__all__ = ["BacklundPanel", "ControlsPanel", "LogSlider"]
+
+
+class LogSlider(QWidget):
+    """A slider on a log scale with its value beside it: ``valueChanged(float)``."""
+
+    valueChanged = Signal(float)
+
+    def __init__(self, lo: float, hi: float, steps: int = 400, parent=None) -> None:
+        super().__init__(parent)
+        self.lo, self.hi, self.steps = lo, hi, steps
+        self.slider = QSlider(Qt.Horizontal)
+        self.slider.setRange(0, steps)
+        self.label = QLabel()
+        self.label.setMinimumWidth(48)
+        lay = QHBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        lay.addWidget(self.slider, 1)
+        lay.addWidget(self.label)
+        self.slider.valueChanged.connect(self._moved)
+
+    def _to_value(self, pos: int) -> float:
+        return math.exp(
+            math.log(self.lo) + pos / self.steps * (math.log(self.hi) - math.log(self.lo))
+        )
+
+    def _moved(self, pos: int) -> None:
+        v = self._to_value(pos)
+        self.label.setText(f"{v:.3g}")
+        self.valueChanged.emit(v)
+
+    def setValue(self, v: float) -> None:  # noqa: N802 - Qt style
+        v = min(max(v, self.lo), self.hi)
+        pos = round(
+            (math.log(v) - math.log(self.lo)) / (math.log(self.hi) - math.log(self.lo)) * self.steps
+        )
+        self.slider.blockSignals(True)
+        self.slider.setValue(pos)
+        self.slider.blockSignals(False)
+        self.label.setText(f"{v:.3g}")
+
+    def value(self) -> float:
+        return self._to_value(self.slider.value())
+
+
+class ControlsPanel(QWidget):
+    """Domain r, resolution n (eps), sampling, lambda, Amsler angle, display options."""
+
+    edited = Signal(str, object, dict)
+    resetCamera = Signal()
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.r = QDoubleSpinBox(decimals=3, minimum=0.05, maximum=50.0, singleStep=0.25)
+        self.n = QSpinBox(minimum=1, maximum=4096, singleStep=16)
+        self.n.setToolTip("cells per side; eps = r / n")
+        self.eps = QLabel()
+        self.sampling = QComboBox()
+        self.sampling.addItems(["midpoint", "vertex"])
+        self.sampling.setToolTip("midpoint: a0((i + 1/2) eps), O(eps^2); vertex: a0(i eps), O(eps)")
+        self.lam = LogSlider(0.1, 10.0)
+        self.amsler = QDoubleSpinBox(
+            decimals=3, minimum=0.01, maximum=math.pi - 0.01, singleStep=0.05
+        )
+        self.amsler_label = QLabel("Amsler angle")
+        geo = QGroupBox("Domain and net")
+        f = QFormLayout(geo)
+        f.addRow("r", self.r)
+        row = QHBoxLayout()
+        row.addWidget(self.n)
+        row.addWidget(self.eps)
+        f.addRow("n", row)
+        f.addRow("sampling", self.sampling)
+        f.addRow("lambda", self.lam)
+        f.addRow(self.amsler_label, self.amsler)
+
+        self.show_net = QCheckBox("net")
+        self.show_lines = QCheckBox("asymptotic lines")
+        self.show_smooth = QCheckBox("smooth surface")
+        self.opacity = QSlider(Qt.Horizontal)
+        self.opacity.setRange(0, 100)
+        self.color_by = QComboBox()
+        self.color_by.addItems(COLOR_MODES)
+        self.show_axes = QCheckBox("axes")
+        self.reset = QPushButton("Reset camera")
+        disp = QGroupBox("Display")
+        g = QFormLayout(disp)
+        r1 = QHBoxLayout()
+        r1.addWidget(self.show_net)
+        r1.addWidget(self.show_lines)
+        g.addRow(r1)
+        g.addRow(self.show_smooth, self.opacity)
+        g.addRow("colour by", self.color_by)
+        r2 = QHBoxLayout()
+        r2.addWidget(self.show_axes)
+        r2.addWidget(self.reset)
+        g.addRow(r2)
+        lay = QVBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        lay.addWidget(geo)
+        lay.addWidget(disp)
+
+        e = self.edited.emit
+        self.r.editingFinished.connect(lambda: e("Domain r", None, {"r": self.r.value()}))
+        self.n.editingFinished.connect(lambda: e("Resolution n", None, {"n": self.n.value()}))
+        self.sampling.activated.connect(
+            lambda: e("Sampling", None, {"sampling": self.sampling.currentText()})
+        )
+        self.lam.valueChanged.connect(lambda v: e("Lambda", "lam", {"lam": v}))
+        self.amsler.valueChanged.connect(self._amsler)
+        self.show_net.toggled.connect(lambda v: e("Show net", None, {"show_net": v}))
+        self.show_lines.toggled.connect(lambda v: e("Show lines", None, {"show_lines": v}))
+        self.show_smooth.toggled.connect(
+            lambda v: e("Show smooth surface", None, {"show_smooth": v})
+        )
+        self.opacity.valueChanged.connect(
+            lambda v: e("Opacity", "opacity", {"smooth_opacity": v / 100})
+        )
+        self.color_by.activated.connect(
+            lambda: e("Colour", None, {"color_by": self.color_by.currentText()})
+        )
+        self.show_axes.toggled.connect(lambda v: e("Axes", None, {"show_axes": v}))
+        self.reset.clicked.connect(self.resetCamera)
+
+    def _amsler(self, v: float) -> None:
+        from ..core.curves import Constant
+
+        self.edited.emit("Amsler angle", "amsler", {"b0": Constant(float(v))})
+
+    def show(self, s: Session) -> None:  # noqa: A003 - shows a session, not the widget
+        widgets = [
+            self.r,
+            self.n,
+            self.sampling,
+            self.lam,
+            self.amsler,
+            self.show_net,
+            self.show_lines,
+            self.show_smooth,
+            self.opacity,
+            self.color_by,
+            self.show_axes,
+        ]
+        for w in widgets:
+            w.blockSignals(True)
+        try:
+            d = s.display
+            self.r.setValue(s.r)
+            self.n.setValue(s.n)
+            self.eps.setText(f"eps = {s.eps:.4g}")
+            self.sampling.setCurrentText(s.sampling)
+            self.lam.setValue(s.lam)
+            amsler = s.preset == "amsler" and s.b0.kind == "constant"
+            self.amsler.setVisible(amsler)
+            self.amsler_label.setVisible(amsler)
+            if amsler:
+                self.amsler.setValue(s.b0.value)
+            self.show_net.setChecked(d.show_net)
+            self.show_lines.setChecked(d.show_lines)
+            self.show_smooth.setChecked(d.show_smooth)
+            self.opacity.setValue(round(d.smooth_opacity * 100))
+            self.color_by.setCurrentText(d.color_by)
+            self.show_axes.setChecked(d.show_axes)
+        finally:
+            for w in widgets:
+                w.blockSignals(False)
+
+
+class BacklundPanel(QGroupBox):
+    """Rows (alpha, theta0) to add, remove, reorder, edit; the stage shown; segments."""
+
+    edited = Signal(str, object, dict)
+
+    def __init__(self, parent=None) -> None:
+        super().__init__("Baecklund chain", parent)
+        self.table = QTableWidget(0, 2)
+        self.table.setHorizontalHeaderLabels(["alpha", "theta0"])
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+        self.table.setSelectionBehavior(QAbstractItemView.SelectRows)
+        self.table.setSelectionMode(QAbstractItemView.SingleSelection)
+        self.table.setMaximumHeight(130)
+        self.add = QPushButton("Add")
+        self.remove = QPushButton("Remove")
+        self.up = QPushButton("Up")
+        self.down = QPushButton("Down")
+        self.stage = QSpinBox(minimum=0, maximum=0)
+        self.stage.setToolTip("0 = the seed surface, k = after k steps")
+        self.segments = QCheckBox("segments F -> F~")
+        buttons = QHBoxLayout()
+        for b in (self.add, self.remove, self.up, self.down):
+            buttons.addWidget(b)
+        row = QHBoxLayout()
+        row.addWidget(QLabel("show stage"))
+        row.addWidget(self.stage)
+        row.addWidget(self.segments)
+        lay = QVBoxLayout(self)
+        lay.addWidget(self.table)
+        lay.addLayout(buttons)
+        lay.addLayout(row)
+        self._chain: tuple = ()
+        self._updating = False
+        self.add.clicked.connect(self._add)
+        self.remove.clicked.connect(self._remove)
+        self.up.clicked.connect(lambda: self._move(-1))
+        self.down.clicked.connect(lambda: self._move(1))
+        self.table.itemChanged.connect(self._cell)
+        self.stage.valueChanged.connect(lambda v: self.edited.emit("Stage", None, {"stage": v}))
+        self.segments.toggled.connect(
+            lambda v: self.edited.emit("Segments", None, {"show_segments": v})
+        )
+
+    def _row(self) -> int:
+        rows = self.table.selectionModel().selectedRows()
+        return rows[0].row() if rows else len(self._chain) - 1
+
+    def _emit_chain(self, chain: list, text: str, stage: int = -1) -> None:
+        self.edited.emit(text, None, {"chain": tuple(chain), "stage": stage})
+
+    def _add(self) -> None:
+        alpha = 1.0 + 0.25 * len(self._chain)
+        self._emit_chain(list(self._chain) + [(alpha, 1.0)], "Add Baecklund step")
+
+    def _remove(self) -> None:
+        if self._chain:
+            chain = list(self._chain)
+            chain.pop(self._row())
+            self._emit_chain(chain, "Remove Baecklund step")
+
+    def _move(self, d: int) -> None:
+        k = self._row()
+        if 0 <= k < len(self._chain) and 0 <= k + d < len(self._chain):
+            chain = list(self._chain)
+            chain[k], chain[k + d] = chain[k + d], chain[k]
+            self._emit_chain(chain, "Reorder Baecklund steps")
+            self.table.selectRow(k + d)
+
+    def _cell(self, item: QTableWidgetItem) -> None:
+        if self._updating:
+            return
+        try:
+            v = float(item.text())
+        except ValueError:
+            self.show_chain(self._chain, self.stage.value())
+            return
+        chain = [list(s) for s in self._chain]
+        chain[item.row()][item.column()] = v
+        self.edited.emit("Edit Baecklund step", None, {"chain": tuple(map(tuple, chain))})
+
+    def show_chain(self, chain: tuple, stage: int) -> None:
+        self._updating = True
+        self.blockSignals(True)
+        try:
+            self._chain = chain
+            self.table.setRowCount(len(chain))
+            for k, (alpha, theta0) in enumerate(chain):
+                self.table.setItem(k, 0, QTableWidgetItem(f"{alpha:.6g}"))
+                self.table.setItem(k, 1, QTableWidgetItem(f"{theta0:.6g}"))
+            self.stage.blockSignals(True)
+            self.stage.setMaximum(len(chain))
+            self.stage.setValue(stage)
+            self.stage.blockSignals(False)
+        finally:
+            self.blockSignals(False)
+            self._updating = False
+
+    def show(self, s: Session) -> None:  # noqa: A003
+        self.show_chain(s.chain, s.shown_stage)
+        self.segments.blockSignals(True)
+        self.segments.setChecked(s.display.show_segments)
+        self.segments.blockSignals(False)
