@@ -72,7 +72,9 @@ class MainWindow(QMainWindow):
         self.editor_b = CurveEditor("b0", "y")
         self.controls = ControlsPanel()
         self.backlund = BacklundPanel()
-        self.plotter = QtInteractor(self)
+        # no MSAA and no timer-driven re-renders: with software GL (llvmpipe) MSAA triples
+        # the cost of a frame; we render when something changed
+        self.plotter = QtInteractor(self, multi_samples=0, auto_update=False)
         self.scene = KScene(self.plotter)
         self._build_layout()
         self._build_menus()
@@ -259,12 +261,8 @@ class MainWindow(QMainWindow):
         """The full net, and the smooth surface if shown, of the current session are up."""
         s = self.model.session
         net = self.net_frame
-        if net is None or (net.data, net.n, net.lam, net.stage) != (
-            data_key(s),
-            s.n,
-            s.lam,
-            s.shown_stage,
-        ):
+        now = (data_key(s), s.n, s.lam, s.shown_stage, s.sampling)
+        if net is None or (net.data, net.n, net.lam, net.stage, net.sampling) != now:
             return False
         if s.display.show_smooth or s.display.color_by == "distance":
             return net.matches(self.smooth_frame)

@@ -40,6 +40,7 @@ class NetFrame:
     phi: np.ndarray
     solve_ms: float
     data: tuple = ()
+    sampling: str = ""
 
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
         """Whether ``other`` shows the same data, grid, lambda and stage."""
@@ -101,6 +102,7 @@ class Pipeline:
             phi=net.phi(stage),
             solve_ms=(time.perf_counter() - t) * 1e3,
             data=data_key(s),
+            sampling=s.sampling,
         )
 
     def smooth(self, s: Session, lam_range=(1.0,)) -> SmoothSolution:
