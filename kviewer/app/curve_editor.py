@@ -157,12 +157,14 @@ class CurveGraph(QWidget):
         for k, (xx, yy) in enumerate(zip(x, y)):
             q = self.to_px(xx, yy)
             path.moveTo(q) if k == 0 else path.lineTo(q)
-        p.setPen(QPen(QColor("#1d3557"), 2))
+        p.setPen(QPen(QColor("#1d3557"), 1.6))
         p.drawPath(path)
         if self.samples.size:
             p.setPen(Qt.NoPen)
-            p.setBrush(QColor(214, 40, 40, 160))
-            rad = 2.5 if self.samples.size <= 256 else 1.5
+            # the samples the net uses at the current eps, drawn over the curve
+            dense = self.samples.size > R.width() / 6
+            p.setBrush(QColor(214, 40, 40, 110 if dense else 170))
+            rad = 1.6 if dense else 2.6
             for xx, yy in zip(self.samples, self.curve(self.samples)):
                 p.drawEllipse(self.to_px(xx, yy), rad, rad)
         if isinstance(self.curve, Spline):
@@ -340,7 +342,7 @@ class CurveEditor(QWidget):
         for k, (x, y) in enumerate(knots):
             for c, v in enumerate((x, y)):
                 self.table.setItem(k, c, QTableWidgetItem(f"{v:.6g}"))
-        self.table.setEnabled(bool(knots))
+        self.table.setVisible(bool(knots))
 
     def _on_graph_changing(self, curve: Curve) -> None:
         self._curve = curve

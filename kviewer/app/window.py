@@ -55,6 +55,7 @@ class MainWindow(QMainWindow):
     smooth surface if it is asked for, of the current session."""
 
     surfaceShown = Signal()
+    frameShown = Signal()
     errorShown = Signal(str)
 
     def __init__(self, session: Session | None = None) -> None:
@@ -119,7 +120,8 @@ class MainWindow(QMainWindow):
         scroll = QScrollArea()
         scroll.setWidget(right)
         scroll.setWidgetResizable(True)
-        scroll.setMinimumWidth(330)
+        scroll.setMinimumWidth(right.sizeHint().width() + 24)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         split = QSplitter(Qt.Horizontal)
         split.addWidget(left)
         split.addWidget(self.plotter.interactor)
@@ -127,7 +129,7 @@ class MainWindow(QMainWindow):
         split.setStretchFactor(0, 3)
         split.setStretchFactor(1, 6)
         split.setStretchFactor(2, 2)
-        split.setSizes([420, 900, 340])
+        split.setSizes([420, 820, 360])
         self.setCentralWidget(split)
 
     def _action(self, menu, text, slot, shortcut=None) -> QAction:
@@ -254,6 +256,7 @@ class MainWindow(QMainWindow):
             self._shown_once = True
         self.plotter.render()
         self._update_status()
+        self.frameShown.emit()
         if self.is_current():
             self.surfaceShown.emit()
 

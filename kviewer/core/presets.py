@@ -82,8 +82,8 @@ def breather_data(w: float, r: float) -> tuple[Formula, Formula]:
 
 def _generic_knots(r: float) -> tuple[Spline, Spline]:
     x = np.linspace(0.0, r, 9)
-    a = 0.45 + 0.35 * np.sin(1.1 * x + 0.3) + 0.1 * np.cos(2.3 * x)
-    b = 1.25 + 0.45 * np.sin(0.9 * x + 0.4)
+    a = 1.0 - 0.5 * x + 0.1 * x**2 + 0.05 * np.sin(2.0 * x)
+    b = 0.9 + 0.3 * x - 0.08 * x**2
     return Spline(tuple(np.round(x, 6)), tuple(np.round(a, 4))), Spline(
         tuple(np.round(x, 6)), tuple(np.round(b, 4))
     )

@@ -177,7 +177,24 @@ class KScene:
             self._camera_set = True
 
     def reset_camera(self) -> None:
-        self.plotter.view_isometric()
+        """Look at the net across its smallest principal axis, its longest axis
+        horizontal, tilted a little for depth; then fit the view."""
+        mesh = self.meshes.get("net")
+        if mesh is None or mesh.n_points < 3:
+            self.plotter.view_isometric()
+            self.plotter.reset_camera()
+            return
+        P = np.asarray(mesh.points)
+        c = P.mean(axis=0)
+        _, _, Vt = np.linalg.svd(P[:: max(1, len(P) // 5000)] - c, full_matrices=False)
+        long_, mid, short = Vt
+        view = short + 0.35 * mid + 0.2 * long_  # oblique, not face-on
+        view /= np.linalg.norm(view)
+        up = np.cross(view, long_)
+        cam = self.plotter.camera
+        cam.focal_point = c
+        cam.position = c + 10 * np.ptp(P, axis=0).max() * view
+        cam.up = up / np.linalg.norm(up)
         self.plotter.reset_camera()
 
     def show_axes(self, on: bool) -> None:
