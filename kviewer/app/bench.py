@@ -81,7 +81,8 @@ def main(argv: list[str] | None = None) -> None:
         ("finished edit (n = 256)", lat_f, solve_f),
     ):
         print(
-            f"{label:28} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}   {np.median(sol):8.1f}"
+            f"{label:28} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
+            f"   {np.median(sol):8.1f}"
         )
     print(f"one render of the view: {render:.1f} ms")
     w.close()
