@@ -35,7 +35,7 @@ class Display:
     smooth_opacity: float = 0.35
     color_by: str = "phi"
     show_segments: bool = False
-    show_axes: bool = True
+    show_axes: bool = False
 
     def validate(self) -> None:
         if self.color_by not in COLOR_MODES:

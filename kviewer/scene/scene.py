@@ -23,8 +23,7 @@ from .meshes import (
 __all__ = ["COLORS", "KScene"]
 
 COLORS = {
-    "background": "#f4f4f0",
-    "background_top": "#dfe5ec",
+    "background": "#eef0f2",
     "x_lines": "#9b2226",  # the a0-family (y = const)
     "y_lines": "#0a4c86",  # the b0-family (x = const)
     "plain": "#d8d2c4",
@@ -40,7 +39,8 @@ class KScene:
 
     def __init__(self, plotter: pv.Plotter) -> None:
         self.plotter = plotter
-        plotter.set_background(COLORS["background"], top=COLORS["background_top"])
+        # a plain background: a gradient costs a full-screen pass per frame in software GL
+        plotter.set_background(COLORS["background"])
         self.meshes: dict[str, pv.DataSet] = {}
         self.actors: dict[str, pv.Actor] = {}
         self.color_by = "phi"
@@ -101,9 +101,7 @@ class KScene:
                 name,
                 lambda a=axis: polylines(F, a, k),
                 line_points(F, axis, k),
-                color=COLORS[name],
-                line_width=1.2,
-            )
+                color=COLORS[name], line_width=1.0)
         self._fit_camera_once()
 
     def set_color_by(self, mode: str) -> None:
