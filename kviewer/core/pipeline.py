@@ -85,21 +85,35 @@ class Pipeline:
             self._net = (key, solve_net(s.a0, s.b0, s.r, n, backlund=s.chain, sampling=s.sampling))
         return self._net[1]
 
-    def net_frame(self, s: Session, n: int | None = None, lam: float | None = None) -> NetFrame:
-        """The shown stage of the net (n defaults to the session's, lam likewise)."""
+    def net_frame(
+        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
+    ) -> NetFrame:
+        """The shown stage of the net (n defaults to the session's, lam likewise).
+
+        morph : a stage parameter u in [0, R]; the frame then blends stages floor(u) and
+        floor(u) + 1 vertex by vertex (the Baecklund animation), F_prev is stage floor(u).
+        """
         t = time.perf_counter()
         net = self.net(s, n)
         lam = s.lam if lam is None else lam
-        stage = s.shown_stage
-        stages = [stage - 1, stage] if stage > 0 else [stage]
-        F = net.surfaces(lam, stages)
+        if morph is None:
+            stage = s.shown_stage
+            stages = [stage - 1, stage] if stage > 0 else [stage]
+            F = net.surfaces(lam, stages)
+            F_now, F_prev, phi = F[-1], (F[0] if stage > 0 else None), net.phi(stage)
+        else:
+            stage = float(morph)
+            k, w = _blend(stage, len(s.chain))
+            F = net.surfaces(lam, [k, k + 1])
+            F_now, F_prev = (1 - w) * F[0] + w * F[1], F[0]
+            phi = (1 - w) * net.phi(k) + w * net.phi(k + 1)
         return NetFrame(
             n=net.n,
             lam=lam,
             stage=stage,
-            F=F[-1],
-            F_prev=F[0] if stage > 0 else None,
-            phi=net.phi(stage),
+            F=F_now,
+            F_prev=F_prev,
+            phi=phi,
             solve_ms=(time.perf_counter() - t) * 1e3,
             data=data_key(s),
             sampling=s.sampling,
@@ -115,23 +129,39 @@ class Pipeline:
         return self._smooth[1]
 
     def smooth_frame(
-        self, s: Session, n: int | None = None, lam: float | None = None
+        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
     ) -> SmoothFrame:
-        """The smooth surface of the shown stage at the vertices of the n x n net."""
+        """The smooth surface of the shown stage (or of the blend ``morph``, as in
+        :meth:`net_frame`) at the vertices of the n x n net."""
         t = time.perf_counter()
         n = s.n if n is None else n
         lam = s.lam if lam is None else lam
-        stage = s.shown_stage
+        stage = s.shown_stage if morph is None else float(morph)
         key = (_smooth_key(s), n, lam, stage)
         if self._smooth_grid is None or self._smooth_grid[0] != key:
             sol = self.smooth(s, lam_range=(lam, 1.0))
-            F = sol.on_grid(sol.surface_nodes(lam, stage), n)
-            Fp = sol.on_grid(sol.surface_nodes(lam, stage - 1), n) if stage > 0 else None
-            phi = sol.on_grid(sol.b[stage], n)
-            self._smooth_grid = (
-                key,
-                SmoothFrame(
-                    n, lam, stage, F, Fp, phi, (time.perf_counter() - t) * 1e3, data_key(s)
-                ),
-            )
+
+            def at(k):
+                return sol.on_grid(sol.surface_nodes(lam, k), n)
+
+            if morph is None:
+                F = at(stage)
+                Fp = at(stage - 1) if stage > 0 else None
+                phi = sol.on_grid(sol.b[stage], n)
+            else:
+                k, w = _blend(stage, len(s.chain))
+                Fp, F1 = at(k), at(k + 1)
+                F = (1 - w) * Fp + w * F1
+                phi = sol.on_grid((1 - w) * sol.b[k] + w * sol.b[k + 1], n)
+            ms = (time.perf_counter() - t) * 1e3
+            self._smooth_grid = (key, SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s)))
         return self._smooth_grid[1]
+
+
+def _blend(u: float, steps: int) -> tuple[int, float]:
+    """Stage floor(u) and the weight of the next one, for u in [0, steps]."""
+    if steps < 1:
+        raise ValueError("the Baecklund animation needs a chain of at least one step")
+    u = min(max(u, 0.0), float(steps))
+    k = min(int(u), steps - 1)
+    return k, u - k

@@ -28,3 +28,108 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")
+
+
+def net_polydata(F, phi=None) -> pv.PolyData:
+    """The quads of a net as PolyData (points in the net's structured order)."""
+    from .meshes import grid_mesh
+
+    data = {} if phi is None else {"phi": phi}
+    mesh = grid_mesh(F, **data)
+    return mesh.extract_surface(pass_pointid=False, pass_cellid=False, algorithm="dataset_surface")
+
+
+def lines_polydata(F) -> pv.PolyData:
+    """Both families of asymptotic polylines, every line of the net; cell data
+    ``family`` is 0 for the a0-lines (y = const) and 1 for the b0-lines (x = const)."""
+    import numpy as np
+
+    from .meshes import polylines
+
+    xl, yl = polylines(F, 0), polylines(F, 1)
+    both = xl.merge(yl, merge_points=False)
+    both.cell_data["family"] = np.concatenate([np.zeros(xl.n_cells, int), np.ones(yl.n_cells, int)])
+    return both
+
+
+def save_mesh(mesh, path: str) -> None:
+    """Save a mesh atomically in the format of ``path``'s extension (MESH_FORMATS)."""
+    import pyvista as pv
+
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in MESH_FORMATS:
+        raise ValueError(f"unknown mesh format .{ext}; use one of {', '.join(MESH_FORMATS)}")
+    if ext == "vts" and not isinstance(mesh, pv.StructuredGrid):
+        raise ValueError(".vts holds structured grids: export the surface, not the lines")
+    if ext in ("stl", "gltf") and mesh.n_lines:
+        raise ValueError(f".{ext} holds surfaces only: export the lines as .vtp, .ply or .obj")
+    with atomic_path(path) as tmp:
+        if ext == "gltf":
+            plotter = pv.Plotter(off_screen=True)
+            try:
+                plotter.add_mesh(_surface(mesh).triangulate(), color="#d8d2c4")
+                plotter.export_gltf(tmp, inline_data=True, rotate_scene=False)
+            finally:
+                plotter.close()
+        elif ext == "stl":
+            _surface(mesh).triangulate().save(tmp)
+        else:
+            mesh.save(tmp)
+
+
+def _surface(mesh):
+    import pyvista as pv
+
+    if isinstance(mesh, pv.PolyData):
+        return mesh
+    return mesh.extract_surface(algorithm="dataset_surface")
+
+
+def write_convergence(result, prefix: str) -> tuple[str, str]:
+    """The Fig. 3 table as PREFIX.csv and its log-log plot as PREFIX.png (atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    csv, png = prefix + ".csv", prefix + ".png"
+    with atomic_path(csv) as tmp, open(tmp, "w") as fh:
+        fh.write(result.table())
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    eps = result.eps
+    for err, slope, label, style in (
+        (result.err_smooth, result.slope_smooth, "against the smooth surface", "o-"),
+        (result.err_finest, result.slope_finest, "against the finest net (the paper's way)", "s--"),
+    ):
+        if err is None:
+            continue
+        ok = np.isfinite(err) & (err > 0)
+        ax.loglog(eps[ok], err[ok], style, label=f"{label}: slope {slope:.2f}")
+    ax.loglog(
+        eps,
+        eps * (result.err_smooth[0] if result.err_smooth is not None else 1) / eps[0],
+        ":",
+        color="gray",
+        label="slope 1",
+    )
+    ax.loglog(
+        eps,
+        eps**2 * (result.err_smooth[0] if result.err_smooth is not None else 1) / eps[0] ** 2,
+        "-.",
+        color="gray",
+        label="slope 2",
+    )
+    ax.set_xlabel("eps")
+    ax.set_ylabel("max |F^eps - F|")
+    ax.set_title(f"r = {result.r:g}, {result.sampling} sampling")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(png) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    return csv, png

@@ -101,7 +101,9 @@ class KScene:
                 name,
                 lambda a=axis: polylines(F, a, k),
                 line_points(F, axis, k),
-                color=COLORS[name], line_width=1.0)
+                color=COLORS[name],
+                line_width=1.0,
+            )
         self._fit_camera_once()
 
     def set_color_by(self, mode: str) -> None:
@@ -174,26 +176,17 @@ class KScene:
             self.reset_camera()
             self._camera_set = True
 
-    def reset_camera(self) -> None:
-        """Look at the net across its smallest principal axis, its longest axis
-        horizontal, tilted a little for depth; then fit the view."""
+    def reset_camera(self, points: np.ndarray | None = None) -> None:
+        """The principal-axis view (:func:`principal_view`) of ``points``, by default the
+        net's points."""
         mesh = self.meshes.get("net")
-        if mesh is None or mesh.n_points < 3:
+        if points is None and mesh is not None:
+            points = np.asarray(mesh.points)
+        if points is None or len(points) < 3:
             self.plotter.view_isometric()
             self.plotter.reset_camera()
             return
-        P = np.asarray(mesh.points)
-        c = P.mean(axis=0)
-        _, _, Vt = np.linalg.svd(P[:: max(1, len(P) // 5000)] - c, full_matrices=False)
-        long_, mid, short = Vt
-        view = short + 0.35 * mid + 0.2 * long_  # oblique, not face-on
-        view /= np.linalg.norm(view)
-        up = np.cross(view, long_)
-        cam = self.plotter.camera
-        cam.focal_point = c
-        cam.position = c + 10 * np.ptp(P, axis=0).max() * view
-        cam.up = up / np.linalg.norm(up)
-        self.plotter.reset_camera()
+        principal_view(self.plotter, points)
 
     def show_axes(self, on: bool) -> None:
         if on and not self._axes:
@@ -208,3 +201,21 @@ class KScene:
     def screenshot(self, path: str | None = None, scale: int = 1, transparent: bool = False):
         """PNG of the 3D view at window size times ``scale``."""
         return self.plotter.screenshot(path, transparent_background=transparent, scale=scale)
+
+
+def principal_view(plotter: pv.Plotter, points: np.ndarray) -> None:
+    """Look across the smallest principal axis of ``points`` with the longest axis
+    horizontal, tilted a little for depth, and fit their bounds into the view."""
+    P = points[:: max(1, len(points) // 5000)]
+    c = P.mean(axis=0)
+    _, _, Vt = np.linalg.svd(P - c, full_matrices=False)
+    long_, mid, short = Vt
+    view = short + 0.35 * mid + 0.2 * long_  # oblique, not face-on
+    view /= np.linalg.norm(view)
+    up = np.cross(view, long_)
+    cam = plotter.camera
+    cam.focal_point = c
+    cam.position = c + 10 * np.ptp(P, axis=0).max() * view
+    cam.up = up / np.linalg.norm(up)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    plotter.reset_camera(bounds=(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]))
