@@ -191,7 +191,8 @@ def run_convergence(argv: list[str]) -> int:
             raise UserError(str(exc)) from None
         print(
             f"r = {r:g}: slope {res.slope_smooth:.3f} against the smooth surface, "
-            f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s); wrote {csv}, {png}"
+            f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s); "
+            f"wrote {csv}, {png}"
         )
     return 0
 

@@ -9,7 +9,19 @@ import os
 import tempfile
 from collections.abc import Iterator
 
-__all__ = ["atomic_path"]
+import numpy as np
+import pyvista as pv
+
+from .meshes import grid_mesh, polylines
+
+__all__ = [
+    "MESH_FORMATS",
+    "atomic_path",
+    "lines_polydata",
+    "net_polydata",
+    "save_mesh",
+    "write_convergence",
+]
 
 
 @contextlib.contextmanager
@@ -35,8 +47,6 @@ MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")
 
 def net_polydata(F, phi=None) -> pv.PolyData:
     """The quads of a net as PolyData (points in the net's structured order)."""
-    from .meshes import grid_mesh
-
     data = {} if phi is None else {"phi": phi}
     mesh = grid_mesh(F, **data)
     return mesh.extract_surface(pass_pointid=False, pass_cellid=False, algorithm="dataset_surface")
@@ -45,10 +55,6 @@ def net_polydata(F, phi=None) -> pv.PolyData:
 def lines_polydata(F) -> pv.PolyData:
     """Both families of asymptotic polylines, every line of the net; cell data
     ``family`` is 0 for the a0-lines (y = const) and 1 for the b0-lines (x = const)."""
-    import numpy as np
-
-    from .meshes import polylines
-
     xl, yl = polylines(F, 0), polylines(F, 1)
     both = xl.merge(yl, merge_points=False)
     both.cell_data["family"] = np.concatenate([np.zeros(xl.n_cells, int), np.ones(yl.n_cells, int)])
@@ -57,8 +63,6 @@ def lines_polydata(F) -> pv.PolyData:
 
 def save_mesh(mesh, path: str) -> None:
     """Save a mesh atomically in the format of ``path``'s extension (MESH_FORMATS)."""
-    import pyvista as pv
-
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext not in MESH_FORMATS:
         raise ValueError(f"unknown mesh format .{ext}; use one of {', '.join(MESH_FORMATS)}")
@@ -81,8 +85,6 @@ def save_mesh(mesh, path: str) -> None:
 
 
 def _surface(mesh):
-    import pyvista as pv
-
     if isinstance(mesh, pv.PolyData):
         return mesh
     return mesh.extract_surface(algorithm="dataset_surface")
@@ -94,7 +96,6 @@ def write_convergence(result, prefix: str) -> tuple[str, str]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     csv, png = prefix + ".csv", prefix + ".png"
     with atomic_path(csv) as tmp, open(tmp, "w") as fh:
