@@ -123,19 +123,10 @@ def run_export(argv: list[str]) -> int:
     try:
         if args.stage is not None:
             s = s.replace(stage=args.stage)
-        from .core.pipeline import Pipeline
-        from .scene.export import lines_polydata, net_polydata, save_mesh
-        from .scene.meshes import grid_mesh
+        from .scene.export import export_session_mesh
 
-        pipe = Pipeline()
-        frame = pipe.smooth_frame(s) if args.smooth else pipe.net_frame(s)
-        if args.lines:
-            mesh = lines_polydata(frame.F)
-        elif args.out.lower().endswith(".vts"):
-            mesh = grid_mesh(frame.F, phi=frame.phi)
-        else:
-            mesh = net_polydata(frame.F, frame.phi)
-        save_mesh(mesh, args.out)
+        what = "smooth" if args.smooth else "lines" if args.lines else "net"
+        mesh = export_session_mesh(s, args.out, what)
     except (ValueError, OSError) as exc:
         raise UserError(str(exc)) from None
     print(f"wrote {args.out} ({mesh.n_points} points)")

@@ -16,10 +16,13 @@ import numpy as np
 from PySide6.QtCore import QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
+    QApplication,
     QFileDialog,
+    QInputDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
+    QProgressDialog,
     QScrollArea,
     QSplitter,
     QVBoxLayout,
@@ -30,8 +33,11 @@ from pyvistaqt import QtInteractor
 from ..core.pipeline import data_key
 from ..core.presets import PRESETS
 from ..core.session import Session
+from ..scene.export import MESH_FORMATS, atomic_path, export_session_mesh
+from ..scene.movie import Cancelled, write_movie
 from ..scene.render import distance, show_frames
 from ..scene.scene import KScene
+from .animation import AnimationPanel, Animator, ConvergenceDialog
 from .curve_editor import CurveEditor
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
@@ -66,6 +72,7 @@ class MainWindow(QMainWindow):
         self.path: str | None = None
         self.net_frame = None
         self.smooth_frame = None
+        self.morph: float | None = None  # Baecklund blend shown by the chain animation
         self._shown_once = False
         self._drag_frames: list[float] = []
 
@@ -73,6 +80,7 @@ class MainWindow(QMainWindow):
         self.editor_b = CurveEditor("b0", "y")
         self.controls = ControlsPanel()
         self.backlund = BacklundPanel()
+        self.animation = AnimationPanel()
         # no MSAA and no timer-driven re-renders: with software GL (llvmpipe) MSAA triples
         # the cost of a frame; we render when something changed
         self.plotter = QtInteractor(self, multi_samples=0, auto_update=False)
@@ -98,6 +106,9 @@ class MainWindow(QMainWindow):
         self.controls.edited.connect(self._panel_edited)
         self.backlund.edited.connect(self._panel_edited)
         self.controls.resetCamera.connect(self._reset_camera)
+        self.animator = Animator(self, self.animation)
+        self.animation.movie.clicked.connect(self._movie_dialog)
+        self.animation.study.clicked.connect(self.open_convergence_study)
 
         geometry = self.settings.value("geometry")
         if geometry is not None:
@@ -116,6 +127,7 @@ class MainWindow(QMainWindow):
         lay = QVBoxLayout(right)
         lay.addWidget(self.controls)
         lay.addWidget(self.backlund)
+        lay.addWidget(self.animation)
         lay.addStretch(1)
         scroll = QScrollArea()
         scroll.setWidget(right)
@@ -148,7 +160,13 @@ class MainWindow(QMainWindow):
         self._action(f, "&Save", self.save, QKeySequence.Save)
         self._action(f, "Save &As...", self._save_as_dialog, QKeySequence.SaveAs)
         f.addSeparator()
-        self._action(f, "Save Screenshot...", self._screenshot_dialog)
+        x = f.addMenu("&Export")
+        self._action(x, "Screenshot (PNG)...", self._screenshot_dialog)
+        self._action(x, "Movie (MP4, GIF)...", self._movie_dialog)
+        self._action(x, "Mesh of the net...", lambda: self._mesh_dialog("net"))
+        self._action(x, "Mesh of the smooth surface...", lambda: self._mesh_dialog("smooth"))
+        self._action(x, "Asymptotic polylines...", lambda: self._mesh_dialog("lines"))
+        self._action(x, "Convergence study...", self.open_convergence_study)
         f.addSeparator()
         self._action(f, "&Quit", self.close, QKeySequence.Quit)
         e = bar.addMenu("&Edit")
@@ -164,6 +182,10 @@ class MainWindow(QMainWindow):
             self._action(p, preset.title, lambda _=False, k=name: self.load_preset(k))
         v = bar.addMenu("&View")
         self._action(v, "Reset &Camera", self._reset_camera, "R")
+        a = bar.addMenu("&Animate")
+        self.play_action = self._action(
+            a, "Play / Pause", lambda: self.animator.toggle(), Qt.Key_Space
+        )
         self._update_recent_menu()
 
     def _build_status(self) -> None:
@@ -228,9 +250,14 @@ class MainWindow(QMainWindow):
             self._show()  # display options only
 
     def _request_full(self, s: Session, smooth: bool = True) -> None:
-        self.service.request_net(s)
+        self.service.request_net(s, morph=self.morph)
         if smooth:
-            self.service.request_smooth(s)
+            self.service.request_smooth(s, morph=self.morph)
+
+    def set_morph(self, u: float | None) -> None:
+        """Show the blend of the chain's stages at u in [0, R] (None: the session's stage)."""
+        self.morph = u
+        self._request_full(self.model.session)
 
     def _solve_preview(self) -> None:
         s = self.model.session
@@ -264,7 +291,8 @@ class MainWindow(QMainWindow):
         """The full net, and the smooth surface if shown, of the current session are up."""
         s = self.model.session
         net = self.net_frame
-        now = (data_key(s), s.n, s.lam, s.shown_stage, s.sampling)
+        stage = s.shown_stage if self.morph is None else float(self.morph)
+        now = (data_key(s), s.n, s.lam, stage, s.sampling)
         if net is None or (net.data, net.n, net.lam, net.stage, net.sampling) != now:
             return False
         if s.display.show_smooth or s.display.color_by == "distance":
@@ -347,7 +375,87 @@ class MainWindow(QMainWindow):
     def _screenshot_dialog(self) -> None:
         path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "kviewer.png", "PNG (*.png)")
         if path:
-            self.scene.screenshot(path)
+            scale, ok = QInputDialog.getInt(self, "Screenshot", "scale (x window size)", 1, 1, 8)
+            if ok:
+                self.export_screenshot(path, scale=scale)
+
+    def export_screenshot(self, path: str, scale: int = 1, transparent: bool = False) -> bool:
+        """PNG of the 3D view at its size times ``scale``, written atomically."""
+        try:
+            with atomic_path(path) as tmp:
+                self.scene.screenshot(tmp, scale=scale, transparent=transparent)
+        except (OSError, ValueError) as exc:
+            self.show_error(f"Cannot save {path}: {exc}")
+            return False
+        self.plotter.render()
+        return True
+
+    def _movie_dialog(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Export movie", f"{self.animation.kind.currentText()}.mp4", "Movies (*.mp4 *.gif)"
+        )
+        if path:
+            self.export_movie(path)
+
+    def export_movie(self, path: str) -> bool:
+        """Render the panel's animation off-screen into ``path`` with a progress dialog;
+        Cancel leaves no file. Returns True when the movie was written."""
+        p = self.animation
+        progress = QProgressDialog("Rendering movie...", "Cancel", 0, 1, self)
+        progress.setWindowModality(Qt.WindowModal)
+        progress.setMinimumDuration(0)
+        self.movie_progress = progress
+
+        def step(i: int, n: int) -> None:
+            progress.setMaximum(n)
+            progress.setValue(i)
+            QApplication.processEvents()
+
+        self.animator.stop()
+        try:
+            write_movie(
+                self.model.session,
+                p.kind.currentText(),
+                path,
+                fps=p.fps.value(),
+                seconds=p.seconds.value(),
+                L=p.L.value(),
+                mode=p.mode.currentText(),
+                ks=p.ks(),
+                progress=step,
+                cancelled=progress.wasCanceled,
+            )
+        except Cancelled:
+            self.statusBar().showMessage("Movie export cancelled", 4000)
+            return False
+        except (ValueError, OSError) as exc:
+            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
+            return False
+        finally:
+            progress.close()
+        self.statusBar().showMessage(f"Wrote {path}", 4000)
+        return True
+
+    def _mesh_dialog(self, what: str) -> None:
+        filters = "Meshes (" + " ".join(f"*.{e}" for e in MESH_FORMATS) + ")"
+        path, _ = QFileDialog.getSaveFileName(self, "Export mesh", f"{what}.vtp", filters)
+        if path:
+            self.export_mesh(path, what)
+
+    def export_mesh(self, path: str, what: str = "net") -> bool:
+        try:
+            export_session_mesh(self.model.session, path, what)
+        except (ValueError, OSError) as exc:
+            self.show_error(f"Cannot export {os.path.basename(path)}: {exc}")
+            return False
+        self.statusBar().showMessage(f"Wrote {path}", 4000)
+        return True
+
+    def open_convergence_study(self) -> ConvergenceDialog:
+        dlg = ConvergenceDialog(self.model.session, self.animation.ks(), self)
+        dlg.show()
+        self.convergence_dialog = dlg
+        return dlg
 
     def _recent(self) -> list[str]:
         value = self.settings.value("recent", [])
@@ -373,6 +481,7 @@ class MainWindow(QMainWindow):
         return self.grab().save(path)
 
     def closeEvent(self, event) -> None:  # noqa: N802
+        self.animator.stop()
         self.settings.setValue("geometry", self.saveGeometry())
         self._throttle.stop()
         self.service.shutdown()

@@ -29,14 +29,14 @@ class _Worker(QObject):
         self.latest = 0  # written by the GUI thread; an int store is atomic
 
     @Slot(int, object, object)
-    def run(self, job: int, session: Session, n: int | None) -> None:
+    def run(self, job: int, session: Session, options: dict) -> None:
         if job < self.latest:
             return  # overtaken before it started
         try:
             if self.kind == "net":
-                result = self.pipeline.net_frame(session, n)
+                result = self.pipeline.net_frame(session, **options)
             else:
-                result = self.pipeline.smooth_frame(session, n)
+                result = self.pipeline.smooth_frame(session, **options)
         except (ValueError, RuntimeError, FloatingPointError) as exc:
             self.failed.emit(job, str(exc))
             return
@@ -74,18 +74,21 @@ class SolveService(QObject):
             self._workers[kind] = worker
         self.pending = {"net": False, "smooth": False}
 
-    def _submit(self, kind: str, signal, session: Session, n: int | None) -> None:
+    def _submit(self, kind: str, signal, session: Session, options: dict) -> None:
         self._jobs[kind] += 1
         job = self._jobs[kind]
         self._workers[kind].latest = job
         self.pending[kind] = True
-        signal.emit(job, session, n)
+        signal.emit(job, session, options)
 
-    def request_net(self, session: Session, n: int | None = None) -> None:
-        self._submit("net", self._run_net, session, n)
+    def request_net(
+        self, session: Session, n: int | None = None, morph: float | None = None
+    ) -> None:
+        """The net frame of ``session`` (at n cells, blended at ``morph``), see Pipeline."""
+        self._submit("net", self._run_net, session, {"n": n, "morph": morph})
 
-    def request_smooth(self, session: Session, n: int | None = None) -> None:
-        self._submit("smooth", self._run_smooth, session, n)
+    def request_smooth(self, session: Session, morph: float | None = None) -> None:
+        self._submit("smooth", self._run_smooth, session, {"morph": morph})
 
     @Slot(int, object)
     def _net_done(self, job: int, result) -> None:

@@ -5,7 +5,8 @@
   k = floor(u), s = u - k, vertex by vertex (``Pipeline.net_frame(morph=u)``);
 * convergence: eps = 2^-k over a range of k.
 
-A loop runs the sweep once (its last frame is its end); ping-pong runs there and back.
+A loop runs the sweep once (its last frame is its end); ping-pong runs there and back as
+one period (its last frame is the neighbour of its first).
 """
 
 from __future__ import annotations
@@ -25,8 +26,12 @@ def sweep(frames: int, mode: str = "ping-pong") -> np.ndarray:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
     if frames == 1:
         return np.zeros(1)
-    t = np.linspace(0.0, 1.0, frames)
-    return t if mode == "loop" else 1.0 - np.abs(1.0 - 2.0 * t)
+    if mode == "loop":
+        return np.linspace(0.0, 1.0, frames)
+    # there and back as one period, sampled so that no frame repeats its neighbour (for an
+    # odd count the samples sit half a step off the turning points) and the cycle closes
+    t = (np.arange(frames) + (0.5 if frames % 2 else 0.0)) / frames
+    return 1.0 - np.abs(1.0 - 2.0 * t)
 
 
 def family_lambdas(L: float, frames: int, mode: str = "ping-pong") -> np.ndarray:

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 import numpy as np
 import pyvista as pv
 
-from .meshes import grid_mesh, polylines
+from .meshes import grid_mesh, grid_points, polylines
 
 __all__ = [
     "MESH_FORMATS",
@@ -46,10 +46,16 @@ MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")
 
 
 def net_polydata(F, phi=None) -> pv.PolyData:
-    """The quads of a net as PolyData (points in the net's structured order)."""
-    data = {} if phi is None else {"phi": phi}
-    mesh = grid_mesh(F, **data)
-    return mesh.extract_surface(pass_pointid=False, pass_cellid=False, algorithm="dataset_surface")
+    """The quads of a net as PolyData, points in the net's structured order (i fastest),
+    so that point k of every format is the vertex (k mod (n + 1), k div (n + 1))."""
+    n1, m1 = F.shape[:2]
+    k = np.arange(n1 * m1).reshape(m1, n1)  # k[j, i]
+    a, b, c, d = k[:-1, :-1], k[:-1, 1:], k[1:, 1:], k[1:, :-1]
+    faces = np.stack([np.full(a.shape, 4), a, b, c, d], axis=-1).ravel()
+    mesh = pv.PolyData(grid_points(F), faces=faces)
+    if phi is not None:
+        mesh.point_data["phi"] = np.ascontiguousarray(phi.T).ravel()
+    return mesh
 
 
 def lines_polydata(F) -> pv.PolyData:
@@ -134,3 +140,22 @@ def write_convergence(result, prefix: str) -> tuple[str, str]:
         fig.savefig(tmp, format="png")
     plt.close(fig)
     return csv, png
+
+
+def export_session_mesh(session, path: str, what: str = "net", pipeline=None) -> pv.DataSet:
+    """Write the session's net, smooth surface ("smooth", at the net's vertices) or the
+    asymptotic polylines ("lines") to ``path``; returns the mesh written."""
+    from ..core.pipeline import Pipeline
+
+    if what not in ("net", "smooth", "lines"):
+        raise ValueError(f"export what? {what!r} (net, smooth or lines)")
+    pipe = pipeline or Pipeline()
+    frame = pipe.smooth_frame(session) if what == "smooth" else pipe.net_frame(session)
+    if what == "lines":
+        mesh = lines_polydata(frame.F)
+    elif path.lower().endswith(".vts"):
+        mesh = grid_mesh(frame.F, phi=frame.phi)
+    else:
+        mesh = net_polydata(frame.F, frame.phi)
+    save_mesh(mesh, path)
+    return mesh

@@ -116,6 +116,10 @@ def write_movie(
                 show_frames(scene, si, net, smooth)
                 if i == 0:
                     scene.reset_camera(view)
+                elif kind == "convergence":
+                    # a slow orbit: frames that hold one eps still differ (and GIF encoders
+                    # would merge identical frames, changing the frame count)
+                    plotter.camera.azimuth = plotter.camera.azimuth + 40.0 / count
                 d = distance(net, smooth)
                 if kind == "convergence" and d is not None:
                     text = f"{spec.label}   distance to the smooth surface {d.max():.2e}"

@@ -75,3 +75,15 @@ def test_every_preset_solves(name):
 def test_unknown_preset_lists_the_names():
     with pytest.raises(ValueError, match="amsler"):
         get_preset("klein-bottle")
+
+
+@pytest.mark.parametrize("frames", [2, 5, 6, 7, 48])
+@pytest.mark.parametrize("mode", ["loop", "ping-pong"])
+def test_animation_sweeps_never_repeat_a_frame_and_stay_in_range(frames, mode):
+    from kviewer.core.animation import family_lambdas, sweep
+
+    t = sweep(frames, mode)
+    assert len(t) == frames and np.all(np.diff(t) != 0)
+    assert t.min() >= 0 and t.max() <= 1
+    lam = family_lambdas(3.0, frames, mode)
+    assert np.all((lam >= 1 / 3 - 1e-12) & (lam <= 3 + 1e-12))

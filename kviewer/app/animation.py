@@ -1,0 +1,262 @@
+"""Animations in the window (play / pause, loop or ping-pong, speed) and the exports that
+belong to them: movies with a progress dialog, the convergence study with its plot.
+
+An animation changes the session live, without undo steps (as a drag does): lambda for
+the family, the net's n for the convergence animation; the Baecklund animation sets the
+window's blend parameter. The smooth overlay follows as its worker delivers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PySide6.QtCore import QObject, QThread, QTimer, Signal
+from PySide6.QtWidgets import (
+    QComboBox,
+    QDialog,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QPushButton,
+    QSpinBox,
+    QVBoxLayout,
+)
+
+from ..core.convergence import ConvergenceResult, convergence_study
+from ..core.session import Session
+from ..scene.movie import ANIMATIONS, FrameSpec, animation_frames
+
+__all__ = ["AnimationPanel", "Animator", "ConvergenceDialog"]
+
+
+class AnimationPanel(QGroupBox):
+    """Kind, range, mode, speed; Play/Pause; movie export and the convergence study."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__("Animation", parent)
+        self.kind = QComboBox()
+        self.kind.addItems(ANIMATIONS)
+        self.L = QDoubleSpinBox(decimals=2, minimum=1.05, maximum=20.0, value=3.0, singleStep=0.25)
+        self.L.setToolTip("family: lambda = exp(t) over [1/L, L]")
+        self.mode = QComboBox()
+        self.mode.addItems(["ping-pong", "loop"])
+        self.fps = QSpinBox(minimum=1, maximum=60, value=20)
+        self.seconds = QDoubleSpinBox(decimals=1, minimum=0.5, maximum=120.0, value=4.0)
+        self.k1 = QSpinBox(minimum=0, maximum=12, value=3)
+        self.k2 = QSpinBox(minimum=0, maximum=12, value=7)
+        self.play = QPushButton("Play")
+        self.play.setCheckable(True)
+        self.play.setToolTip("Space")
+        self.movie = QPushButton("Export movie...")
+        self.study = QPushButton("Convergence study...")
+        f = QFormLayout(self)
+        f.addRow("animate", self.kind)
+        f.addRow("family range L", self.L)
+        f.addRow("mode", self.mode)
+        row = QHBoxLayout()
+        row.addWidget(self.fps)
+        row.addWidget(QLabel("fps, sweep"))
+        row.addWidget(self.seconds)
+        row.addWidget(QLabel("s"))
+        f.addRow("speed", row)
+        krow = QHBoxLayout()
+        krow.addWidget(self.k1)
+        krow.addWidget(QLabel("to"))
+        krow.addWidget(self.k2)
+        f.addRow("eps = 2^-k, k", krow)
+        f.addRow(self.play)
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.movie)
+        buttons.addWidget(self.study)
+        f.addRow(buttons)
+
+    def ks(self) -> tuple[int, ...]:
+        lo, hi = sorted((self.k1.value(), self.k2.value()))
+        return tuple(range(lo, hi + 1))
+
+    def frames(self, s: Session) -> list[FrameSpec]:
+        count = max(2, round(self.fps.value() * self.seconds.value()))
+        return animation_frames(
+            s,
+            self.kind.currentText(),
+            count,
+            L=self.L.value(),
+            mode=self.mode.currentText(),
+            ks=self.ks(),
+        )
+
+
+class Animator(QObject):
+    """Steps through the frames of the panel's animation on a timer. A tick whose
+    previous frame is not on screen yet is skipped (frames drop, edits never queue up)."""
+
+    started = Signal()
+    stopped = Signal()
+
+    def __init__(self, window, panel: AnimationPanel) -> None:
+        super().__init__(window)
+        self.window, self.panel = window, panel
+        self.timer = QTimer(self)
+        self.timer.timeout.connect(self._tick)
+        self.specs: list[FrameSpec] = []
+        self.index = 0
+        self.kind = ""
+        panel.play.toggled.connect(self._on_play)
+
+    @property
+    def playing(self) -> bool:
+        return self.timer.isActive()
+
+    def toggle(self) -> None:
+        self.panel.play.toggle()
+
+    def _on_play(self, on: bool) -> None:
+        if on:
+            self.start()
+        else:
+            self.stop()
+
+    def start(self) -> None:
+        s = self.window.model.session
+        self.kind = self.panel.kind.currentText()
+        try:
+            if self.kind == "backlund" and not s.chain:
+                raise ValueError("add a Baecklund step to animate the chain")
+            self.specs = self.panel.frames(s)
+        except ValueError as exc:
+            self.window.show_error(str(exc))
+            self._set_button(False)
+            return
+        self.index = 0
+        self.timer.start(max(1, round(1000 / self.panel.fps.value())))
+        self._set_button(True)
+        self.started.emit()
+        self._tick()
+
+    def stop(self) -> None:
+        if not self.timer.isActive():
+            return
+        self.timer.stop()
+        self._set_button(False)
+        if self.kind == "backlund":
+            self.window.set_morph(None)
+        self.stopped.emit()
+
+    def _set_button(self, on: bool) -> None:
+        self.panel.play.blockSignals(True)
+        self.panel.play.setChecked(on)
+        self.panel.play.setText("Pause" if on else "Play")
+        self.panel.play.blockSignals(False)
+
+    def _tick(self) -> None:
+        w = self.window
+        if w.service.pending["net"]:
+            return  # the last frame is still being computed: drop this tick
+        spec = self.specs[self.index % len(self.specs)]
+        self.index += 1
+        if self.kind == "family":
+            w.model.preview(lam=spec.lam)
+        elif self.kind == "convergence":
+            w.model.preview(n=spec.n)
+        else:
+            w.set_morph(spec.morph)
+
+
+class _StudyThread(QThread):
+    progressed = Signal(float, str)
+    finished_with = Signal(object)
+    failed = Signal(str)
+
+    def __init__(self, s: Session, r: float, ks, parent=None) -> None:
+        super().__init__(parent)
+        self.s, self.r, self.ks = s, r, ks
+
+    def run(self) -> None:
+        s = self.s
+        try:
+            res = convergence_study(
+                s.a0,
+                s.b0,
+                self.r,
+                self.ks,
+                sampling=s.sampling,
+                lam=s.lam,
+                backlund=s.chain,
+                progress=self.progressed.emit,
+            )
+        except (ValueError, RuntimeError) as exc:
+            self.failed.emit(str(exc))
+            return
+        self.finished_with.emit(res)
+
+
+class ConvergenceDialog(QDialog):
+    """Runs the Fig. 3 study off the GUI thread and plots it on log-log axes."""
+
+    def __init__(self, s: Session, ks, parent=None) -> None:
+        super().__init__(parent)
+        from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
+        from matplotlib.figure import Figure
+
+        self.setWindowTitle("Convergence study")
+        self.session, self.ks = s, ks
+        self.result: ConvergenceResult | None = None
+        self.figure = Figure(figsize=(6, 4.2), dpi=100)
+        self.canvas = FigureCanvasQTAgg(self.figure)
+        self.status = QLabel("running...")
+        self.save = QPushButton("Save CSV and PNG...")
+        self.save.setEnabled(False)
+        lay = QVBoxLayout(self)
+        lay.addWidget(self.canvas)
+        lay.addWidget(self.status)
+        lay.addWidget(self.save)
+        self.save.clicked.connect(self._save_dialog)
+        self.thread_ = _StudyThread(s, s.r, ks, self)
+        self.thread_.progressed.connect(lambda f, m: self.status.setText(f"{100 * f:.0f}%  {m}"))
+        self.thread_.finished_with.connect(self._show)
+        self.thread_.failed.connect(lambda m: self.status.setText(f"failed: {m}"))
+        self.thread_.start()
+
+    def _show(self, res: ConvergenceResult) -> None:
+        self.result = res
+        ax = self.figure.add_subplot(111)
+        eps = res.eps
+        ax.loglog(
+            eps,
+            res.err_smooth,
+            "o-",
+            label=f"against the smooth surface: slope {res.slope_smooth:.2f}",
+        )
+        if res.err_finest is not None:
+            ok = np.isfinite(res.err_finest)
+            ax.loglog(
+                eps[ok],
+                res.err_finest[ok],
+                "s--",
+                label=f"against the finest net: slope {res.slope_finest:.2f}",
+            )
+        ax.set_xlabel("eps")
+        ax.set_ylabel("max |F^eps - F|")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        self.figure.tight_layout()
+        self.canvas.draw()
+        self.status.setText(
+            f"slope {res.slope_smooth:.3f} against the smooth surface, "
+            f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s)"
+        )
+        self.save.setEnabled(True)
+
+    def _save_dialog(self) -> None:
+        from PySide6.QtWidgets import QFileDialog
+
+        from ..scene.export import write_convergence
+
+        path, _ = QFileDialog.getSaveFileName(self, "Save convergence data", "convergence", "")
+        if path and self.result is not None:
+            write_convergence(self.result, path.removesuffix(".csv").removesuffix(".png"))
+
+    def done(self, r: int) -> None:  # noqa: D401 - Qt's name
+        self.thread_.wait()
+        super().done(r)
