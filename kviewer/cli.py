@@ -145,7 +145,7 @@ def run_render(argv: list[str]) -> int:
     if min(args.size) < 16 or args.scale < 1:
         raise UserError("--size must be at least 16 x 16 and --scale at least 1")
     _headless()
-    from .scene.export import atomic_path
+    from .core.files import atomic_path
     from .scene.render import render_session
 
     with atomic_path(args.out) as tmp:

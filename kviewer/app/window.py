@@ -30,10 +30,11 @@ from PySide6.QtWidgets import (
 )
 from pyvistaqt import QtInteractor
 
+from ..core.files import atomic_path
 from ..core.pipeline import data_key
 from ..core.presets import PRESETS
 from ..core.session import Session
-from ..scene.export import MESH_FORMATS, atomic_path, export_session_mesh
+from ..scene.export import MESH_FORMATS, export_session_mesh
 from ..scene.movie import Cancelled, write_movie
 from ..scene.render import distance, show_frames
 from ..scene.scene import KScene

@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 from .curves import Curve, curve_from_dict
+from .files import write_atomic
 from .net import SAMPLINGS, check_backlund, check_grid
 from .presets import Preset, get_preset
 
-__all__ = ["COLOR_MODES", "Display", "Session", "write_atomic"]
+__all__ = ["COLOR_MODES", "Display", "Session"]
 
 FORMAT = "kviewer-session"
 VERSION = 1
@@ -168,18 +168,3 @@ class Session:
 
 
 _DISPLAY_FIELDS = {f.name for f in fields(Display)}
-
-
-def write_atomic(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then rename it into place."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".kviewer-", suffix=".part", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

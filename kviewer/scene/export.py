@@ -1,45 +1,24 @@
-"""Writing files atomically: every export goes to a temporary name beside the target
-and is renamed into place only when complete, so a failed or cancelled export leaves no
-broken file behind."""
+"""Mesh and data exports. Every file is written atomically (kviewer.core.files): under a
+temporary name beside the target, renamed into place when complete."""
 
 from __future__ import annotations
 
-import contextlib
 import os
-import tempfile
-from collections.abc import Iterator
 
 import numpy as np
 import pyvista as pv
 
+from ..core.files import atomic_path
 from .meshes import grid_mesh, grid_points, polylines
 
 __all__ = [
     "MESH_FORMATS",
-    "atomic_path",
+    "export_session_mesh",
     "lines_polydata",
     "net_polydata",
     "save_mesh",
     "write_convergence",
 ]
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[str]:
-    """Yield a temporary path with the same extension; rename it to ``path`` on success."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path)) or "."
-    if not os.path.isdir(folder):
-        raise OSError(f"no such folder: {folder}")
-    ext = os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(prefix=".kviewer-", suffix=".part" + ext, dir=folder)
-    os.close(fd)
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")

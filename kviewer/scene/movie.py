@@ -15,9 +15,9 @@ import numpy as np
 import pyvista as pv
 
 from ..core.animation import family_lambdas, stage_parameters, sweep
+from ..core.files import atomic_path
 from ..core.pipeline import Pipeline
 from ..core.session import Session
-from .export import atomic_path
 from .render import distance, show_frames
 from .scene import KScene
 
