@@ -29,7 +29,7 @@ def test_every_preset_round_trips_through_json(tmp_path):
         (lambda d: d.update(n=0), "n must be at least 1"),
         (
             lambda d: d.update(a0={"kind": "formula", "expression": "__import__('os')"}),
-            "not allowed|unknown name",
+            "only calls of numpy functions",
         ),
         (lambda d: d.update(chain=[[100.0, 0.0]]), "eps\\*alpha/2"),
         (lambda d: d["display"].update(color_by="rainbow"), "color_by"),
