@@ -28,6 +28,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.curves import Constant
 from ..core.session import COLOR_MODES, Session
 
 __all__ = ["BacklundPanel", "ControlsPanel", "LogSlider"]
@@ -91,20 +92,31 @@ class ControlsPanel(QWidget):
         self.sampling.addItems(["midpoint", "vertex"])
         self.sampling.setToolTip("midpoint: a0((i + 1/2) eps), O(eps^2); vertex: a0(i eps), O(eps)")
         self.lam = LogSlider(0.1, 10.0)
-        self.amsler = QDoubleSpinBox(
-            decimals=3, minimum=0.01, maximum=math.pi - 0.01, singleStep=0.05
-        )
+        self.amsler = QSlider(Qt.Horizontal)
+        self.amsler.setRange(1, 313)  # the angle in hundredths of a radian, in (0, pi)
+        self.amsler.setToolTip("the angle between the two straight asymptotic lines")
+        self.amsler_value = QLabel()
         self.amsler_label = QLabel("Amsler angle")
+        self.k = QSpinBox(minimum=-4, maximum=13)
+        self.k.setPrefix("k = ")
+        self.k.setToolTip("set eps = 2^-k (n = r 2^k)")
         geo = QGroupBox("Domain and net")
         f = QFormLayout(geo)
         f.addRow("r", self.r)
         row = QHBoxLayout()
         row.addWidget(self.n)
-        row.addWidget(self.eps)
+        row.addWidget(self.k)
         f.addRow("n", row)
+        f.addRow("", self.eps)
         f.addRow("sampling", self.sampling)
         f.addRow("lambda", self.lam)
-        f.addRow(self.amsler_label, self.amsler)
+        arow = QHBoxLayout()
+        arow.setContentsMargins(0, 0, 0, 0)
+        arow.addWidget(self.amsler, 1)
+        arow.addWidget(self.amsler_value)
+        self.amsler_row = QWidget()
+        self.amsler_row.setLayout(arow)
+        f.addRow(self.amsler_label, self.amsler_row)
 
         self.show_net = QCheckBox("net")
         self.show_lines = QCheckBox("asymptotic lines")
@@ -141,6 +153,7 @@ class ControlsPanel(QWidget):
         )
         self.lam.valueChanged.connect(lambda v: e("Lambda", "lam", {"lam": v}))
         self.amsler.valueChanged.connect(self._amsler)
+        self.k.editingFinished.connect(self._k)
         self.show_net.toggled.connect(lambda v: e("Show net", None, {"show_net": v}))
         self.show_lines.toggled.connect(lambda v: e("Show lines", None, {"show_lines": v}))
         self.show_smooth.toggled.connect(
@@ -155,15 +168,19 @@ class ControlsPanel(QWidget):
         self.show_axes.toggled.connect(lambda v: e("Axes", None, {"show_axes": v}))
         self.reset.clicked.connect(self.resetCamera)
 
-    def _amsler(self, v: float) -> None:
-        from ..core.curves import Constant
+    def _amsler(self, v: int) -> None:
+        self.amsler_value.setText(f"{v / 100:.2f}")
+        self.edited.emit("Amsler angle", "amsler", {"b0": Constant(v / 100)})
 
-        self.edited.emit("Amsler angle", "amsler", {"b0": Constant(float(v))})
+    def _k(self) -> None:
+        n = self.r.value() * 2.0 ** self.k.value()
+        self.edited.emit("Resolution k", None, {"n": max(1, int(round(n)))})
 
     def show(self, s: Session) -> None:  # noqa: A003 - shows a session, not the widget
         widgets = [
             self.r,
             self.n,
+            self.k,
             self.sampling,
             self.lam,
             self.amsler,
@@ -181,13 +198,15 @@ class ControlsPanel(QWidget):
             self.r.setValue(s.r)
             self.n.setValue(s.n)
             self.eps.setText(f"eps = {s.eps:.4g}")
+            self.k.setValue(round(math.log2(s.n / s.r)))
             self.sampling.setCurrentText(s.sampling)
             self.lam.setValue(s.lam)
             amsler = s.preset == "amsler" and s.b0.kind == "constant"
-            self.amsler.setVisible(amsler)
+            self.amsler_row.setVisible(amsler)
             self.amsler_label.setVisible(amsler)
             if amsler:
-                self.amsler.setValue(s.b0.value)
+                self.amsler.setValue(round(s.b0.value * 100))
+                self.amsler_value.setText(f"{s.b0.value:.2f}")
             self.show_net.setChecked(d.show_net)
             self.show_lines.setChecked(d.show_lines)
             self.show_smooth.setChecked(d.show_smooth)

@@ -58,6 +58,13 @@ def test_dragging_a_knot_with_the_mouse_moves_the_surface(window, qtbot):
     assert "solve" in window.status_time.text()
 
 
+def test_resolution_by_k(window, qtbot):
+    window.controls.k.setValue(4)  # eps = 2^-4 on r = 4: n = 64
+    window.controls.k.editingFinished.emit()
+    wait_current(qtbot, window)
+    assert window.model.session.n == 64 and window.net_frame.n == 64
+
+
 def test_resolution_and_sampling(window, qtbot):
     window.controls.n.setValue(64)
     window.controls.n.editingFinished.emit()
@@ -199,10 +206,14 @@ def test_presets_menu_loads_amsler_with_its_lines(window, qtbot):
     window.load_preset("amsler")
     wait_current(qtbot, window)
     assert window.scene.is_visible("highlight")
-    assert window.controls.amsler.isVisible()
-    window.controls.amsler.setValue(0.9)
+    assert window.controls.amsler_row.isVisible()
+    window.controls.amsler.setValue(90)  # the slider, in hundredths of a radian
     wait_current(qtbot, window)
     assert window.model.session.b0.value == pytest.approx(0.9)
+    F = window.net_frame.F
+    e1, e2 = F[1, 0] - F[0, 0], F[0, 1] - F[0, 0]
+    angle = np.arccos(np.dot(e1, e2) / np.linalg.norm(e1) / np.linalg.norm(e2))
+    assert angle == pytest.approx(0.9, abs=0.02)  # the angle between the two lines
 
 
 def rss_mib():
