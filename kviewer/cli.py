@@ -124,11 +124,16 @@ def render_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", nargs=2, type=int, default=(1200, 900), metavar=("W", "H"))
     p.add_argument("--scale", type=int, default=1, help="multiply the size (for print)")
     p.add_argument("--transparent", action="store_true", help="transparent background")
+    session_overrides(p)
+    return p
+
+
+def session_overrides(p: argparse.ArgumentParser) -> None:
+    """Options that override the session's lambda, n, r and sampling."""
     p.add_argument("--lam", type=float, help="spectral parameter lambda")
     p.add_argument("--n", type=int, help="cells a side")
     p.add_argument("--r", type=float, help="domain [0, r]^2")
     p.add_argument("--sampling", choices=("midpoint", "vertex"))
-    return p
 
 
 def _headless() -> None:

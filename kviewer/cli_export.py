@@ -9,7 +9,7 @@ import argparse
 import sys
 import time
 
-from .cli import UserError, _headless, _session_args, load_session
+from .cli import UserError, _headless, _session_args, load_session, session_overrides
 
 __all__ = ["COMMANDS"]
 
@@ -35,13 +35,6 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--lam", type=float, help="spectral parameter lambda")
-    p.add_argument("--n", type=int, help="cells a side")
-    p.add_argument("--r", type=float, help="domain [0, r]^2")
-    p.add_argument("--sampling", choices=("midpoint", "vertex"))
-
-
 def movie_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="kviewer movie", description="Write an MP4 or GIF of an animation."
@@ -62,7 +55,7 @@ def movie_parser() -> argparse.ArgumentParser:
         metavar=("K1", "K2"),
         help="convergence: eps = 2^-k for k = K1..K2",
     )
-    _common(p)
+    session_overrides(p)
     return p
 
 
@@ -113,7 +106,7 @@ def export_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--stage", type=int, help="stage of the Baecklund chain (default: the session's)"
     )
-    _common(p)
+    session_overrides(p)
     return p
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import os
 import time
 
-import numpy as np
 from PySide6.QtCore import QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
@@ -31,6 +30,7 @@ from PySide6.QtWidgets import (
 from pyvistaqt import QtInteractor
 
 from ..core.files import atomic_path
+from ..core.net import sample_points
 from ..core.pipeline import data_key
 from ..core.presets import PRESETS
 from ..core.session import Session
@@ -224,16 +224,11 @@ class MainWindow(QMainWindow):
     def _refresh_widgets(self, s: Session) -> None:
         for editor, curve in ((self.editor_a, s.a0), (self.editor_b, s.b0)):
             if editor.graph._drag is None:  # the dragged graph already shows its curve
-                editor.set_curve(curve, s.r, self._samples(s))
+                editor.set_curve(curve, s.r, sample_points(s.r, s.n, s.sampling))
         self.controls.show(s)
         self.backlund.show(s)
         title = os.path.basename(self.path) if self.path else (s.preset or "untitled")
         self.setWindowTitle(f"kviewer - {title}")
-
-    @staticmethod
-    def _samples(s: Session) -> np.ndarray:
-        t = (np.arange(s.n) + (0.5 if s.sampling == "midpoint" else 0.0)) * s.eps
-        return t
 
     def _on_session_change(self, old: Session, new: Session) -> None:
         self.status_message.clear()

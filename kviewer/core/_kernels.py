@@ -197,3 +197,13 @@ def sym_many(psi, lam, out):
     """Sym formula for an array of frames: psi complex (N, 4), out float (N, 3)."""
     for k in range(psi.shape[0]):
         _sym(psi[k, 0], psi[k, 1], psi[k, 2], psi[k, 3], lam, out[k])
+
+
+@njit(**_OPTS)
+def apply_many(P, Q, dP, dQ, psi, out):
+    """(M, dM/dlam) applied to frames, element by element: P, Q, dP, dQ complex (N,),
+    psi and out complex (N, 4)."""
+    for k in range(psi.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = _apply(
+            P[k], Q[k], dP[k], dQ[k], psi[k, 0], psi[k, 1], psi[k, 2], psi[k, 3]
+        )

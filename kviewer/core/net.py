@@ -31,6 +31,7 @@ __all__ = [
     "check_grid",
     "iter_surface_rows",
     "sample_goursat",
+    "sample_points",
     "solve_net",
 ]
 
@@ -105,6 +106,13 @@ def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[flo
     return chain
 
 
+def sample_points(r: float, n: int, sampling: str = "midpoint") -> np.ndarray:
+    """Where the net samples a0 and b0: (i + 1/2) eps (midpoint) or i eps (vertex), i < n."""
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+    return (np.arange(n) + (0.5 if sampling == "midpoint" else 0.0)) * (r / n)
+
+
 def sample_goursat(
     a0: CurveLike, b0: CurveLike, r: float, n: int, sampling: str = "midpoint"
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -117,10 +125,7 @@ def sample_goursat(
     -------
     a_row, b_col : float arrays of shape (n,).
     """
-    if sampling not in SAMPLINGS:
-        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
-    eps = r / n
-    t = (np.arange(n) + (0.5 if sampling == "midpoint" else 0.0)) * eps
+    t = sample_points(r, n, sampling)
     a_row = np.asarray(as_curve(a0)(t), dtype=float)
     b_col = np.asarray(as_curve(b0)(t), dtype=float)
     for name, v in (("a0", a_row), ("b0", b_col)):

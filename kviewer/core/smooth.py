@@ -161,18 +161,17 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
     return out
 
 
-def _su2_apply(P, Q, dP, dQ, psi):
-    """Like the kernels' _apply, on arrays; psi (..., 4) complex."""
-    p, q, dp, dq = psi[..., 0], psi[..., 1], psi[..., 2], psi[..., 3]
-    return np.stack(
-        [
-            P * p - Q.conj() * q,
-            Q * p + P.conj() * q,
-            dP * p - dQ.conj() * q + P * dp - Q.conj() * dq,
-            dQ * p + dP.conj() * q + Q * dp + P.conj() * dq,
-        ],
-        axis=-1,
-    )
+def _su2_apply(P, Q, dP, dQ, psi: np.ndarray) -> np.ndarray:
+    """The kernels' SU(2) product rule on arrays: psi (..., 4), P.. broadcast to psi[..., 0]."""
+    shape = psi.shape
+    flat = np.ascontiguousarray(psi.reshape(-1, 4))
+    args = [
+        np.ascontiguousarray(np.broadcast_to(v, shape[:-1]).ravel()).astype(np.complex128)
+        for v in (P, Q, dP, dQ)
+    ]
+    out = np.empty_like(flat)
+    K.apply_many(*args, flat, out)
+    return out.reshape(shape)
 
 
 def _sym(psi: np.ndarray, lam: float) -> np.ndarray:
@@ -244,15 +243,15 @@ class SmoothSolution:
 
         psi = _march(self.y, bottom, along_y)  # (Ey, N1, Nx, 4)
         psi = psi.reshape(Ey * N1, Ex * N1, 4).transpose(1, 0, 2)
-        for k in range(stage):
+        for k in range(stage):  # W Phi with W from DBack, normalised into SU(2)
             alpha = self.chain[k][0]
             s2 = alpha**2 + lam**2
             t = np.exp(1j * self.theta[k])
             psi = _su2_apply(
                 alpha * t / np.sqrt(s2),
-                -1j * lam / np.sqrt(s2) + 0 * t,
+                -1j * lam / np.sqrt(s2),
                 -alpha * lam * t / s2**1.5,
-                -1j * alpha**2 / s2**1.5 + 0 * t,
+                -1j * alpha**2 / s2**1.5,
                 psi,
             )
         return psi
@@ -280,10 +279,6 @@ class SmoothSolution:
     def surface(self, n: int, lam: float = 1.0, stage: int = -1) -> np.ndarray:
         """F_lambda at the vertices (i r/n, j r/n): float (n + 1, n + 1, 3)."""
         return self.on_grid(self.surface_nodes(lam, stage), n)
-
-    def phi_nodes(self, stage: int = -1) -> np.ndarray:
-        """phi = b of the stage at the nodes (the smooth b is phi itself)."""
-        return self.b[stage]
 
 
 def solve_smooth(
