@@ -3,9 +3,9 @@ server; ``make bench`` runs it under Xvfb).
 
 A knot of a0 is moved programmatically, as a drag would move it, and the time until the
 window has rendered the net of exactly that edit is taken; once during a drag (preview
-resolution) and once for finished edits at n = 256 (the smooth reference, computed in
-its own worker, is excluded). Prints median and 90th percentile in milliseconds, with the
-solve time alone and the time of one render alone.
+resolution) and once for finished edits at n = 256 with the smooth overlay off (so the
+smooth reference, otherwise computed in its own worker, is excluded). Prints median and
+90th percentile in milliseconds, with the solve time alone and the time of one render.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> None:
     lat_p, solve_p = measure(lambda k: w.model.preview(a0=knot(k)), preview)
     w.model.end_drag("bench")
     wait(w.is_current)
-    w.model.apply("n", n=256)
+    w.model.apply("n", n=256, show_smooth=False)  # the smooth reference excluded
     wait(w.is_current)
     lat_f, solve_f = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)
     t = time.perf_counter()

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 from PySide6.QtCore import QPointF, QRectF, Qt, Signal
-from PySide6.QtGui import QAction, QColor, QFont, QPainter, QPainterPath, QPen
+from PySide6.QtGui import QAction, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import (
     QComboBox,
     QHBoxLayout,
@@ -95,6 +95,14 @@ class CurveGraph(QWidget):
             R.left() + x / self.r * R.width(), R.bottom() - (y - lo) / (hi - lo) * R.height()
         )
 
+    def _px(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised to_px: pixel coordinates of arrays of data points."""
+        R = self._plot_rect()
+        lo, hi = self._yrange
+        px = R.left() + np.asarray(x) / self.r * R.width()
+        py = R.bottom() - (np.asarray(y) - lo) / (hi - lo) * R.height()
+        return px, np.clip(py, -1e4, 1e4)
+
     def to_data(self, p: QPointF) -> tuple[float, float]:
         R = self._plot_rect()
         lo, hi = self._yrange
@@ -152,11 +160,9 @@ class CurveGraph(QWidget):
         p.drawText(QRectF(R.left() + 6, R.top() + 2, 120, 16), Qt.AlignLeft, self.label)
         p.setClipRect(R)
         x = np.linspace(0, self.r, max(200, int(R.width())))
-        y = self.curve(x)
+        px, py = self._px(x, self.curve(x))
         path = QPainterPath()
-        for k, (xx, yy) in enumerate(zip(x, y)):
-            q = self.to_px(xx, yy)
-            path.moveTo(q) if k == 0 else path.lineTo(q)
+        path.addPolygon(QPolygonF([QPointF(a, b) for a, b in zip(px, py) if np.isfinite(b)]))
         p.setPen(QPen(QColor("#1d3557"), 1.6))
         p.drawPath(path)
         if self.samples.size:
@@ -165,8 +171,8 @@ class CurveGraph(QWidget):
             dense = self.samples.size > R.width() / 6
             p.setBrush(QColor(214, 40, 40, 110 if dense else 170))
             rad = 1.6 if dense else 2.6
-            for xx, yy in zip(self.samples, self.curve(self.samples)):
-                p.drawEllipse(self.to_px(xx, yy), rad, rad)
+            for a, b in zip(*self._px(self.samples, self.curve(self.samples))):
+                p.drawEllipse(QPointF(a, b), rad, rad)
         if isinstance(self.curve, Spline):
             for k, (xx, yy) in enumerate(zip(self.curve.x, self.curve.y)):
                 sel = k == self.selected
@@ -318,7 +324,10 @@ class CurveEditor(QWidget):
         return self._curve
 
     def set_curve(self, curve: Curve, r: float, samples: np.ndarray) -> None:
-        """Show a curve from the model (no signal goes back)."""
+        """Show a curve from the model (no signal goes back); nothing to do if unchanged."""
+        g = self.graph
+        if curve == self._curve and r == g.r and np.array_equal(samples, g.samples):
+            return
         self._updating = True
         try:
             self._curve = curve

@@ -3,8 +3,10 @@
 Data flow: widgets -> SessionModel (validated, undoable) -> ``_on_session_change`` ->
 SolveService (worker threads) -> ``_on_net_ready`` / ``_on_smooth_ready`` -> KScene,
 updated in place. While a knot is dragged, the net is re-solved at the preview
-resolution at most every THROTTLE_MS; when the drag ends, at full resolution, and the
-smooth reference is recomputed in its own worker.
+resolution, throttled on the leading edge: an edit is solved at once when no preview is
+in flight, otherwise the latest edit is solved as soon as the one in flight is shown
+(so the rate follows the machine and edits never queue up). When the drag ends the net
+is solved at full resolution, and the smooth reference is recomputed in its own worker.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import os
 import time
 
-from PySide6.QtCore import QSettings, Qt, QTimer, Signal
+from PySide6.QtCore import QSettings, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QApplication,
@@ -47,7 +49,6 @@ from .workers import SolveService
 __all__ = ["MainWindow", "PREVIEW_N"]
 
 PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
-THROTTLE_MS = 15
 MAX_RECENT = 8
 _NET_FIELDS = ("a0", "b0", "r", "n", "sampling", "chain", "lam", "stage")
 _SMOOTH_FIELDS = ("a0", "b0", "r", "n", "chain", "lam", "stage")
@@ -94,8 +95,8 @@ class MainWindow(QMainWindow):
         self.service.netReady.connect(self._on_net_ready)
         self.service.smoothReady.connect(self._on_smooth_ready)
         self.service.failed.connect(self.show_error)
-        self._throttle = QTimer(self, singleShot=True, interval=THROTTLE_MS)
-        self._throttle.timeout.connect(self._solve_preview)
+        self._preview_dirty = False  # an edit came while a preview was in flight
+        self._smooth_requested: tuple | None = None  # the smooth frame asked for last
 
         self.model.changed.connect(self._on_session_change)
         self.model.error.connect(self.show_error)
@@ -234,21 +235,37 @@ class MainWindow(QMainWindow):
         self.status_message.clear()
         self._refresh_widgets(new)
         if self.model.dragging:
-            if not self._throttle.isActive():
-                self._throttle.start()
+            if self.service.pending["net"]:
+                self._preview_dirty = True
+            else:
+                self._solve_preview()
             return
         self._drag_frames.clear()
-        if _changed(old, new, _NET_FIELDS) or _changed(old, new, _SMOOTH_FIELDS):
-            self._request_full(
-                new, smooth=_changed(old, new, _SMOOTH_FIELDS) or self.smooth_frame is None
-            )
+        self._request_smooth_if_needed(new)
+        if _changed(old, new, _NET_FIELDS):
+            self.service.request_net(new, morph=self.morph)  # shown when it arrives
         else:
-            self._show()  # display options only
+            self._show()  # display options only: at once
 
-    def _request_full(self, s: Session, smooth: bool = True) -> None:
-        self.service.request_net(s, morph=self.morph)
-        if smooth:
+    @staticmethod
+    def _needs_smooth(s: Session) -> bool:
+        """The smooth surface is computed only while it is shown or colours the net."""
+        return s.display.show_smooth or s.display.color_by == "distance"
+
+    def _smooth_key(self, s: Session) -> tuple:
+        stage = s.shown_stage if self.morph is None else float(self.morph)
+        return (data_key(s), s.n, s.lam, stage)
+
+    def _request_smooth_if_needed(self, s: Session) -> None:
+        f = self.smooth_frame
+        have = f is not None and (f.data, f.n, f.lam, f.stage) == self._smooth_key(s)
+        if self._needs_smooth(s) and not have and self._smooth_requested != self._smooth_key(s):
+            self._smooth_requested = self._smooth_key(s)
             self.service.request_smooth(s, morph=self.morph)
+
+    def _request_full(self, s: Session) -> None:
+        self.service.request_net(s, morph=self.morph)
+        self._request_smooth_if_needed(s)
 
     def set_morph(self, u: float | None) -> None:
         """Show the blend of the chain's stages at u in [0, R] (None: the session's stage)."""
@@ -257,6 +274,7 @@ class MainWindow(QMainWindow):
 
     def _solve_preview(self) -> None:
         s = self.model.session
+        self._preview_dirty = False
         self.service.request_net(s, min(s.n, PREVIEW_N))
 
     def _on_net_ready(self, frame) -> None:
@@ -264,6 +282,8 @@ class MainWindow(QMainWindow):
         if self.model.dragging:
             self._drag_frames.append(time.perf_counter())
         self._show()
+        if self._preview_dirty and self.model.dragging:
+            self._solve_preview()
 
     def _on_smooth_ready(self, frame) -> None:
         self.smooth_frame = frame
@@ -291,7 +311,7 @@ class MainWindow(QMainWindow):
         now = (data_key(s), s.n, s.lam, stage, s.sampling)
         if net is None or (net.data, net.n, net.lam, net.stage, net.sampling) != now:
             return False
-        if s.display.show_smooth or s.display.color_by == "distance":
+        if self._needs_smooth(s):
             return net.matches(self.smooth_frame)
         return True
 
@@ -307,9 +327,13 @@ class MainWindow(QMainWindow):
             f"{len(recent)} fps" if self.model.dragging and len(recent) > 1 else ""
         )
         d = distance(f, self.smooth_frame)
-        self.status_error_dist.setText(
-            f"max |F^eps - F| = {d.max():.3e}" if d is not None else "max |F^eps - F| = ..."
-        )
+        if d is not None:
+            text = f"max |F^eps - F| = {d.max():.3e}"
+        elif self._needs_smooth(self.model.session):
+            text = "max |F^eps - F| = ..."
+        else:
+            text = "smooth surface off"
+        self.status_error_dist.setText(text)
 
     def max_distance(self) -> float | None:
         d = distance(self.net_frame, self.smooth_frame) if self.net_frame is not None else None
@@ -479,7 +503,6 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event) -> None:  # noqa: N802
         self.animator.stop()
         self.settings.setValue("geometry", self.saveGeometry())
-        self._throttle.stop()
         self.service.shutdown()
         self.plotter.close()
         super().closeEvent(event)

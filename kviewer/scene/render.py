@@ -27,10 +27,11 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
     scene.set_visible("net", d.show_net)
     for name in ("x_lines", "y_lines"):
         scene.set_visible(name, d.show_net and d.show_lines)
-    if smooth is not None:
-        scene.update_smooth(smooth.F, d.smooth_opacity)
     # a smooth surface of other data (stale during a drag) is hidden, not shown wrong
-    scene.set_visible("smooth", d.show_smooth and smooth is not None and smooth.data == net.data)
+    show = d.show_smooth and smooth is not None and smooth.data == net.data
+    if show:
+        scene.update_smooth(smooth.F, d.smooth_opacity)
+    scene.set_visible("smooth", show)
     scene.update_segments(net.F_prev if d.show_segments else None, net.F)
     scene.update_highlight(net.F if s.preset == "amsler" else None)
     scene.show_axes(d.show_axes)
