@@ -394,10 +394,16 @@ class MainWindow(QMainWindow):
 
     def _screenshot_dialog(self) -> None:
         path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "kviewer.png", "PNG (*.png)")
-        if path:
-            scale, ok = QInputDialog.getInt(self, "Screenshot", "scale (x window size)", 1, 1, 8)
-            if ok:
-                self.export_screenshot(path, scale=scale)
+        if not path:
+            return
+        scale, ok = QInputDialog.getInt(self, "Screenshot", "scale (x view size)", 1, 1, 8)
+        if not ok:
+            return
+        bg, ok = QInputDialog.getItem(
+            self, "Screenshot", "background", ["opaque", "transparent"], 0, False
+        )
+        if ok:
+            self.export_screenshot(path, scale=scale, transparent=bg == "transparent")
 
     def export_screenshot(self, path: str, scale: int = 1, transparent: bool = False) -> bool:
         """PNG of the 3D view at its size times ``scale``, written atomically."""
