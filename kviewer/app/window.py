@@ -63,7 +63,6 @@ class MainWindow(QMainWindow):
     smooth surface if it is asked for, of the current session."""
 
     surfaceShown = Signal()
-    frameShown = Signal()
     errorShown = Signal(str)
 
     def __init__(self, session: Session | None = None) -> None:
@@ -288,6 +287,7 @@ class MainWindow(QMainWindow):
     def _on_smooth_ready(self, frame) -> None:
         self.smooth_frame = frame
         self._show()
+        self._request_smooth_if_needed(self.model.session)  # if the session moved on
 
     def _show(self) -> None:
         if self.net_frame is None:
@@ -299,7 +299,6 @@ class MainWindow(QMainWindow):
             self._shown_once = True
         self.plotter.render()
         self._update_status()
-        self.frameShown.emit()
         if self.is_current():
             self.surfaceShown.emit()
 

@@ -45,6 +45,7 @@ class KScene:
         self.actors: dict[str, pv.Actor] = {}
         self.color_by = "phi"
         self._axes = False
+        self._luts: dict[str, pv.LookupTable] = {}
         self._camera_set = False
 
     # --- generic in-place update ---------------------------------------------------
@@ -122,7 +123,10 @@ class KScene:
         else:
             mapper.scalar_visibility = True
             mesh.set_active_scalars(mode)
-            mapper.lookup_table = pv.LookupTable(CMAPS[mode])
+            if mode not in self._luts:
+                self._luts[mode] = pv.LookupTable(CMAPS[mode])
+            if mapper.lookup_table is not self._luts[mode]:
+                mapper.lookup_table = self._luts[mode]
             hi = float(np.max(mesh.point_data[mode])) if mode == "distance" else np.pi
             mapper.scalar_range = (0.0, hi if hi > 0 else 1.0)
             mapper.SetScalarModeToUsePointFieldData()
