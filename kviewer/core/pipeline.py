@@ -75,7 +75,7 @@ class Pipeline:
 
     def __init__(self) -> None:
         self._net: tuple[object, KNet] | None = None
-        self._smooth: tuple[object, SmoothSolution] | None = None
+        self._smooth: tuple[object, SmoothSolution, tuple] | None = None
         self._smooth_grid: tuple[object, SmoothFrame] | None = None
 
     def net(self, s: Session, n: int | None = None) -> KNet:
@@ -120,13 +120,30 @@ class Pipeline:
         )
 
     def smooth(self, s: Session, lam_range=(1.0,)) -> SmoothSolution:
+        """The smooth solution (cached). Its elements are sized for ``lam_range``; a
+        solution sized for other lambdas is kept as long as its frames converge."""
         key = _smooth_key(s)
         if self._smooth is None or self._smooth[0] != key:
             self._smooth = (
                 key,
                 solve_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range),
+                tuple(lam_range),
             )
         return self._smooth[1]
+
+    def _smooth_nodes(
+        self, s: Session, lam: float, stage: int
+    ) -> tuple[SmoothSolution, np.ndarray]:
+        sol = self.smooth(s, lam_range=(lam, 1.0))
+        try:
+            return sol, sol.surface_nodes(lam, stage)
+        except RuntimeError:
+            if lam in self._smooth[2]:
+                raise
+            # elements too long for this lambda: re-solve with elements sized for it
+            self._smooth = None
+            sol = self.smooth(s, lam_range=(lam, 1.0))
+            return sol, sol.surface_nodes(lam, stage)
 
     def smooth_frame(
         self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
@@ -139,20 +156,21 @@ class Pipeline:
         stage = s.shown_stage if morph is None else float(morph)
         key = (_smooth_key(s), n, lam, stage)
         if self._smooth_grid is None or self._smooth_grid[0] != key:
-            sol = self.smooth(s, lam_range=(lam, 1.0))
 
             def at(k):
-                return sol.on_grid(sol.surface_nodes(lam, k), n)
+                sol, nodes = self._smooth_nodes(s, lam, k)
+                return sol.on_grid(nodes, n)
 
             if morph is None:
                 F = at(stage)
                 Fp = at(stage - 1) if stage > 0 else None
-                phi = sol.on_grid(sol.b[stage], n)
+                b = self.smooth(s).b[stage]
             else:
                 k, w = _blend(stage, len(s.chain))
                 Fp, F1 = at(k), at(k + 1)
                 F = (1 - w) * Fp + w * F1
-                phi = sol.on_grid((1 - w) * sol.b[k] + w * sol.b[k + 1], n)
+                b = (1 - w) * self.smooth(s).b[k] + w * self.smooth(s).b[k + 1]
+            phi = self.smooth(s).on_grid(b, n)  # the smooth b is phi itself
             ms = (time.perf_counter() - t) * 1e3
             self._smooth_grid = (key, SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s)))
         return self._smooth_grid[1]

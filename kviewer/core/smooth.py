@@ -144,7 +144,6 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
     for e in range(E):
         Y = np.broadcast_to(start, (N1,) + start.shape).copy()
         Sh = axis.S * (axis.h[e] / 2)
-        scale = tol * max(1.0, float(np.abs(np.asarray(start).view(real)).max()))
         for _ in range(200):
             f = np.ascontiguousarray(rhs(e, Y)).reshape(N1, -1)
             # a real matrix on the real view: one dgemm instead of a complex product
@@ -152,7 +151,9 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
             Ynew = start + Sf.view(f.dtype).reshape(Y.shape)
             change = float(np.abs((Ynew - Y).view(real)).max())
             Y = Ynew
-            if change <= scale:
+            # relative to the solution's size on the element (the lambda-derivative of the
+            # frame grows like y / lam^2), so that rounding alone cannot stall the test
+            if change <= tol * max(1.0, float(np.abs(Y.view(real)).max())):
                 break
         else:
             raise RuntimeError("smooth solver: Picard iteration did not converge on an element")

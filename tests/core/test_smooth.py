@@ -59,3 +59,15 @@ def test_associated_family_edge_speeds():
     # |F_x| = lam, |F_y| = 1/lam along the associated family
     np.testing.assert_allclose(np.linalg.norm(np.diff(F, axis=0), axis=-1) / e, 0.5, rtol=1e-4)
     np.testing.assert_allclose(np.linalg.norm(np.diff(F, axis=1), axis=-1) / e, 2.0, rtol=1e-4)
+
+
+def test_pipeline_resizes_the_smooth_elements_for_far_lambdas():
+    from kviewer.core.pipeline import Pipeline
+    from kviewer.core.session import Session
+
+    s = Session.from_preset("generic").replace(n=32)
+    pipe = Pipeline()
+    pipe.smooth_frame(s)  # elements sized for lambda = 1
+    far = pipe.smooth_frame(s, lam=0.02)  # Picard on those elements would not converge
+    direct = solve_smooth(s.a0, s.b0, s.r, lam_range=(0.02,)).surface(32, 0.02)
+    assert np.abs(far.F - direct).max() < 1e-9
