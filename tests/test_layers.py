@@ -18,3 +18,10 @@ def test_core_imports_no_qt_and_no_vtk():
         if m.split(".")[0] in {"PySide6", "pyvista", "pyvistaqt", "vtk", "vtkmodules", "qtpy"}
     }
     assert not bad, bad
+
+
+def test_scene_imports_no_qt():
+    mods = imported_after("import kviewer.scene, kviewer.scene.movie, kviewer.scene.export")
+    bad = {m for m in mods if m.split(".")[0] in {"PySide6", "pyvistaqt", "qtpy", "PyQt5", "PyQt6"}}
+    assert not bad, bad
+    assert "pyvista" in mods  # and it is the layer that uses pyvista
