@@ -16,13 +16,14 @@ from kviewer.core.session import Session
 from kviewer.scene.movie import Cancelled, write_movie
 
 
-def run(*args):
-    return main([str(a) for a in args])
+def run(command: str, out) -> int:
+    """``kviewer COMMAND --out OUT``, the command written as on a shell."""
+    return main(command.split() + ["--out", str(out)])
 
 
 def test_render_gives_a_picture_whose_3d_area_is_not_blank(tmp_path):
     out = tmp_path / "dini.png"
-    assert run("render", "--preset", "dini", "--out", out, "--size", 400, 300) == 0
+    assert run("render --preset dini --size 400 300", out) == 0
     img = iio.imread(out)
     assert img.shape[:2] == (300, 400)
     centre = img[100:200, 130:270, :3].astype(float)
@@ -32,22 +33,7 @@ def test_render_gives_a_picture_whose_3d_area_is_not_blank(tmp_path):
 
 def test_render_with_lambda_and_transparent_background(tmp_path):
     out = tmp_path / "t.png"
-    assert (
-        run(
-            "render",
-            "--preset",
-            "pseudosphere",
-            "--lam",
-            1.6,
-            "--transparent",
-            "--out",
-            out,
-            "--size",
-            200,
-            160,
-        )
-        == 0
-    )
+    assert run("render --preset pseudosphere --lam 1.6 --transparent --size 200 160", out) == 0
     img = iio.imread(out)
     assert img.shape[2] == 4 and img[0, 0, 3] == 0  # corner transparent
 
@@ -55,27 +41,8 @@ def test_render_with_lambda_and_transparent_background(tmp_path):
 @pytest.mark.parametrize("ext,fps,seconds", [("gif", 5, 1.2), ("mp4", 8, 1.0)])
 def test_a_movie_has_exactly_the_requested_frames(tmp_path, ext, fps, seconds):
     out = tmp_path / f"family.{ext}"
-    assert (
-        run(
-            "movie",
-            "--preset",
-            "dini",
-            "--animate",
-            "family",
-            "--out",
-            out,
-            "--fps",
-            fps,
-            "--seconds",
-            seconds,
-            "--size",
-            320,
-            240,
-            "--n",
-            32,
-        )
-        == 0
-    )
+    cmd = f"movie --preset dini --animate family --fps {fps} --seconds {seconds}"
+    assert run(cmd + " --size 320 240 --n 32", out) == 0
     frames = list(iio.imiter(out))
     assert len(frames) == round(fps * seconds)
     # the surface moves from frame to frame
@@ -84,52 +51,12 @@ def test_a_movie_has_exactly_the_requested_frames(tmp_path, ext, fps, seconds):
 
 def test_backlund_and_convergence_movies(tmp_path):
     out = tmp_path / "b.gif"
-    assert (
-        run(
-            "movie",
-            "--preset",
-            "vacuum",
-            "--animate",
-            "backlund",
-            "--out",
-            out,
-            "--fps",
-            4,
-            "--seconds",
-            1,
-            "--size",
-            200,
-            160,
-            "--n",
-            24,
-        )
-        == 0
-    )
+    small = " --fps 4 --seconds 1 --size 200 160"
+    assert run("movie --preset vacuum --animate backlund --n 24" + small, out) == 0
     assert len(list(iio.imiter(out))) == 4
     out = tmp_path / "c.gif"
-    assert (
-        run(
-            "movie",
-            "--preset",
-            "amsler",
-            "--animate",
-            "convergence",
-            "--k",
-            2,
-            4,
-            "--out",
-            out,
-            "--fps",
-            3,
-            "--seconds",
-            1,
-            "--size",
-            200,
-            160,
-        )
-        == 0
-    )
-    assert len(list(iio.imiter(out))) == 3
+    assert run("movie --preset amsler --animate convergence --k 2 4" + small, out) == 0
+    assert len(list(iio.imiter(out))) == 4
 
 
 def test_a_cancelled_movie_leaves_no_file(tmp_path):
@@ -156,7 +83,7 @@ def test_a_cancelled_movie_leaves_no_file(tmp_path):
 @pytest.mark.parametrize("ext", ["vtp", "vts", "ply", "obj", "stl", "gltf"])
 def test_each_mesh_format_loads_back_with_its_points(tmp_path, ext):
     out = tmp_path / f"net.{ext}"
-    assert run("export", "--preset", "dini", "--n", 24, "--out", out) == 0
+    assert run("export --preset dini --n 24", out) == 0
     mesh = pv.read(out)
     if isinstance(mesh, pv.MultiBlock):
         mesh = mesh.combine()
@@ -170,13 +97,9 @@ def test_each_mesh_format_loads_back_with_its_points(tmp_path, ext):
 
 
 def test_smooth_surface_and_polylines_export(tmp_path):
-    assert (
-        run("export", "--preset", "amsler", "--n", 20, "--smooth", "--out", tmp_path / "s.vtp") == 0
-    )
+    assert run("export --preset amsler --n 20 --smooth", tmp_path / "s.vtp") == 0
     assert pv.read(tmp_path / "s.vtp").n_points == 21 * 21
-    assert (
-        run("export", "--preset", "amsler", "--n", 20, "--lines", "--out", tmp_path / "l.vtp") == 0
-    )
+    assert run("export --preset amsler --n 20 --lines", tmp_path / "l.vtp") == 0
     lines = pv.read(tmp_path / "l.vtp")
     assert lines.n_lines == 2 * 21 and set(np.unique(lines.cell_data["family"])) == {0, 1}
 
@@ -187,17 +110,7 @@ def test_convergence_reproduces_the_engine_slopes(tmp_path):
     for sampling in ("vertex", "midpoint"):
         assert (
             run(
-                "convergence",
-                "--preset",
-                "generic",
-                "--r",
-                1,
-                "--k",
-                3,
-                7,
-                "--sampling",
-                sampling,
-                "--out",
+                f"convergence --preset generic --r 1 --k 3 7 --sampling {sampling}",
                 f"{prefix}-{sampling}",
             )
             == 0
