@@ -71,3 +71,29 @@ def test_pipeline_resizes_the_smooth_elements_for_far_lambdas():
     far = pipe.smooth_frame(s, lam=0.02)  # Picard on those elements would not converge
     direct = solve_smooth(s.a0, s.b0, s.r, lam_range=(0.02,)).surface(32, 0.02)
     assert np.abs(far.F - direct).max() < 1e-9
+
+
+def test_the_smooth_surface_has_gaussian_curvature_minus_one():
+    # measured from the immersion alone (finite differences), not from the construction
+    p = get_preset("generic")
+    n, r = 400, 2.0
+    F = smooth_surface(p.a0, p.b0, r, n)
+    h = r / n
+    Fx = (F[2:, 1:-1] - F[:-2, 1:-1]) / (2 * h)
+    Fy = (F[1:-1, 2:] - F[1:-1, :-2]) / (2 * h)
+    Fxx = (F[2:, 1:-1] - 2 * F[1:-1, 1:-1] + F[:-2, 1:-1]) / h**2
+    Fyy = (F[1:-1, 2:] - 2 * F[1:-1, 1:-1] + F[1:-1, :-2]) / h**2
+    Fxy = (F[2:, 2:] - F[2:, :-2] - F[:-2, 2:] + F[:-2, :-2]) / (4 * h * h)
+    N = np.cross(Fx, Fy)
+    area = np.linalg.norm(N, axis=-1)
+    N /= area[..., None]
+    E, Fm, G = (np.sum(u * v, -1) for u, v in ((Fx, Fx), (Fx, Fy), (Fy, Fy)))
+    L, M, Nn = (np.sum(u * N, -1) for u in (Fxx, Fxy, Fyy))
+    K = (L * Nn - M**2) / (E * G - Fm**2)
+    ok = area > 0.3  # away from the singular curves, where sin(phi) -> 0
+    assert ok.mean() > 0.5
+    np.testing.assert_allclose(K[ok], -1.0, atol=1e-3)
+    # asymptotic Chebyshev net: unit speed, and the second fundamental form has L = N = 0
+    np.testing.assert_allclose(E, 1.0, atol=1e-4)
+    np.testing.assert_allclose(G, 1.0, atol=1e-4)
+    assert np.abs(L[ok]).max() < 1e-3 and np.abs(Nn[ok]).max() < 1e-3
