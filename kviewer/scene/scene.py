@@ -46,6 +46,7 @@ class KScene:
         self.color_by = "phi"
         self._axes = False
         self._luts: dict[str, pv.LookupTable] = {}
+        self._bars: dict[str, object] = {}  # colour legends by mode
         self._camera_set = False
 
     # --- generic in-place update ---------------------------------------------------
@@ -95,6 +96,8 @@ class KScene:
         )
         for name, v in scal.items():
             mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
+        if distance is None and "distance" in mesh.point_data:
+            mesh.point_data.remove("distance")  # stale: the net is plain until it is known
         self._apply_color()
         k = stride_for(n)
         for axis, name in ((0, "x_lines"), (1, "y_lines")):
@@ -131,6 +134,30 @@ class KScene:
             mapper.scalar_range = (0.0, hi if hi > 0 else 1.0)
             mapper.SetScalarModeToUsePointFieldData()
             mapper.SelectColorArray(mode)
+        self._show_bar(mode, mapper)
+
+    def _show_bar(self, mode: str, mapper) -> None:
+        """A colour legend for phi or the distance; none for plain."""
+        titles = {"phi": "phi (folded)", "distance": "distance to smooth"}  # no "|" in VTK fonts
+        for m, title in titles.items():
+            bar = self._bars.get(m)
+            if m == mode and bar is None:
+                self._bars[m] = self.plotter.add_scalar_bar(
+                    title,
+                    mapper=mapper,
+                    n_labels=4,
+                    fmt="%.2g" if m == "phi" else "%.1e",
+                    vertical=True,
+                    position_x=0.88,
+                    position_y=0.25,
+                    height=0.5,
+                    width=0.06,
+                    color="#333333",
+                    title_font_size=12,
+                    label_font_size=11,
+                )
+            elif bar is not None:
+                bar.SetVisibility(m == mode)
 
     # --- the smooth surface, segments, highlights ----------------------------------
     def update_smooth(self, F: np.ndarray, opacity: float) -> None:
