@@ -7,7 +7,7 @@ PKGS="xvfb xauth libgl1 libegl1 libglx-mesa0 libgl1-mesa-dri libopengl0 \
 libx11-6 libx11-xcb1 libxext6 libxrender1 libxi6 libxt6 libxcursor1 libxrandr2 libsm6 libice6 \
 libxkbcommon0 libxkbcommon-x11-0 libxcb1 libxcb-cursor0 libxcb-icccm4 libxcb-image0 \
 libxcb-keysyms1 libxcb-randr0 libxcb-render-util0 libxcb-shape0 libxcb-xinerama0 libxcb-xkb1 \
-libxcb-xfixes0 libdbus-1-3 libfontconfig1 libfreetype6 libglib2.0-0"
+libxcb-xfixes0 libdbus-1-3 libfontconfig1 libfreetype6 libglib2.0-0 fonts-dejavu-core"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
