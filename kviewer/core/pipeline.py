@@ -5,7 +5,9 @@ The steps and what invalidates them:
 * the discrete net (Hirota + Baecklund angles): curves, r, n, sampling, chain;
 * its surfaces F_lambda: additionally lambda (cheap: frame + Sym only);
 * the smooth solution: curves, r, chain (not n, not lambda);
-* the smooth surface at the net's vertices: additionally n and lambda.
+* the smooth surface at the net's vertices: additionally n, lambda and the stage; these
+  frames are kept, most recent first, within a byte budget, so that an animation that
+  loops finds them again.
 
 One :class:`Pipeline` belongs to one thread (the app gives each worker its own).
 """
@@ -13,6 +15,7 @@ One :class:`Pipeline` belongs to one thread (the app gives each worker its own).
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,7 +79,10 @@ class Pipeline:
     def __init__(self) -> None:
         self._net: tuple[object, KNet] | None = None
         self._smooth: tuple[object, SmoothSolution, tuple] | None = None
-        self._smooth_grid: tuple[object, SmoothFrame] | None = None
+        # smooth frames by (data, n, lambda, stage), most recent last: an animation that
+        # loops finds its frames here after the first pass
+        self._smooth_frames: OrderedDict[tuple, SmoothFrame] = OrderedDict()
+        self.smooth_cache_bytes = 256 * 2**20
 
     def net(self, s: Session, n: int | None = None) -> KNet:
         n = s.n if n is None else n
@@ -155,25 +161,42 @@ class Pipeline:
         lam = s.lam if lam is None else lam
         stage = s.shown_stage if morph is None else float(morph)
         key = (_smooth_key(s), n, lam, stage)
-        if self._smooth_grid is None or self._smooth_grid[0] != key:
+        cached = self._smooth_frames.get(key)
+        if cached is not None:
+            self._smooth_frames.move_to_end(key)
+            return cached
 
-            def at(k):
-                sol, nodes = self._smooth_nodes(s, lam, k)
-                return sol.on_grid(nodes, n)
+        def at(k):
+            sol, nodes = self._smooth_nodes(s, lam, k)
+            return sol.on_grid(nodes, n)
 
-            if morph is None:
-                F = at(stage)
-                Fp = at(stage - 1) if stage > 0 else None
-                b = self.smooth(s).b[stage]
-            else:
-                k, w = _blend(stage, len(s.chain))
-                Fp, F1 = at(k), at(k + 1)
-                F = (1 - w) * Fp + w * F1
-                b = (1 - w) * self.smooth(s).b[k] + w * self.smooth(s).b[k + 1]
-            phi = self.smooth(s).on_grid(b, n)  # the smooth b is phi itself
-            ms = (time.perf_counter() - t) * 1e3
-            self._smooth_grid = (key, SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s)))
-        return self._smooth_grid[1]
+        if morph is None:
+            F = at(stage)
+            Fp = at(stage - 1) if stage > 0 else None
+            b = self.smooth(s).b[stage]
+        else:
+            k, w = _blend(stage, len(s.chain))
+            Fp, F1 = at(k), at(k + 1)
+            F = (1 - w) * Fp + w * F1
+            b = (1 - w) * self.smooth(s).b[k] + w * self.smooth(s).b[k + 1]
+        phi = self.smooth(s).on_grid(b, n)  # the smooth b is phi itself
+        ms = (time.perf_counter() - t) * 1e3
+        frame = SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s))
+        self._remember(key, frame)
+        return frame
+
+    def _remember(self, key: tuple, frame: SmoothFrame) -> None:
+        """Keep the frame; forget the oldest beyond the byte budget and other data."""
+        frames = self._smooth_frames
+        for k in [k for k in frames if k[0] != key[0]]:  # a frame of other data is dead
+            del frames[k]
+        frames[key] = frame
+
+        def size(f: SmoothFrame) -> int:
+            return f.F.nbytes * (2 if f.F_prev is not None else 1) + f.phi.nbytes
+
+        while len(frames) > 1 and sum(size(f) for f in frames.values()) > self.smooth_cache_bytes:
+            frames.popitem(last=False)
 
 
 def _blend(u: float, steps: int) -> tuple[int, float]:

@@ -68,3 +68,19 @@ def test_atomic_write_gives_the_usual_file_mode(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(os.stat(tmp_path / "s.json").st_mode) == 0o666 & ~mask
+
+
+def test_pipeline_keeps_smooth_frames_within_its_budget():
+    from kviewer.core.pipeline import Pipeline
+
+    s = Session.from_preset("generic").replace(n=16)
+    pipe = Pipeline()
+    first = pipe.smooth_frame(s, lam=1.5)
+    assert pipe.smooth_frame(s, lam=1.5) is first  # found again, not recomputed
+    pipe.smooth_cache_bytes = 3 * first.F.nbytes  # room for about two frames
+    for lam in (0.8, 0.9, 1.1):
+        pipe.smooth_frame(s, lam=lam)
+    assert len(pipe._smooth_frames) == 2 and pipe.smooth_frame(s, lam=1.5) is not first
+    other = s.replace(a0=Formula("0.2 + 0.1*x"))
+    pipe.smooth_frame(other)
+    assert len(pipe._smooth_frames) == 1  # frames of the old data are gone
