@@ -258,7 +258,12 @@ class MainWindow(QMainWindow):
     def _request_smooth_if_needed(self, s: Session) -> None:
         f = self.smooth_frame
         have = f is not None and (f.data, f.n, f.lam, f.stage) == self._smooth_key(s)
-        if self._needs_smooth(s) and not have and self._smooth_requested != self._smooth_key(s):
+        if not self._needs_smooth(s) or have:
+            return
+        kept = self.service.kept_smooth(s, morph=self.morph)
+        if kept is not None:  # computed before (an animation's earlier loop): no new work
+            self.smooth_frame = kept
+        elif self._smooth_requested != self._smooth_key(s):
             self._smooth_requested = self._smooth_key(s)
             self.service.request_smooth(s, morph=self.morph)
 

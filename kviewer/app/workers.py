@@ -90,6 +90,10 @@ class SolveService(QObject):
     def request_smooth(self, session: Session, morph: float | None = None) -> None:
         self._submit("smooth", self._run_smooth, session, {"morph": morph})
 
+    def kept_smooth(self, session: Session, morph: float | None = None):
+        """A smooth frame the smooth worker computed before, or None (no work queued)."""
+        return self._workers["smooth"].pipeline.kept_smooth_frame(session, morph=morph)
+
     @Slot(int, object)
     def _net_done(self, job: int, result) -> None:
         self._done("net", job, result, self.netReady)

@@ -14,6 +14,7 @@ One :class:`Pipeline` belongs to one thread (the app gives each worker its own).
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -83,6 +84,7 @@ class Pipeline:
         # loops finds its frames here after the first pass
         self._smooth_frames: OrderedDict[tuple, SmoothFrame] = OrderedDict()
         self.smooth_cache_bytes = 256 * 2**20
+        self._lock = threading.Lock()  # the kept frames may be looked up from another thread
 
     def net(self, s: Session, n: int | None = None) -> KNet:
         n = s.n if n is None else n
@@ -161,9 +163,8 @@ class Pipeline:
         lam = s.lam if lam is None else lam
         stage = s.shown_stage if morph is None else float(morph)
         key = (_smooth_key(s), n, lam, stage)
-        cached = self._smooth_frames.get(key)
+        cached = self.kept_smooth_frame(s, n, lam, morph)
         if cached is not None:
-            self._smooth_frames.move_to_end(key)
             return cached
 
         def at(k):
@@ -185,18 +186,34 @@ class Pipeline:
         self._remember(key, frame)
         return frame
 
+    def kept_smooth_frame(
+        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
+    ) -> SmoothFrame | None:
+        """A smooth frame computed before (same arguments as :meth:`smooth_frame`), or
+        None; never computes. Safe to call from another thread."""
+        n = s.n if n is None else n
+        lam = s.lam if lam is None else lam
+        stage = s.shown_stage if morph is None else float(morph)
+        key = (_smooth_key(s), n, lam, stage)
+        with self._lock:
+            frame = self._smooth_frames.get(key)
+            if frame is not None:
+                self._smooth_frames.move_to_end(key)
+            return frame
+
     def _remember(self, key: tuple, frame: SmoothFrame) -> None:
         """Keep the frame; forget the oldest beyond the byte budget and other data."""
-        frames = self._smooth_frames
-        for k in [k for k in frames if k[0] != key[0]]:  # a frame of other data is dead
-            del frames[k]
-        frames[key] = frame
 
         def size(f: SmoothFrame) -> int:
             return f.F.nbytes * (2 if f.F_prev is not None else 1) + f.phi.nbytes
 
-        while len(frames) > 1 and sum(size(f) for f in frames.values()) > self.smooth_cache_bytes:
-            frames.popitem(last=False)
+        with self._lock:
+            frames = self._smooth_frames
+            for k in [k for k in frames if k[0] != key[0]]:  # frames of other data are dead
+                del frames[k]
+            frames[key] = frame
+            while len(frames) > 1 and sum(map(size, frames.values())) > self.smooth_cache_bytes:
+                frames.popitem(last=False)
 
 
 def _blend(u: float, steps: int) -> tuple[int, float]:
