@@ -43,8 +43,8 @@ class AnimationPanel(QGroupBox):
         self.mode.addItems(["ping-pong", "loop"])
         self.fps = QSpinBox(minimum=1, maximum=60, value=20)
         self.seconds = QDoubleSpinBox(decimals=1, minimum=0.5, maximum=120.0, value=4.0)
-        self.k1 = QSpinBox(minimum=0, maximum=12, value=3)
-        self.k2 = QSpinBox(minimum=0, maximum=12, value=7)
+        self.k1 = QSpinBox(minimum=0, maximum=11, value=3)
+        self.k2 = QSpinBox(minimum=0, maximum=11, value=7)
         self.play = QPushButton("Play")
         self.play.setCheckable(True)
         self.play.setToolTip("Space")
@@ -256,7 +256,3 @@ class ConvergenceDialog(QDialog):
         path, _ = QFileDialog.getSaveFileName(self, "Save convergence data", "convergence", "")
         if path and self.result is not None:
             write_convergence(self.result, path.removesuffix(".csv").removesuffix(".png"))
-
-    def done(self, r: int) -> None:  # noqa: D401 - Qt's name
-        self.thread_.wait()
-        super().done(r)

@@ -74,6 +74,7 @@ class MainWindow(QMainWindow):
         self.net_frame = None
         self.smooth_frame = None
         self.morph: float | None = None  # Baecklund blend shown by the chain animation
+        self._studies: list = []  # convergence dialogs whose thread may still run
         self._shown_once = False
         self._drag_frames: list[float] = []
 
@@ -482,9 +483,11 @@ class MainWindow(QMainWindow):
         return True
 
     def open_convergence_study(self) -> ConvergenceDialog:
+        """Run the Fig. 3 study in a dialog. Closing it does not wait for the study; the
+        window keeps its dialogs (a running QThread must not be destroyed)."""
         dlg = ConvergenceDialog(self.model.session, self.animation.ks(), self)
+        self._studies.append(dlg)
         dlg.show()
-        self.convergence_dialog = dlg
         return dlg
 
     def _recent(self) -> list[str]:
@@ -512,6 +515,8 @@ class MainWindow(QMainWindow):
 
     def closeEvent(self, event) -> None:  # noqa: N802
         self.animator.stop()
+        for dlg in self._studies:
+            dlg.thread_.wait()  # a QThread must not be destroyed while it runs
         self.settings.setValue("geometry", self.saveGeometry())
         self.service.shutdown()
         self.plotter.close()
