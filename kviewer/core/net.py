@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -165,6 +165,7 @@ class KNet:
     chain: list[tuple[float, float]]
     a_row: np.ndarray
     b_col: np.ndarray
+    _phi: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def stages(self) -> int:
@@ -246,16 +247,21 @@ class KNet:
         phi is a smooth function of y. The edge angles of the net do not depend on it.
         """
         stage = self._stage(stage)
-        a, b0 = self.a(0), self.b_col
-        phi_y = np.empty(self.n + 1)
-        phi_y[0] = (3 * b0[0] - b0[1]) / 2 if self.n > 1 else b0[0]
-        for j in range(self.n):  # phi(0, j + 1) = 2 b(0, j) - phi(0, j): alternating sums
-            phi_y[j + 1] = 2 * b0[j] - phi_y[j]
-        phi = np.empty((self.n + 1, self.n + 1))
-        phi[0] = phi_y
-        phi[1:] = phi_y + self.eps * np.cumsum(a, axis=0)
-        for k in range(stage):
-            phi = phi + 2 * self.theta(k + 1)
+        if stage in self._phi:  # lambda-independent: an animation asks again and again
+            return self._phi[stage]
+        if stage > 0:
+            phi = self.phi(stage - 1) + 2 * self.theta(stage)
+        else:
+            b0 = self.b_col
+            phi00 = (3 * b0[0] - b0[1]) / 2 if self.n > 1 else b0[0]
+            # phi(0, j + 1) = 2 b(0, j) - phi(0, j): (-1)^j phi(0, j) is a running sum
+            sign = (-1.0) ** np.arange(self.n + 1)
+            psi = np.concatenate([[phi00], phi00 + np.cumsum(2 * sign[1:] * b0)])
+            phi_y = sign * psi
+            phi = np.empty((self.n + 1, self.n + 1))
+            phi[0] = phi_y
+            phi[1:] = phi_y + self.eps * np.cumsum(self.a(0), axis=0)
+        self._phi[stage] = phi
         return phi
 
 

@@ -140,18 +140,19 @@ class Pipeline:
         return self._smooth[1]
 
     def _smooth_nodes(
-        self, s: Session, lam: float, stage: int
-    ) -> tuple[SmoothSolution, np.ndarray]:
+        self, s: Session, lam: float, stages: list[int]
+    ) -> tuple[SmoothSolution, list[np.ndarray]]:
+        """F_lambda of ``stages`` (ascending) at the nodes, one frame march for all."""
         sol = self.smooth(s, lam_range=(lam, 1.0))
         try:
-            return sol, sol.surface_nodes(lam, stage)
+            return sol, sol.surfaces_nodes(lam, stages)
         except RuntimeError:
             if lam in self._smooth[2]:
                 raise
             # elements too long for this lambda: re-solve with elements sized for it
             self._smooth = None
             sol = self.smooth(s, lam_range=(lam, 1.0))
-            return sol, sol.surface_nodes(lam, stage)
+            return sol, sol.surfaces_nodes(lam, stages)
 
     def smooth_frame(
         self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
@@ -167,20 +168,17 @@ class Pipeline:
         if cached is not None:
             return cached
 
-        def at(k):
-            sol, nodes = self._smooth_nodes(s, lam, k)
-            return sol.on_grid(nodes, n)
-
         if morph is None:
-            F = at(stage)
-            Fp = at(stage - 1) if stage > 0 else None
-            b = self.smooth(s).b[stage]
+            stages, weights = ([stage - 1, stage], (0.0, 1.0)) if stage > 0 else ([stage], (1.0,))
         else:
             k, w = _blend(stage, len(s.chain))
-            Fp, F1 = at(k), at(k + 1)
-            F = (1 - w) * Fp + w * F1
-            b = (1 - w) * self.smooth(s).b[k] + w * self.smooth(s).b[k + 1]
-        phi = self.smooth(s).on_grid(b, n)  # the smooth b is phi itself
+            stages, weights = [k, k + 1], (1 - w, w)
+        sol, nodes = self._smooth_nodes(s, lam, stages)
+        grids = [sol.on_grid(v, n) for v in nodes]
+        F = sum(w * g for w, g in zip(weights, grids))
+        Fp = grids[0] if len(grids) > 1 else None
+        b = sum(w * sol.b[k] for w, k in zip(weights, stages))
+        phi = sol.on_grid(b, n)  # the smooth b is phi itself
         ms = (time.perf_counter() - t) * 1e3
         frame = SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s))
         self._remember(key, frame)

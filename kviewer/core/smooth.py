@@ -207,8 +207,9 @@ class SmoothSolution:
     def stages(self) -> int:
         return len(self.chain) + 1
 
-    def frames(self, lam: float, stage: int) -> np.ndarray:
-        """Frame first columns and lambda-derivatives at the nodes: complex (Nx, Ny, 4)."""
+    def frames(self, lam: float, stages: list[int]) -> list[np.ndarray]:
+        """Frame first columns and lambda-derivatives at the nodes of each of ``stages``
+        (ascending): complex arrays (Nx, Ny, 4). The seed frame is marched once."""
         a, b = self.a[0], self.b[0]
         Ex, N1 = self.x.nodes.shape
         Ey = self.y.nodes.shape[0]
@@ -244,7 +245,8 @@ class SmoothSolution:
 
         psi = _march(self.y, bottom, along_y)  # (Ey, N1, Nx, 4)
         psi = psi.reshape(Ey * N1, Ex * N1, 4).transpose(1, 0, 2)
-        for k in range(stage):  # W Phi with W from DBack, normalised into SU(2)
+        out = [psi] if 0 in stages else []
+        for k in range(max(stages)):  # W Phi with W from DBack, normalised into SU(2)
             alpha = self.chain[k][0]
             s2 = alpha**2 + lam**2
             t = np.exp(1j * self.theta[k])
@@ -255,12 +257,18 @@ class SmoothSolution:
                 -1j * alpha**2 / s2**1.5,
                 psi,
             )
-        return psi
+            if k + 1 in stages:
+                out.append(psi)
+        return out
+
+    def surfaces_nodes(self, lam: float, stages: list[int]) -> list[np.ndarray]:
+        """F_lambda of each of ``stages`` (ascending) at the nodes: floats (Nx, Ny, 3)."""
+        return [_sym(psi, lam) for psi in self.frames(lam, stages)]
 
     def surface_nodes(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
         """F_lambda at the nodes: float (Nx, Ny, 3)."""
         stage = stage if stage >= 0 else self.stages + stage
-        return _sym(self.frames(lam, stage), lam)
+        return self.surfaces_nodes(lam, [stage])[0]
 
     def on_grid(self, values: np.ndarray, n: int, rows: slice | None = None) -> np.ndarray:
         """Interpolate node values (Nx, Ny, ...) to the vertices (i r/n, j r/n).
