@@ -11,8 +11,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from PySide6.QtCore import QPointF, QRectF, Qt, Signal
-from PySide6.QtGui import QAction, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF
+from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, Signal
+from PySide6.QtGui import (
+    QAction,
+    QColor,
+    QFont,
+    QPainter,
+    QPainterPath,
+    QPen,
+    QPolygonF,
+)
 from PySide6.QtWidgets import (
     QComboBox,
     QHBoxLayout,
@@ -28,6 +36,7 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.curves import Constant, Curve, Formula, Spline
+from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
 __all__ = ["CurveEditor", "CurveGraph"]
 
@@ -172,7 +181,8 @@ class CurveGraph(QWidget):
             p.setBrush(QColor(214, 40, 40, 110 if dense else 170))
             rad = 1.6 if dense else 2.6
             for a, b in zip(*self._px(self.samples, self.curve(self.samples))):
-                p.drawEllipse(QPointF(a, b), rad, rad)
+                if np.isfinite(b):
+                    p.drawEllipse(QPointF(a, b), rad, rad)
         if isinstance(self.curve, Spline):
             for k, (xx, yy) in enumerate(zip(self.curve.x, self.curve.y)):
                 sel = k == self.selected
@@ -280,6 +290,25 @@ class CurveGraph(QWidget):
             super().keyPressEvent(e)
 
 
+class FormulaField(QLineEdit):
+    """The formula line. Escape in a refused (marked) formula emits ``reverted``: the
+    field takes the key before any window shortcut on Escape does."""
+
+    reverted = Signal()
+
+    def event(self, e) -> bool:
+        if e.type() == QEvent.ShortcutOverride and e.key() == Qt.Key_Escape and is_invalid(self):
+            e.accept()
+            return True
+        return super().event(e)
+
+    def keyPressEvent(self, e) -> None:  # noqa: N802
+        if e.key() == Qt.Key_Escape and is_invalid(self):
+            self.reverted.emit()
+            return
+        super().keyPressEvent(e)
+
+
 class CurveEditor(QWidget):
     """Graph, kind selector (spline / formula / constant), formula field, knot table."""
 
@@ -294,7 +323,7 @@ class CurveEditor(QWidget):
         self.graph = CurveGraph(f"{name}({var})")
         self.kind = QComboBox()
         self.kind.addItems(["Spline", "Formula", "Constant"])
-        self.formula = QLineEdit()
+        self.formula = FormulaField()
         self.formula.setPlaceholderText("expression in x, e.g. 0.5 + 0.3*sin(2*x)")
         self.table = QTableWidget(0, 2)
         self.table.setHorizontalHeaderLabels([var, f"{name}({var})"])
@@ -317,6 +346,7 @@ class CurveEditor(QWidget):
         self.graph.curveEdited.connect(self.curveEdited)
         self.kind.activated.connect(self._on_kind_chosen)
         self.formula.editingFinished.connect(self._on_formula_entered)
+        self.formula.reverted.connect(self._revert_formula)  # Escape: the formula in use
         self.table.itemChanged.connect(self._on_table_edited)
 
     @property
@@ -330,17 +360,14 @@ class CurveEditor(QWidget):
             return
         self._updating = True
         try:
+            if curve != self._curve:
+                clear_invalid(self.formula)  # the model moved on: an old refusal is moot
             self._curve = curve
             self.graph.set_curve(curve, r, samples)
             kind = {"spline": 0, "formula": 1, "constant": 2}.get(curve.kind, 1)
             self.kind.setCurrentIndex(kind)
             self.formula.setEnabled(kind != 0)
-            if isinstance(curve, Formula):
-                self.formula.setText(curve.expression)
-            elif isinstance(curve, Constant):
-                self.formula.setText(f"{curve.value:g}")
-            else:
-                self.formula.clear()
+            self.formula.setText(self._formula_text(curve))
             self._fill_table(curve)
         finally:
             self._updating = False
@@ -374,38 +401,110 @@ class CurveEditor(QWidget):
         elif index == 2 and not isinstance(self._curve, Constant):
             self.curveEdited.emit(Constant(float(self._curve(np.array([0.0]))[0])), "Constant")
 
+    @staticmethod
+    def _formula_text(curve: Curve) -> str:
+        if isinstance(curve, Formula):
+            return curve.expression
+        if isinstance(curve, Constant):
+            return f"{curve.value:g}"
+        return ""
+
+    def _parse(self, text: str) -> Curve:
+        """The curve typed in the formula field, checked on the whole domain [0, r]."""
+        if self.kind.currentIndex() == 2:
+            try:
+                value = float(text)
+            except ValueError:
+                raise ValueError(f"a constant must be a number, got {text!r}") from None
+            curve = Constant(value)
+        else:
+            curve = Formula(text)
+        check_on_domain(curve, self.graph.r, self.graph.samples)
+        return curve
+
     def _on_formula_entered(self) -> None:
+        """Enter in the formula field. A refused formula stays in the field for
+        correction, marked and with its reason (a typed formula is work: one wrong
+        character should not throw it away); the surface keeps the last good curve, and
+        Escape puts its formula back."""
         text = self.formula.text().strip()
         if self._updating or not text:
             return
         try:
-            curve = Constant(float(text)) if self.kind.currentIndex() == 2 else Formula(text)
+            curve = self._parse(text)
         except ValueError as exc:
-            self.formula.setStyleSheet("background: #fde2e2;")
-            self.formula.setToolTip(str(exc))
-            self.error.emit(f"{self.name}: {exc}")
+            mark_invalid(self.formula, f"{self.name}: {exc}")
             return
-        self.formula.setStyleSheet("")
-        self.formula.setToolTip("")
-        if curve != self._curve:
-            self.curveEdited.emit(curve, "Edit formula")
+        except (ArithmeticError, RecursionError, TypeError, MemoryError) as exc:
+            # the parser's contract is ValueError only; should anything else slip out,
+            # it is still a refusal shown in the window, not a traceback on the terminal
+            mark_invalid(self.formula, f"{self.name}: formula refused ({type(exc).__name__})")
+            return
+        if curve == self._curve:
+            clear_invalid(self.formula)
+            return
+        reason = submit(self.formula, lambda: self.curveEdited.emit(curve, "Edit formula"))
+        if reason is None:
+            clear_invalid(self.formula)
+        else:
+            mark_invalid(self.formula, reason)
+
+    def _revert_formula(self) -> None:
+        self._updating = True
+        try:
+            self.formula.setText(self._formula_text(self._curve))
+        finally:
+            self._updating = False
+        clear_invalid(self.formula)
 
     def _on_table_edited(self, item: QTableWidgetItem) -> None:
+        """A typed knot coordinate: applied, or refused (the cell goes back to the value
+        the curve has, is marked with the reason, and the reason is shown)."""
         if self._updating or not isinstance(self._curve, Spline):
             return
+        before = self._curve
         k, c = item.row(), item.column()
+        coord = self.var if c == 0 else f"{self.name}({self.var})"
         try:
             v = float(item.text())
         except ValueError:
-            self._fill_table(self._curve)
-            return
-        x, y = self._curve.x[k], self._curve.y[k]
-        x, y = (v, y) if c == 0 else (x, v)
-        xs = list(self._curve.x)
-        xs[k] = x
-        if np.any(np.diff(xs) <= 0):
-            self._updating = True
-            self._fill_table(self._curve)
+            reason = f"{self.name}: knot {k + 1}: {coord} must be a number, got {item.text()!r}"
+        else:
+            x, y = before.x[k], before.y[k]
+            x, y = (v, y) if c == 0 else (x, v)
+            xs = np.array(before.x)
+            xs[k] = x
+            if not math.isfinite(v):
+                reason = f"{self.name}: knot {k + 1}: {coord} must be finite"
+            elif np.any(np.diff(xs) <= 0):
+                lo = f"{before.x[k - 1]:g}" if k > 0 else "-inf"
+                hi = f"{before.x[k + 1]:g}" if k + 1 < len(xs) else "inf"
+                reason = (
+                    f"{self.name}: knot abscissae must be strictly increasing "
+                    f"({self.var} of knot {k + 1} must lie between {lo} and {hi})"
+                )
+            else:
+                new = before.with_knot(k, x, y)
+                reason = submit(item, lambda: self.curveEdited.emit(new, "Edit knot"))
+                if reason is None:
+                    if self._curve is before:  # nothing changed: the same cell, unmark it
+                        clear_invalid(item)
+                    return  # otherwise set_curve has refilled the table, unmarked
+        self._updating = True
+        try:
+            item.setText(f"{(before.x[k], before.y[k])[c]:.6g}")  # the last good value
+        finally:
             self._updating = False
-            return
-        self.curveEdited.emit(self._curve.with_knot(k, x, y), "Edit knot")
+        mark_invalid(item, reason)
+
+
+def check_on_domain(curve: Curve, r: float, samples: np.ndarray | None = None) -> None:
+    """Raise ValueError unless ``curve`` is finite on all of [0, r] (a dense grid, its
+    breakpoints and the net's samples), not only where the net samples it."""
+    x = np.linspace(0.0, r, 4097)
+    extra = [curve.breakpoints, np.asarray(samples if samples is not None else [])]
+    x = np.concatenate([x] + [e[(e >= 0) & (e <= r)] for e in extra if e.size])
+    y = curve(x)
+    bad = ~np.isfinite(y)
+    if bad.any():
+        raise ValueError(f"not finite on [0, {r:g}] (at x = {x[bad][0]:.4g})")

@@ -91,6 +91,14 @@ class SessionModel(QObject):
         session.validate()
         self.undo_stack.push(_SetSession(self, self._session, session, text, None))
 
+    def start(self, session: Session) -> None:
+        """Replace the whole session as the start of a new document (a preset, File > New,
+        an opened file): no undo step, the history cleared, the stack clean."""
+        session.validate()
+        self._drag_base = None
+        self.undo_stack.clear()
+        self._set(session)
+
     # --- drags ------------------------------------------------------------------
     def begin_drag(self) -> None:
         self._drag_base = self._session

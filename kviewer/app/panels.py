@@ -30,8 +30,18 @@ from PySide6.QtWidgets import (
 
 from ..core.curves import Constant
 from ..core.session import COLOR_MODES, Session
+from .feedback import clear_invalid, mark_invalid, submit
 
-__all__ = ["BacklundPanel", "ControlsPanel", "LogSlider"]
+__all__ = ["BacklundPanel", "ControlsPanel", "LogSlider", "k_of"]
+
+K_MIN, K_MAX = -4, 13
+NO_K = K_MIN - 1  # the k box's value (shown as "k = -") when n is not r 2^k
+
+
+def k_of(r: float, n: int) -> int | None:
+    """The k with n = r 2^k (eps = 2^-k), or None if n is not of that form."""
+    k = round(math.log2(n / r))
+    return k if K_MIN <= k <= K_MAX and math.isclose(n, r * 2.0**k, rel_tol=1e-9) else None
 
 
 class LogSlider(QWidget):
@@ -76,6 +86,19 @@ class LogSlider(QWidget):
         return self._to_value(self.slider.value())
 
 
+class _KBox(QSpinBox):
+    """The k box: an arrow step from "k = -" (n not r 2^k) goes to the nearest k in that
+    direction, not to the bottom of the range."""
+
+    exact = 0.0  # log2(n / r) of the session shown
+
+    def stepBy(self, steps: int) -> None:  # noqa: N802 - Qt's name
+        if self.value() != NO_K:
+            return super().stepBy(steps)
+        base = math.floor(self.exact) if steps > 0 else math.ceil(self.exact)
+        self.setValue(min(max(base + steps, K_MIN), K_MAX))
+
+
 class ControlsPanel(QWidget):
     """Domain r, resolution n (eps), sampling, lambda, Amsler angle, display options."""
 
@@ -87,6 +110,10 @@ class ControlsPanel(QWidget):
         self.r = QDoubleSpinBox(decimals=3, minimum=0.05, maximum=50.0, singleStep=0.25)
         self.n = QSpinBox(minimum=1, maximum=4096, singleStep=16)
         self.n.setToolTip("cells per side; eps = r / n")
+        # the spin boxes apply each arrow step and each typed value on Enter (not each
+        # keystroke): valueChanged with keyboard tracking off, one undo step each
+        for box in (self.r, self.n):
+            box.setKeyboardTracking(False)
         self.eps = QLabel()
         self.sampling = QComboBox()
         self.sampling.addItems(["midpoint", "vertex"])
@@ -97,9 +124,11 @@ class ControlsPanel(QWidget):
         self.amsler.setToolTip("the angle between the two straight asymptotic lines")
         self.amsler_value = QLabel()
         self.amsler_label = QLabel("Amsler angle")
-        self.k = QSpinBox(minimum=-4, maximum=13)
+        self.k = _KBox(minimum=NO_K, maximum=K_MAX)
         self.k.setPrefix("k = ")
-        self.k.setToolTip("set eps = 2^-k (n = r 2^k)")
+        self.k.setSpecialValueText("k = -")  # n is not r 2^k: no k to claim
+        self.k.setKeyboardTracking(False)
+        self.k.setToolTip("set eps = 2^-k (n = r 2^k); '-' when n is not r 2^k")
         geo = QGroupBox("Domain and net")
         f = QFormLayout(geo)
         f.addRow("r", self.r)
@@ -146,6 +175,10 @@ class ControlsPanel(QWidget):
         lay.addWidget(disp)
 
         e = self.edited.emit
+        self.r.valueChanged.connect(lambda v: e("Domain r", None, {"r": v}))
+        self.n.valueChanged.connect(lambda v: e("Resolution n", None, {"n": v}))
+        # Enter on an unchanged value re-applies it: the model ignores an edit that
+        # changes nothing, so no undo step comes of it
         self.r.editingFinished.connect(lambda: e("Domain r", None, {"r": self.r.value()}))
         self.n.editingFinished.connect(lambda: e("Resolution n", None, {"n": self.n.value()}))
         self.sampling.activated.connect(
@@ -153,6 +186,7 @@ class ControlsPanel(QWidget):
         )
         self.lam.valueChanged.connect(lambda v: e("Lambda", "lam", {"lam": v}))
         self.amsler.valueChanged.connect(self._amsler)
+        self.k.valueChanged.connect(self._k)
         self.k.editingFinished.connect(self._k)
         self.show_net.toggled.connect(lambda v: e("Show net", None, {"show_net": v}))
         self.show_lines.toggled.connect(lambda v: e("Show lines", None, {"show_lines": v}))
@@ -172,7 +206,9 @@ class ControlsPanel(QWidget):
         self.amsler_value.setText(f"{v / 100:.2f}")
         self.edited.emit("Amsler angle", "amsler", {"b0": Constant(v / 100)})
 
-    def _k(self) -> None:
+    def _k(self, *_) -> None:
+        if self.k.value() == NO_K:
+            return
         n = self.r.value() * 2.0 ** self.k.value()
         self.edited.emit("Resolution k", None, {"n": max(1, int(round(n)))})
 
@@ -198,7 +234,9 @@ class ControlsPanel(QWidget):
             self.r.setValue(s.r)
             self.n.setValue(s.n)
             self.eps.setText(f"eps = {s.eps:.4g}")
-            self.k.setValue(round(math.log2(s.n / s.r)))
+            k = k_of(s.r, s.n)
+            self.k.exact = math.log2(s.n / s.r)
+            self.k.setValue(NO_K if k is None else k)
             self.sampling.setCurrentText(s.sampling)
             self.lam.setValue(s.lam)
             amsler = s.preset == "amsler" and s.b0.kind == "constant"
@@ -290,16 +328,36 @@ class BacklundPanel(QGroupBox):
             self.table.selectRow(k + d)
 
     def _cell(self, item: QTableWidgetItem) -> None:
+        """A typed alpha or theta0: applied, or refused (the cell goes back to the value
+        the surface uses, is marked with the reason, and the reason is shown)."""
         if self._updating:
             return
+        k, c = item.row(), item.column()
+        name = ("alpha", "theta0")[c]
         try:
             v = float(item.text())
         except ValueError:
-            self.show_chain(self._chain, self.stage.value())
-            return
-        chain = [list(s) for s in self._chain]
-        chain[item.row()][item.column()] = v
-        self.edited.emit("Edit Baecklund step", None, {"chain": tuple(map(tuple, chain))})
+            reason = f"Baecklund step {k + 1}: {name} must be a number, got {item.text()!r}"
+        else:
+            before = self._chain
+            chain = [list(s) for s in before]
+            chain[k][c] = v
+            reason = submit(
+                item,
+                lambda: self.edited.emit(
+                    "Edit Baecklund step", None, {"chain": tuple(map(tuple, chain))}
+                ),
+            )
+            if reason is None:
+                if self._chain is before:  # nothing changed: the same item, still marked
+                    clear_invalid(item)
+                return  # otherwise show() has rebuilt the rows, unmarked
+        self._updating = True
+        try:
+            item.setText(f"{self._chain[k][c]:.6g}")  # the last good value
+        finally:
+            self._updating = False
+        mark_invalid(item, reason)
 
     def show_chain(self, chain: tuple, stage: int) -> None:
         self._updating = True

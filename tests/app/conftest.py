@@ -45,3 +45,42 @@ def make_window(qtbot):
 @pytest.fixture
 def window(make_window):
     return make_window()
+
+
+class Answers:
+    """Answers the document's questions (save changes?, recover?, which file?) instead of
+    a modal dialog: with the replies a test queued for that kind of question, otherwise
+    Discard / no file. ``asked`` lists every (kind, text) asked."""
+
+    def __init__(self):
+        from PySide6.QtWidgets import QMessageBox
+
+        self.asked: list[tuple[str, str]] = []
+        self.replies: dict[str, list] = {}
+        self.defaults = {
+            "save-changes": QMessageBox.Discard,
+            "recover": QMessageBox.No,
+            "open-path": "",
+            "save-path": "",
+        }
+
+    def queue(self, kind: str, *replies) -> None:
+        self.replies.setdefault(kind, []).extend(replies)
+
+    def kinds(self) -> list[str]:
+        return [k for k, _ in self.asked]
+
+    def __call__(self, kind: str, text: str):
+        self.asked.append((kind, text))
+        queued = self.replies.get(kind)
+        return queued.pop(0) if queued else self.defaults[kind]
+
+
+@pytest.fixture(autouse=True)
+def answers(monkeypatch):
+    """No test ever waits on a modal question: see :class:`Answers`."""
+    from kviewer.app import document
+
+    rec = Answers()
+    monkeypatch.setattr(document, "answer", rec)
+    return rec

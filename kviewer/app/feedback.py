@@ -1,0 +1,123 @@
+"""One way to treat every rejected input: the field is marked, the reason is shown in the
+window, and the caller puts back the last good value.
+
+``mark_invalid(target, reason)`` marks a widget (the dynamic property ``invalid``, which the
+style sheet below paints with a red border, and the reason as its tooltip) or a table cell
+(a red background and the reason as its tooltip), and shows the reason in the window's
+status bar. ``clear_invalid(target)`` removes the mark; the next good edit calls it, and
+the window clears its message on every accepted change of the session.
+
+``submit(target, emit)`` hands an input to the model (``emit`` emits the widget's signal)
+and returns the reason if the model refused it during that call: the window passes every
+refusal to :func:`refused` (from ``show_error``), and a refusal that arrives while an input
+is being submitted belongs to that input. So a widget learns that its value was refused,
+and why, without knowing the model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QBrush, QColor
+from PySide6.QtWidgets import QTableWidgetItem, QWidget
+
+__all__ = ["INVALID_STYLE", "clear_invalid", "is_invalid", "mark_invalid", "refused", "submit"]
+
+INVALID_STYLE = '*[invalid="true"] { border: 2px solid #c62828; background: #fdecea; }'
+INVALID_BACKGROUND = QColor("#f8c9c4")
+_REASON_ROLE = Qt.UserRole + 17  # where a table cell keeps the reason it was refused for
+
+Target = QWidget | QTableWidgetItem
+_pending: list[list] = []  # [target, reason or None] for each input being submitted
+
+
+def _window_of(target: Target) -> QWidget | None:
+    if isinstance(target, QTableWidgetItem):
+        table = target.tableWidget()
+        return table.window() if table is not None else None
+    return target.window()
+
+
+def _show_reason(target: Target, reason: str) -> None:
+    win = _window_of(target)
+    show = getattr(win, "show_error", None)
+    if show is not None:
+        show(reason)
+    elif win is not None and hasattr(win, "statusBar"):
+        win.statusBar().showMessage(reason)
+
+
+def mark_invalid(target: Target, reason: str) -> None:
+    """Mark ``target`` as holding a refused value and show ``reason`` in the window."""
+    if isinstance(target, QTableWidgetItem):
+        table = target.tableWidget()
+        blocked = table.blockSignals(True) if table is not None else False
+        try:
+            target.setBackground(QBrush(INVALID_BACKGROUND))
+            target.setToolTip(reason)
+            target.setData(_REASON_ROLE, reason)
+        finally:
+            if table is not None:
+                table.blockSignals(blocked)
+    else:
+        if INVALID_STYLE not in target.styleSheet():
+            target.setStyleSheet(target.styleSheet() + INVALID_STYLE)
+        target.setProperty("invalid", True)
+        target.setToolTip(reason)
+        target.style().unpolish(target)
+        target.style().polish(target)
+    _show_reason(target, reason)
+
+
+def clear_invalid(target: Target) -> None:
+    """Remove the mark of :func:`mark_invalid` (nothing if there is none)."""
+    if not is_invalid(target):
+        return
+    if isinstance(target, QTableWidgetItem):
+        table = target.tableWidget()
+        blocked = table.blockSignals(True) if table is not None else False
+        try:
+            target.setBackground(QBrush())
+            target.setToolTip("")
+            target.setData(_REASON_ROLE, None)
+        finally:
+            if table is not None:
+                table.blockSignals(blocked)
+    else:
+        target.setProperty("invalid", False)
+        target.setToolTip("")
+        target.style().unpolish(target)
+        target.style().polish(target)
+
+
+def is_invalid(target: Target) -> bool:
+    if isinstance(target, QTableWidgetItem):
+        return target.data(_REASON_ROLE) is not None
+    return bool(target.property("invalid"))
+
+
+def invalid_reason(target: Target) -> str:
+    return target.toolTip() if is_invalid(target) else ""
+
+
+def submit(target: Target, emit: Callable[[], object]) -> str | None:
+    """Run ``emit()``, which hands the input of ``target`` to the model; return the reason
+    the model refused it with, or None if it was accepted."""
+    entry = [target, None]
+    _pending.append(entry)
+    try:
+        emit()
+    finally:
+        _pending.remove(entry)
+    return entry[1]
+
+
+def refused(reason: str) -> bool:
+    """Called by the window for every refusal it shows; True if an input being submitted
+    was the one refused (the first refusal counts)."""
+    if not _pending:
+        return False
+    if _pending[-1][1] is None:
+        _pending[-1][1] = reason
+    return True
