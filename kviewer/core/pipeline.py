@@ -1,15 +1,26 @@
 """From a session to the arrays a view shows, with caches keyed by what each step reads.
 
+What a frame is, is said in one place: :class:`FrameKey` (data, n, lambda, stage or
+Baecklund blend, sampling), built by :meth:`FrameKey.of`; whether the smooth surface is
+needed, in one place: :func:`needs_smooth`.
+
 The steps and what invalidates them:
 
 * the discrete net (Hirota + Baecklund angles): curves, r, n, sampling, chain;
 * its surfaces F_lambda: additionally lambda (cheap: frame + Sym only);
-* the smooth solution: curves, r, chain (not n, not lambda);
+* the smooth solution: curves, r, chain (not n, not lambda) and the polynomial degree
+  (a low degree for previews while dragging);
 * the smooth surface at the net's vertices: additionally n, lambda and the stage; these
   frames are kept, most recent first, within a byte budget, so that an animation that
   loops finds them again.
 
-One :class:`Pipeline` belongs to one thread (the app gives each worker its own).
+A view asks for frames with ``most=DISPLAY_MAX``: the solve and the distance to the smooth
+surface use the full n, the arrays it shows have at most ``most`` cells a side (every k-th
+vertex). Exports ask for the full arrays (the default).
+
+Long steps call ``cancel()`` between phases (a job's cancellation check), so that a solve
+overtaken by a newer edit stops early. One :class:`Pipeline` belongs to one thread at a
+time; its kept smooth frames may be looked up from any thread.
 """
 
 from __future__ import annotations
@@ -17,7 +28,8 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,53 +37,143 @@ from .net import KNet, solve_net
 from .session import Session
 from .smooth import SmoothSolution, solve_smooth
 
-__all__ = ["NetFrame", "Pipeline", "SmoothFrame"]
+__all__ = [
+    "DISPLAY_MAX",
+    "PREVIEW_DEGREE",
+    "FrameKey",
+    "NetFrame",
+    "Pipeline",
+    "SmoothFrame",
+    "display_indices",
+    "estimate_net",
+    "needs_smooth",
+]
+
+DISPLAY_MAX = 512  # cells a side a view shows; beyond, every k-th vertex
+# polynomial degree of the smooth preview while dragging: measured on the presets at
+# n = 128, 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface, in 20-60 ms
+PREVIEW_DEGREE = 8
+# measured cost of a net frame (solve, one F_lambda, phi) on this project's 2-core machine
+NET_NS_PER_VERTEX = 200.0
+
+
+def _nothing() -> None:
+    return None
+
+
+@dataclass(frozen=True)
+class FrameKey:
+    """What one frame shows. ``stage`` is an int (a stage of the chain) or a float u
+    (the blend of stages floor(u) and floor(u) + 1 of the Baecklund animation)."""
+
+    data: tuple
+    n: int
+    lam: float
+    stage: float
+    sampling: str
+
+    @classmethod
+    def of(
+        cls,
+        s: Session,
+        n: int | None = None,
+        lam: float | None = None,
+        morph: float | None = None,
+    ) -> FrameKey:
+        return cls(
+            data=(s.a0, s.b0, s.r, s.chain),
+            n=s.n if n is None else int(n),
+            lam=s.lam if lam is None else float(lam),
+            stage=s.shown_stage if morph is None else float(morph),
+            sampling=s.sampling,
+        )
+
+
+def needs_smooth(s: Session) -> bool:
+    """The smooth surface is computed only while it is shown or colours the net."""
+    return s.display.show_smooth or s.display.color_by == "distance"
+
+
+def display_indices(n: int, most: int | None = DISPLAY_MAX) -> np.ndarray:
+    """Vertex indices 0..n a view shows: all of them for n <= most, else every k-th
+    (k = ceil(n / most)) and the last one."""
+    if most is None or n <= most:
+        return np.arange(n + 1)
+    k = -(-n // most)
+    idx = np.arange(0, n + 1, k)
+    return idx if idx[-1] == n else np.append(idx, n)
+
+
+def estimate_net(n: int, stages: int = 1) -> tuple[float, float]:
+    """Rough (seconds, bytes) of a net frame with n cells a side and ``stages`` surfaces,
+    for asking before a very large solve."""
+    v = (n + 1) ** 2
+    return NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1)), (80 + 40 * stages) * v
 
 
 @dataclass
 class NetFrame:
-    """What the view shows of the discrete net.
+    """What a view shows of the discrete net.
 
-    F : float (n + 1, n + 1, 3), the shown stage; F_prev: the stage before it or None;
-    phi : float (n + 1, n + 1), the angle of the shown stage on vertices.
+    F : float (m + 1, m + 1, 3), the shown stage at the shown vertices (m = n unless the
+    frame was asked for with a display budget); F_prev: the stage before it or None;
+    phi : float (m + 1, m + 1), the angle of the shown stage; F_full : float
+    (n + 1, n + 1, 3), the shown stage at every vertex (the same array as F when m = n).
     """
 
-    n: int
-    lam: float
-    stage: int
+    key: FrameKey
     F: np.ndarray
     F_prev: np.ndarray | None
     phi: np.ndarray
+    F_full: np.ndarray
     solve_ms: float
-    data: tuple = ()
-    sampling: str = ""
+
+    @property
+    def n(self) -> int:
+        return self.key.n
+
+    @property
+    def lam(self) -> float:
+        return self.key.lam
+
+    @property
+    def stage(self) -> float:
+        return self.key.stage
 
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
-        """Whether ``other`` shows the same data, grid, lambda and stage."""
-        return other is not None and (self.data, self.n, self.lam, self.stage) == (
-            other.data,
-            other.n,
-            other.lam,
-            other.stage,
-        )
+        """Whether ``other`` is a frame of the same key."""
+        return other is not None and other.key == self.key
 
 
 @dataclass
-class SmoothFrame(NetFrame):
-    """The smooth surface of the same data at the vertices of the n x n net."""
+class SmoothFrame:
+    """The smooth surface of a frame key at the shown vertices of its net.
 
+    distance : float (m + 1, m + 1), |F^eps - F| at the shown vertices, and
+    max_distance its maximum over every vertex of the full net; both None when the frame
+    was computed without its net. preview : computed at the preview degree.
+    """
 
-def _net_key(s: Session, n: int):
-    return (s.a0, s.b0, s.r, n, s.sampling, s.chain)
+    key: FrameKey
+    F: np.ndarray
+    phi: np.ndarray
+    solve_ms: float
+    distance: np.ndarray | None = None
+    max_distance: float | None = None
+    preview: bool = False
+    nbytes: int = field(default=0, repr=False)
 
+    @property
+    def n(self) -> int:
+        return self.key.n
 
-def _smooth_key(s: Session):
-    return (s.a0, s.b0, s.r, s.chain)
+    @property
+    def lam(self) -> float:
+        return self.key.lam
 
-
-def data_key(s: Session) -> tuple:
-    """What both the net and the smooth surface are computed from."""
-    return _smooth_key(s)
+    @property
+    def stage(self) -> float:
+        return self.key.stage
 
 
 class Pipeline:
@@ -79,139 +181,194 @@ class Pipeline:
 
     def __init__(self) -> None:
         self._net: tuple[object, KNet] | None = None
-        self._smooth: tuple[object, SmoothSolution, tuple] | None = None
-        # smooth frames by (data, n, lambda, stage), most recent last: an animation that
+        self._smooth: dict[int, tuple[object, SmoothSolution, tuple]] = {}  # by degree
+        # smooth frames by (key, preview, most), most recent last: an animation that
         # loops finds its frames here after the first pass
         self._smooth_frames: OrderedDict[tuple, SmoothFrame] = OrderedDict()
         self.smooth_cache_bytes = 256 * 2**20
-        self._lock = threading.Lock()  # the kept frames may be looked up from another thread
+        self._lock = threading.Lock()
 
     def net(self, s: Session, n: int | None = None) -> KNet:
         n = s.n if n is None else n
-        key = _net_key(s, n)
+        key = (s.a0, s.b0, s.r, n, s.sampling, s.chain)
         if self._net is None or self._net[0] != key:
+            self._net = None  # let the old net go before the new one is allocated
             self._net = (key, solve_net(s.a0, s.b0, s.r, n, backlund=s.chain, sampling=s.sampling))
         return self._net[1]
 
     def net_frame(
-        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
+        self,
+        s: Session,
+        n: int | None = None,
+        lam: float | None = None,
+        morph: float | None = None,
+        *,
+        most: int | None = None,
+        cancel: Callable[[], None] = _nothing,
     ) -> NetFrame:
         """The shown stage of the net (n defaults to the session's, lam likewise).
 
         morph : a stage parameter u in [0, R]; the frame then blends stages floor(u) and
         floor(u) + 1 vertex by vertex (the Baecklund animation), F_prev is stage floor(u).
+        most : display budget (cells a side of the arrays shown), None for all.
         """
         t = time.perf_counter()
-        net = self.net(s, n)
-        lam = s.lam if lam is None else lam
+        key = FrameKey.of(s, n, lam, morph)
+        net = self.net(s, key.n)
+        cancel()
         if morph is None:
             stage = s.shown_stage
             stages = [stage - 1, stage] if stage > 0 else [stage]
-            F = net.surfaces(lam, stages)
+            F = net.surfaces(key.lam, stages)
             F_now, F_prev, phi = F[-1], (F[0] if stage > 0 else None), net.phi(stage)
         else:
-            stage = float(morph)
-            k, w = _blend(stage, len(s.chain))
-            F = net.surfaces(lam, [k, k + 1])
+            k, w = _blend(key.stage, len(s.chain))
+            F = net.surfaces(key.lam, [k, k + 1])
             F_now, F_prev = (1 - w) * F[0] + w * F[1], F[0]
             phi = (1 - w) * net.phi(k) + w * net.phi(k + 1)
-        return NetFrame(
-            n=net.n,
-            lam=lam,
-            stage=stage,
-            F=F_now,
-            F_prev=F_prev,
-            phi=phi,
-            solve_ms=(time.perf_counter() - t) * 1e3,
-            data=data_key(s),
-            sampling=s.sampling,
-        )
+        del F
+        cancel()
+        _check_finite(F_now, "the net")
+        idx = display_indices(key.n, most)
+        if len(idx) < key.n + 1:
+            sub = np.ix_(idx, idx)
+            shown, prev, phi = F_now[sub], (None if F_prev is None else F_prev[sub]), phi[sub]
+        else:
+            shown, prev = F_now, F_prev
+        ms = (time.perf_counter() - t) * 1e3
+        return NetFrame(key, shown, prev, phi, F_now, ms)
 
-    def smooth(self, s: Session, lam_range=(1.0,)) -> SmoothSolution:
-        """The smooth solution (cached). Its elements are sized for ``lam_range``; a
-        solution sized for other lambdas is kept as long as its frames converge."""
-        key = _smooth_key(s)
-        if self._smooth is None or self._smooth[0] != key:
-            self._smooth = (
-                key,
-                solve_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range),
-                tuple(lam_range),
+    def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
+        """The smooth solution (cached per degree). Its elements are sized for
+        ``lam_range``; a solution sized for other lambdas is kept while its frames
+        converge."""
+        key = (s.a0, s.b0, s.r, s.chain)
+        have = self._smooth.get(degree)
+        if have is None or have[0] != key:
+            sol = solve_smooth(
+                s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree
             )
-        return self._smooth[1]
+            self._smooth[degree] = have = (key, sol, tuple(lam_range))
+        return have[1]
 
     def _smooth_nodes(
-        self, s: Session, lam: float, stages: list[int]
+        self, s: Session, lam: float, stages: list[int], degree: int
     ) -> tuple[SmoothSolution, list[np.ndarray]]:
         """F_lambda of ``stages`` (ascending) at the nodes, one frame march for all."""
-        sol = self.smooth(s, lam_range=(lam, 1.0))
+        sol = self.smooth(s, (lam, 1.0), degree)
         try:
             return sol, sol.surfaces_nodes(lam, stages)
         except RuntimeError:
-            if lam in self._smooth[2]:
+            if lam in self._smooth[degree][2]:
                 raise
             # elements too long for this lambda: re-solve with elements sized for it
-            self._smooth = None
-            sol = self.smooth(s, lam_range=(lam, 1.0))
+            del self._smooth[degree]
+            sol = self.smooth(s, (lam, 1.0), degree)
             return sol, sol.surfaces_nodes(lam, stages)
 
     def smooth_frame(
-        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
+        self,
+        s: Session,
+        n: int | None = None,
+        lam: float | None = None,
+        morph: float | None = None,
+        *,
+        net: NetFrame | None = None,
+        most: int | None = None,
+        preview: bool = False,
+        cancel: Callable[[], None] = _nothing,
     ) -> SmoothFrame:
         """The smooth surface of the shown stage (or of the blend ``morph``, as in
-        :meth:`net_frame`) at the vertices of the n x n net."""
+        :meth:`net_frame`) at the shown vertices of the n x n net.
+
+        net : the net frame of the same key: the distance |F^eps - F| is then measured at
+        every vertex of the full net (streamed in bands of rows, so a net of 4096 x 4096
+        needs no second full-size array). preview : the low-degree solution.
+        """
         t = time.perf_counter()
-        n = s.n if n is None else n
-        lam = s.lam if lam is None else lam
-        stage = s.shown_stage if morph is None else float(morph)
-        key = (_smooth_key(s), n, lam, stage)
-        cached = self.kept_smooth_frame(s, n, lam, morph)
-        if cached is not None:
-            return cached
+        key = FrameKey.of(s, n, lam, morph)
+        if net is not None and net.key != key:
+            raise ValueError("the net frame given belongs to another key")
+        kept = self.kept_smooth_frame(key, preview=preview, most=most)
+        if kept is not None and (net is None or kept.max_distance is not None):
+            return kept
 
         if morph is None:
-            stages, weights = ([stage - 1, stage], (0.0, 1.0)) if stage > 0 else ([stage], (1.0,))
+            st = s.shown_stage
+            stages, weights = ([st - 1, st], (0.0, 1.0)) if st > 0 else ([st], (1.0,))
         else:
-            k, w = _blend(stage, len(s.chain))
+            k, w = _blend(key.stage, len(s.chain))
             stages, weights = [k, k + 1], (1 - w, w)
-        sol, nodes = self._smooth_nodes(s, lam, stages)
-        grids = [sol.on_grid(v, n) for v in nodes]
-        F = sum(w * g for w, g in zip(weights, grids))
-        Fp = grids[0] if len(grids) > 1 else None
-        b = sum(w * sol.b[k] for w, k in zip(weights, stages))
-        phi = sol.on_grid(b, n)  # the smooth b is phi itself
+        degree = PREVIEW_DEGREE if preview else 20
+        sol, nodes = self._smooth_nodes(s, key.lam, stages, degree)
+        cancel()
+        values = sum(w * v for w, v in zip(weights, nodes) if w != 0.0)
+        b = sum(w * sol.b[k] for w, k in zip(weights, stages) if w != 0.0)
+        idx = display_indices(key.n, most)
+        tv = idx * (s.r / key.n)
+        F = sol.y.interpolate(sol.x.interpolate(values, tv, 0), tv, 1)
+        phi = sol.y.interpolate(sol.x.interpolate(b, tv, 0), tv, 1)  # the smooth b is phi
+        _check_finite(F, "the smooth surface")
+        distance = dmax = None
+        if net is not None:
+            distance, dmax = _distance(sol, values, net.F_full, idx, cancel)
         ms = (time.perf_counter() - t) * 1e3
-        frame = SmoothFrame(n, lam, stage, F, Fp, phi, ms, data_key(s))
-        self._remember(key, frame)
+        nbytes = F.nbytes + phi.nbytes + (0 if distance is None else distance.nbytes)
+        frame = SmoothFrame(key, F, phi, ms, distance, dmax, preview, nbytes)
+        self._remember((key, preview, most), frame)
         return frame
 
     def kept_smooth_frame(
-        self, s: Session, n: int | None = None, lam: float | None = None, morph: float | None = None
+        self, key: FrameKey, *, preview: bool = False, most: int | None = None
     ) -> SmoothFrame | None:
-        """A smooth frame computed before (same arguments as :meth:`smooth_frame`), or
-        None; never computes. Safe to call from another thread."""
-        n = s.n if n is None else n
-        lam = s.lam if lam is None else lam
-        stage = s.shown_stage if morph is None else float(morph)
-        key = (_smooth_key(s), n, lam, stage)
+        """A smooth frame of ``key`` computed before, or None; never computes. Safe to
+        call from another thread."""
         with self._lock:
-            frame = self._smooth_frames.get(key)
+            frame = self._smooth_frames.get((key, preview, most))
             if frame is not None:
-                self._smooth_frames.move_to_end(key)
+                self._smooth_frames.move_to_end((key, preview, most))
             return frame
 
-    def _remember(self, key: tuple, frame: SmoothFrame) -> None:
+    def _remember(self, k: tuple, frame: SmoothFrame) -> None:
         """Keep the frame; forget the oldest beyond the byte budget and other data."""
-
-        def size(f: SmoothFrame) -> int:
-            return f.F.nbytes * (2 if f.F_prev is not None else 1) + f.phi.nbytes
-
         with self._lock:
             frames = self._smooth_frames
-            for k in [k for k in frames if k[0] != key[0]]:  # frames of other data are dead
-                del frames[k]
-            frames[key] = frame
-            while len(frames) > 1 and sum(map(size, frames.values())) > self.smooth_cache_bytes:
+            for old in [o for o in frames if o[0].data != k[0].data]:  # other data: dead
+                del frames[old]
+            frames[k] = frame
+            while len(frames) > 1 and sum(f.nbytes for f in frames.values()) > (
+                self.smooth_cache_bytes
+            ):
                 frames.popitem(last=False)
+
+
+def _distance(
+    sol: SmoothSolution,
+    values: np.ndarray,
+    F_net: np.ndarray,
+    idx: np.ndarray,
+    cancel: Callable[[], None],
+) -> tuple[np.ndarray, float]:
+    """|F^eps - F| at the shown vertices ``idx`` and its maximum over all vertices, with
+    the smooth surface interpolated to the net in bands of rows."""
+    n = F_net.shape[0] - 1
+    rows = sol.grid_rows(values, n)
+    band = max(1, 2**21 // (n + 1))  # about 50 MiB of smooth rows at a time
+    shown = np.empty((len(idx), len(idx)))
+    dmax = 0.0
+    for j0 in range(0, n + 1, band):
+        m = min(band, n + 1 - j0)
+        d = np.linalg.norm(rows(j0, m) - F_net[:, j0 : j0 + m], axis=-1)
+        dmax = max(dmax, float(d.max()))
+        cols = np.flatnonzero((idx >= j0) & (idx < j0 + m))
+        shown[:, cols] = d[idx][:, idx[cols] - j0]
+        cancel()
+    return shown, dmax
+
+
+def _check_finite(F: np.ndarray, what: str) -> None:
+    if not np.all(np.isfinite(F)):
+        raise ValueError(f"{what} is not finite (the data or lambda are too extreme)")
 
 
 def _blend(u: float, steps: int) -> tuple[int, float]:

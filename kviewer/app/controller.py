@@ -1,0 +1,281 @@
+"""FrameController: between the session model and the window. It owns the jobs that
+compute frames, decides what to compute next, and says when a new picture is ready.
+No widgets: the window shows what it is told, the animator and the tests talk to it.
+
+What is wanted is one :class:`~kviewer.core.pipeline.FrameKey`: the session's, at the
+preview resolution while a knot is dragged, with an animation's lambda, n or Baecklund
+blend while one runs or is paused (an *override*: it is never written into the session;
+:meth:`keep_override` does that, as an undoable edit).
+
+Rules, all in :meth:`update`:
+
+* one net job and one smooth job at a time (each kind has its own Pipeline, used by one
+  job at a time); a new edit waits for the job in flight and then the latest edit is
+  solved (edits never queue up). Outside a drag an overtaken job is also cancelled, so
+  going from n = 4096 back to n = 128 does not wait for the big solve.
+* the smooth frame is computed for a net frame of the same key only (it measures the
+  distance to that net at every vertex); while the smooth surface is needed and a knot is
+  dragged, the net frame is held back until its smooth frame (a low-degree preview)
+  arrives, so that the two always appear together; outside drags the net is shown at once
+  and the smooth surface is hidden until its own frame is there.
+* a key whose job failed is not tried again until something changes; the failure is
+  reported once, and the readouts say so instead of "computing".
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from PySide6.QtCore import QObject, Signal
+
+from ..core.pipeline import DISPLAY_MAX, FrameKey, NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ..core.session import Session
+from . import jobs
+from .model import SessionModel
+
+__all__ = ["PREVIEW_N", "FrameController"]
+
+PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
+
+
+def _net_job(ctx, pipe: Pipeline, s: Session, key: FrameKey, morph) -> NetFrame:
+    return pipe.net_frame(s, key.n, key.lam, morph, most=DISPLAY_MAX, cancel=ctx.check)
+
+
+def _smooth_job(ctx, pipe: Pipeline, s: Session, net: NetFrame, morph, preview) -> SmoothFrame:
+    k = net.key
+    return pipe.smooth_frame(
+        s, k.n, k.lam, morph, net=net, most=DISPLAY_MAX, preview=preview, cancel=ctx.check
+    )
+
+
+class FrameController(QObject):
+    """``frameReady`` when net_frame / smooth_frame changed; ``busyChanged(text)`` with
+    what is being computed ("" when idle); ``failed(message)`` once per failed job."""
+
+    frameReady = Signal()
+    busyChanged = Signal(str)
+    failed = Signal(str)
+
+    def __init__(self, model: SessionModel, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.model = model
+        self.net_frame: NetFrame | None = None
+        self.smooth_frame: SmoothFrame | None = None
+        self.override: dict = {}  # lam / n / morph of an animation frame
+        self.animating = False  # set by the animator while it plays
+        self._pipes = {"net": Pipeline(), "smooth": Pipeline()}
+        self._jobs: dict[str, jobs.Job | None] = {"net": None, "smooth": None}
+        self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
+        self.failures: dict[str, tuple[FrameKey, str]] = {}
+        self._busy = ""
+        self._closed = False
+        model.changed.connect(self._on_session_change)
+
+    # --- what is wanted -------------------------------------------------------------
+    @property
+    def dragging(self) -> bool:
+        return self.model.dragging
+
+    def wanted(self) -> FrameKey:
+        s = self.model.session
+        n = self.override.get("n", s.n)
+        if self.dragging:
+            n = min(n, PREVIEW_N)
+        return FrameKey.of(s, n, self.override.get("lam"), self.override.get("morph"))
+
+    def needs_smooth(self) -> bool:
+        return needs_smooth(self.model.session)
+
+    def is_current(self) -> bool:
+        """The full net, and the full smooth surface if needed, of what is wanted are
+        the frames shown (not during a drag)."""
+        key = self.wanted()
+        if self.dragging or self.net_frame is None or self.net_frame.key != key:
+            return False
+        if not self.needs_smooth():
+            return True
+        return self.smooth_ok(self.net_frame)
+
+    def smooth_ok(self, net: NetFrame | None) -> bool:
+        """The smooth frame shown belongs to ``net`` (and is the full-degree one unless a
+        drag is on)."""
+        f = self.smooth_frame
+        return (
+            net is not None
+            and f is not None
+            and f.key == net.key
+            and f.max_distance is not None
+            and (self.dragging or not f.preview)
+        )
+
+    def smooth_state(self) -> str:
+        """'off', 'shown', 'computing' or 'failed: reason' for the smooth surface of the
+        net shown."""
+        if not self.needs_smooth():
+            return "off"
+        if self.smooth_ok(self.net_frame):
+            return "shown"
+        fail = self.failures.get("smooth")
+        if fail is not None and self.net_frame is not None and fail[0] == self.net_frame.key:
+            return f"failed: {fail[1]}"
+        return "computing"
+
+    # --- overrides (animations) -----------------------------------------------------
+    def set_override(self, **values) -> None:
+        """Show an animation frame: lam, n and/or morph (None removes one)."""
+        new = {k: v for k, v in {**self.override, **values}.items() if v is not None}
+        if new != self.override:
+            self.override = new
+            self.update()
+
+    def clear_override(self) -> None:
+        self.set_override(lam=None, n=None, morph=None)
+
+    def keep_override(self) -> bool:
+        """Write the animation frame's lambda / n into the session (one undoable edit)."""
+        changes = {k: v for k, v in self.override.items() if k in ("lam", "n")}
+        if "morph" in self.override:
+            changes["stage"] = round(self.override["morph"])
+        if not changes:
+            return False
+        self.override = {}
+        return self.model.apply("Keep animation frame", **changes)
+
+    # --- jobs -----------------------------------------------------------------------
+    def _on_session_change(self, old: Session, new: Session) -> None:
+        if not self.animating and replace(old, display=new.display) != new:
+            self.override = {}  # an edit while paused: show the session again
+        elif self.override.get("morph") is not None and new.chain != old.chain:
+            self.override.pop("morph")  # a blend of another chain means nothing
+        self.update()
+
+    def update(self) -> None:
+        """Start what is missing for the wanted key (see the module docstring)."""
+        if self._closed:
+            return
+        key, s = self.wanted(), self.model.session
+        if self._held is not None and not self.dragging:
+            self._held = None  # the drag ended: its held preview is not wanted any more
+        running = self._jobs["net"]
+        if self._held is None and (self.net_frame is None or self.net_frame.key != key):
+            if running is None:
+                if self.failures.get("net", (None,))[0] != key:
+                    self._start_net(s, key)
+            elif running.key != key and not self.dragging:
+                running.cancel()
+        target = self._held
+        if target is None and self.net_frame is not None and self.net_frame.key == key:
+            target = self.net_frame
+        if needs_smooth(s) and target is not None and not self.smooth_ok(target):
+            self._want_smooth(s, target)
+        self._report_busy()
+
+    def _start_net(self, s: Session, key: FrameKey) -> None:
+        job = jobs.start(
+            _net_job, self._pipes["net"], s, key, self.override.get("morph"), name="net", key=key
+        )
+        job.succeeded.connect(self._net_done)
+        job.failed.connect(lambda m, k=key: self._failed("net", k, m))
+        job.finished.connect(lambda: self._finished("net"))
+        self._jobs["net"] = job
+
+    def _want_smooth(self, s: Session, net: NetFrame) -> None:
+        preview = self.dragging
+        pipe = self._pipes["smooth"]
+        for p in (False, True) if preview else (False,):  # a full frame serves a drag too
+            kept = pipe.kept_smooth_frame(net.key, preview=p, most=DISPLAY_MAX)
+            if kept is not None and kept.max_distance is not None:
+                self._smooth_arrived(kept)
+                return
+        running = self._jobs["smooth"]
+        if running is not None:
+            if running.key != net.key and not self.dragging:
+                running.cancel()
+            return
+        if self.failures.get("smooth", (None,))[0] == net.key:
+            if self._held is net:  # show the drag's net without its smooth surface
+                self._held = None
+                self._show_net(net)
+            return
+        morph = self.override.get("morph")
+        job = jobs.start(_smooth_job, pipe, s, net, morph, preview, name="smooth", key=net.key)
+        job.succeeded.connect(self._smooth_arrived)
+        job.failed.connect(lambda m, k=net.key: self._failed("smooth", k, m))
+        job.finished.connect(lambda: self._finished("smooth"))
+        self._jobs["smooth"] = job
+
+    def _net_done(self, frame: NetFrame) -> None:
+        if frame.key != self.wanted() and not self.dragging:
+            return  # overtaken by an edit: never shown
+        self.failures.pop("net", None)
+        if self.dragging and self.needs_smooth():
+            self._held = frame  # shown together with its smooth frame
+        else:
+            self._show_net(frame)
+
+    def _show_net(self, frame: NetFrame) -> None:
+        self.net_frame = frame
+        self.frameReady.emit()
+
+    def _smooth_arrived(self, frame: SmoothFrame) -> None:
+        self.failures.pop("smooth", None)
+        if self._held is not None and frame.key == self._held.key:
+            self.net_frame, self._held = self._held, None
+        elif self.net_frame is None or frame.key != self.net_frame.key:
+            return
+        self.smooth_frame = frame
+        self.frameReady.emit()
+
+    def _failed(self, kind: str, key: FrameKey, message: str) -> None:
+        self.failures[kind] = (key, message)
+        self.failed.emit(message)
+        if kind == "smooth":
+            self.frameReady.emit()  # the readouts say why there is no smooth surface
+
+    def _finished(self, kind: str) -> None:
+        self._jobs[kind] = None
+        self.update()
+
+    def _report_busy(self) -> None:
+        parts = []
+        net, smooth = self._jobs["net"], self._jobs["smooth"]
+        if net is not None:
+            parts.append(f"solving the net, n = {net.key.n}")
+        if smooth is not None:
+            parts.append("computing the smooth surface")
+        busy = ", ".join(parts)
+        if busy != self._busy:
+            self._busy = busy
+            self.busyChanged.emit(busy)
+
+    @property
+    def net_busy(self) -> bool:
+        return self._jobs["net"] is not None or self._held is not None
+
+    def running_jobs(self) -> list[jobs.Job]:
+        return [j for j in self._jobs.values() if j is not None]
+
+    def cancel(self) -> None:
+        """Stop what is being computed."""
+        for job in self.running_jobs():
+            job.cancel()
+
+    def retry(self) -> None:
+        """Forget failures (something outside the session changed) and update."""
+        self.failures.clear()
+        self.update()
+
+    def shutdown(self) -> None:
+        """Cancel every job and stop starting new ones; returns at once (a job in a numba
+        kernel ends at its next check, in the background)."""
+        self._closed = True
+        self.cancel()
+        self._held = None
+
+    # --- for exports of what is on screen ---------------------------------------------
+    def shown_session(self) -> Session:
+        """The session as shown (an animation frame's lambda / n applied)."""
+        s = self.model.session
+        changes = {k: v for k, v in self.override.items() if k in ("lam", "n")}
+        return replace(s, **changes) if changes else s

@@ -1,0 +1,225 @@
+"""One mechanism for everything long: solves, smooth frames, mesh exports, convergence
+studies (threads) and movies (a separate process).
+
+``start(fn, *args)`` runs ``fn(ctx, *args)`` on a worker thread and returns a :class:`Job`
+at once. Whatever happens, the job ends with exactly one of ``succeeded(result)``,
+``failed(message)`` or ``cancelled()``, then ``finished()``: every exception is caught (a
+user's mistake, ValueError, becomes its message; anything else a short "internal error"
+with the traceback on stderr), so no flag is ever left pending. ``fn`` reports progress
+with ``ctx.progress(fraction, text)`` and calls ``ctx.check()`` between its phases, which
+raises :class:`Cancelled` once ``job.cancel()`` was asked (the numba kernels cannot be
+interrupted, so a job stops at its next check). The same habits as superqt's
+``WorkerBase`` (always ``finished``, ``quit`` to cancel), without the dependency.
+
+``start_process(argv)`` runs a command (``python -m kviewer movie ...``) as a Job: its
+progress is read from the lines it prints, ``cancel()`` terminates it (the command removes
+its partial file on SIGTERM), a non-zero exit is a failure with its last line.
+
+Signals are emitted on the GUI thread: the worker thread only emits the Job's private
+relay signals, which Qt queues to the Job (it lives on the GUI thread).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import threading
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+from PySide6.QtCore import QObject, QProcess, QRunnable, QThreadPool, QTimer, Signal, Slot
+
+__all__ = ["Cancelled", "Job", "JobContext", "start", "start_process"]
+
+
+class Cancelled(Exception):
+    """Raised by :meth:`JobContext.check` after the job was asked to stop."""
+
+
+class Job(QObject):
+    """A running piece of work; see the module docstring."""
+
+    progressed = Signal(float, str)
+    succeeded = Signal(object)
+    failed = Signal(str)
+    cancelled = Signal()
+    finished = Signal()
+    _relay_progress = Signal(float, str)
+    _relay_end = Signal(str, object)
+
+    def __init__(self, name: str, key: Any = None) -> None:
+        super().__init__()
+        self.name, self.key = name, key
+        self.state = "running"  # then "done", "failed" or "cancelled"
+        self.result: Any = None
+        self.error = ""
+        self._stop = threading.Event()
+        self._relay_progress.connect(self._on_progress)
+        self._relay_end.connect(self._on_end)
+
+    @property
+    def running(self) -> bool:
+        return self.state == "running"
+
+    @property
+    def cancel_requested(self) -> bool:
+        return self._stop.is_set()
+
+    def cancel(self) -> None:
+        """Ask the job to stop at its next check (it still ends with ``finished``)."""
+        self._stop.set()
+
+    @Slot(float, str)
+    def _on_progress(self, fraction: float, text: str) -> None:
+        if self.running:
+            self.progressed.emit(fraction, text)
+
+    @Slot(str, object)
+    def _on_end(self, state: str, value: Any) -> None:
+        if not self.running:
+            return
+        self.state = state
+        if state == "done":
+            self.result = value
+            self.succeeded.emit(value)
+        elif state == "failed":
+            self.error = str(value)
+            self.failed.emit(self.error)
+        else:
+            self.cancelled.emit()
+        self.finished.emit()
+
+
+class JobContext:
+    """What a job function gets: progress reports and cancellation checks."""
+
+    def __init__(self, job: Job) -> None:
+        self._job = job
+
+    def progress(self, fraction: float, text: str = "") -> None:
+        self.check()
+        self._job._relay_progress.emit(float(fraction), text)
+
+    def check(self) -> None:
+        if self._job.cancel_requested:
+            raise Cancelled
+
+    @property
+    def cancelled(self) -> bool:
+        return self._job.cancel_requested
+
+
+def describe_error(exc: BaseException, name: str) -> str:
+    """The one line a user reads for an exception of a job called ``name``."""
+    if isinstance(exc, ValueError):
+        return str(exc)
+    if isinstance(exc, MemoryError):
+        return f"{name}: not enough memory"
+    if isinstance(exc, OSError):
+        return f"{name}: {exc.strerror or exc}" + (f": {exc.filename}" if exc.filename else "")
+    return f"internal error in {name}: {type(exc).__name__}: {exc} (details on the terminal)"
+
+
+class _Runnable(QRunnable):
+    def __init__(self, job: Job, fn: Callable, args: tuple, kwargs: dict) -> None:
+        super().__init__()
+        self.setAutoDelete(True)
+        self.job, self.fn, self.args, self.kwargs = job, fn, args, kwargs
+
+    def run(self) -> None:
+        job = self.job
+        try:
+            if job.cancel_requested:
+                raise Cancelled
+            result = self.fn(JobContext(job), *self.args, **self.kwargs)
+            end = ("done", result)
+        except Cancelled:
+            end = ("cancelled", None)
+        except Exception as exc:  # noqa: BLE001 - the error boundary of every job
+            if not isinstance(exc, (ValueError, MemoryError, OSError)):
+                traceback.print_exc()
+            end = ("failed", describe_error(exc, job.name))
+        self.fn = self.args = self.kwargs = None  # free big arguments before the relay
+        try:
+            job._relay_end.emit(*end)
+        except RuntimeError:  # pragma: no cover - the application is gone
+            pass
+
+
+_pool: QThreadPool | None = None
+
+
+def pool() -> QThreadPool:
+    """kviewer's thread pool: net, smooth, an export and a study can run side by side."""
+    global _pool
+    if _pool is None:
+        _pool = QThreadPool()
+        _pool.setMaxThreadCount(6)
+        _pool.setExpiryTimeout(-1)
+    return _pool
+
+
+def start(fn: Callable, *args, name: str = "job", key: Any = None, **kwargs) -> Job:
+    """Run ``fn(ctx, *args, **kwargs)`` on a worker thread; returns its Job at once."""
+    job = Job(name, key)
+    pool().start(_Runnable(job, fn, args, kwargs))
+    return job
+
+
+_FRACTION = re.compile(r"(\d+)\s*/\s*(\d+)")
+_PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
+
+
+class _ProcessJob(Job):
+    def __init__(self, argv: list[str], name: str) -> None:
+        super().__init__(name)
+        self.proc = QProcess(self)
+        self.proc.setProcessChannelMode(QProcess.MergedChannels)
+        self.proc.readyReadStandardOutput.connect(self._read)
+        self.proc.finished.connect(self._exited)
+        self.proc.errorOccurred.connect(self._error)
+        self._last = ""
+        self._buffer = ""
+        self.proc.start(argv[0], argv[1:])
+
+    def cancel(self) -> None:
+        super().cancel()
+        if self.proc.state() != QProcess.NotRunning:
+            self.proc.terminate()  # SIGTERM: the command removes its partial file
+            QTimer.singleShot(3000, self._kill)
+
+    def _kill(self) -> None:
+        if self.proc.state() != QProcess.NotRunning:
+            self.proc.kill()
+
+    def _read(self) -> None:
+        self._buffer += bytes(self.proc.readAllStandardOutput()).decode(errors="replace")
+        *lines, self._buffer = re.split(r"[\r\n]", self._buffer)
+        for line in filter(None, (ln.strip() for ln in lines)):
+            self._last = line
+            m = _FRACTION.search(line)
+            if m and int(m.group(2)) > 0:
+                self._on_progress(int(m.group(1)) / int(m.group(2)), line)
+            elif (p := _PERCENT.search(line)) is not None:
+                self._on_progress(float(p.group(1)) / 100, line)
+
+    def _exited(self, code: int, status) -> None:
+        self._read()
+        if self._buffer.strip():
+            self._last = self._buffer.strip()
+        if self.cancel_requested:
+            self._on_end("cancelled", None)
+        elif status == QProcess.NormalExit and code == 0:
+            self._on_end("done", self._last)
+        else:
+            self._on_end("failed", self._last or f"{self.name} stopped (exit status {code})")
+
+    def _error(self, error) -> None:
+        if error == QProcess.FailedToStart:
+            self._on_end("failed", f"{self.name}: could not start {self.proc.program()}")
+
+
+def start_process(args: list[str], name: str = "process") -> Job:
+    """Run ``python -m kviewer <args>`` as a Job (see the module docstring)."""
+    return _ProcessJob([sys.executable, "-m", "kviewer", *args], name)
