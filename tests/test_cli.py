@@ -12,6 +12,7 @@ import pyvista as pv
 
 from kviewer.cli import main
 from kviewer.core import convergence_study, fit_slope, get_preset
+from kviewer.core.animation import AnimationSettings
 from kviewer.core.session import Session
 from kviewer.scene.movie import Cancelled, write_movie
 
@@ -70,10 +71,8 @@ def test_a_cancelled_movie_leaves_no_file(tmp_path):
     with pytest.raises(Cancelled):
         write_movie(
             Session.from_preset("dini").replace(n=16),
-            "family",
+            AnimationSettings("family", fps=10, seconds=2),
             str(out),
-            fps=10,
-            seconds=2,
             size=(160, 128),
             cancelled=cancelled,
         )

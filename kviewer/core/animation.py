@@ -1,4 +1,5 @@
-"""Frame parameters of the three animations; shared by the app and the movie writer.
+"""The three animations: their settings (one frozen dataclass read by the window's panel,
+the animator, the movie writer and the command line) and the frames they show.
 
 * family: lambda = exp(t), t swept over [-log L, log L];
 * backlund: a stage parameter u in [0, R]; the surface is (1 - s) F_k + s F_{k+1} with
@@ -11,17 +12,40 @@ one period (its last frame is the neighbour of its first).
 
 from __future__ import annotations
 
+import math
+import numbers
+from dataclasses import dataclass, replace
+from typing import Any
+
 import numpy as np
 
-__all__ = ["MODES", "family_lambdas", "stage_parameters", "sweep"]
+from .budget import MAX_FRAMES, movie_frames
 
+__all__ = [
+    "ANIMATIONS",
+    "DEFAULT_MODES",
+    "MODES",
+    "AnimationSettings",
+    "FrameSpec",
+    "animation_frames",
+    "family_lambdas",
+    "stage_parameters",
+    "sweep",
+]
+
+ANIMATIONS = ("family", "backlund", "convergence")
 MODES = ("loop", "ping-pong")
+DEFAULT_MODES = {"family": "ping-pong", "backlund": "loop", "convergence": "loop"}
+MAX_L = 1e3  # lambda over [1e-3, 1e3] already leaves the surface unreadable
+MAX_K = 16  # eps = 2^-16: a net of r 65536 cells a side; the net's own budget decides
 
 
 def sweep(frames: int, mode: str = "ping-pong") -> np.ndarray:
     """``frames`` values in [0, 1]: 0 -> 1 (loop) or 0 -> 1 -> 0 (ping-pong)."""
     if frames < 1:
         raise ValueError("an animation needs at least one frame")
+    if frames > MAX_FRAMES:
+        raise ValueError(f"an animation has at most {MAX_FRAMES} frames, got {frames}")
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
     if frames == 1:
@@ -36,8 +60,8 @@ def sweep(frames: int, mode: str = "ping-pong") -> np.ndarray:
 
 def family_lambdas(L: float, frames: int, mode: str = "ping-pong") -> np.ndarray:
     """lambda = exp(t), t over [-log L, log L] (L > 1): float (frames,)."""
-    if not (np.isfinite(L) and L > 1.0):
-        raise ValueError(f"the family range L must be above 1, got {L!r}")
+    if not (np.isfinite(L) and 1.0 < L <= MAX_L):
+        raise ValueError(f"the family range L must be above 1 and at most {MAX_L:g}, got {L!r}")
     return np.exp(np.log(L) * (2.0 * sweep(frames, mode) - 1.0))
 
 
@@ -46,3 +70,109 @@ def stage_parameters(stages: int, frames: int, mode: str = "loop") -> np.ndarray
     if stages < 2:
         raise ValueError("the Baecklund animation needs a chain of at least one step")
     return (stages - 1) * sweep(frames, mode)
+
+
+@dataclass(frozen=True)
+class FrameSpec:
+    """What one frame shows: lambda, a Baecklund blend parameter, the net's n."""
+
+    lam: float
+    morph: float | None
+    n: int
+    label: str
+
+
+@dataclass(frozen=True)
+class AnimationSettings:
+    """What an animation is, for the window and for movies alike.
+
+    kind: one of :data:`ANIMATIONS`; fps and seconds: the sweep takes ``seconds`` at
+    ``fps`` frames a second (``count`` frames in all); L: the family's range
+    [1/L, L]; mode: "loop" or "ping-pong" (None: the kind's default); ks: the
+    convergence animation's k = log2(1/eps).
+    """
+
+    kind: str = "family"
+    fps: float = 24.0
+    seconds: float = 4.0
+    L: float = 3.0
+    mode: str | None = None
+    ks: tuple[int, ...] = (3, 4, 5, 6, 7)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ks", tuple(self.ks))
+
+    def replace(self, **changes: Any) -> AnimationSettings:
+        return replace(self, **changes)
+
+    @property
+    def sweep_mode(self) -> str:
+        return self.mode or DEFAULT_MODES.get(self.kind, "loop")
+
+    @property
+    def count(self) -> int:
+        """The number of frames, round(fps x seconds) (at least 1); checks both."""
+        return movie_frames(self.fps, self.seconds)
+
+    def validate(self) -> AnimationSettings:
+        """Raise a one-line ValueError for anything that cannot be animated: an unknown
+        kind or mode, fps outside [1, 120] or not finite, seconds not positive, more than
+        :data:`~kviewer.core.budget.MAX_FRAMES` frames, L outside (1, 1000], ks empty or
+        out of range. Returns self."""
+        if self.kind not in ANIMATIONS:
+            raise ValueError(
+                f"unknown animation {self.kind!r}; choose one of {', '.join(ANIMATIONS)}"
+            )
+        if self.mode is not None and self.mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        self.count  # noqa: B018 (checks fps, seconds, frames)
+        if isinstance(self.L, bool) or not isinstance(self.L, numbers.Real):
+            raise ValueError(f"L must be a number, got {self.L!r}")
+        if not (math.isfinite(self.L) and 1.0 < self.L <= MAX_L):
+            raise ValueError(f"the family range L must be above 1 and at most {MAX_L:g}")
+        if not self.ks:
+            raise ValueError("the convergence animation needs at least one k")
+        for k in self.ks:
+            if isinstance(k, bool) or not isinstance(k, numbers.Integral):
+                raise ValueError(f"k must be a whole number, got {k!r}")
+            if not 0 <= k <= MAX_K:
+                raise ValueError(f"k must be between 0 and {MAX_K}, got {k}")
+        return self
+
+    def frames(self, s) -> list[FrameSpec]:
+        """The frames of this animation of session ``s`` (validated first)."""
+        self.validate()
+        return animation_frames(s, self.kind, self.count, L=self.L, mode=self.mode, ks=self.ks)
+
+
+def animation_frames(
+    s,
+    kind: str,
+    frames: int,
+    *,
+    L: float = 3.0,
+    mode: str | None = None,
+    ks: tuple[int, ...] = (3, 4, 5, 6, 7),
+) -> list[FrameSpec]:
+    """The ``frames`` frames of an animation of session ``s`` (a
+    :class:`~kviewer.core.session.Session`)."""
+    if kind not in ANIMATIONS:
+        raise ValueError(f"unknown animation {kind!r}; choose one of {', '.join(ANIMATIONS)}")
+    mode = mode or DEFAULT_MODES[kind]
+    if kind == "family":
+        lams = family_lambdas(L, frames, mode)
+        return [FrameSpec(float(v), None, s.n, f"lambda = {v:.3f}") for v in lams]
+    if kind == "backlund":
+        us = stage_parameters(len(s.chain) + 1, frames, mode)
+        return [
+            FrameSpec(s.lam, float(u), s.n, f"F{int(u)} -> F{min(int(u) + 1, len(s.chain))}")
+            for u in us
+        ]
+    ks = tuple(ks)
+    if not ks:
+        raise ValueError("the convergence animation needs at least one k")
+    ns = [s.r * 2.0**k for k in ks]
+    if any(abs(n - round(n)) > 1e-9 or n < 1 for n in ns):
+        raise ValueError(f"r * 2^k must be a whole number for every k (r = {s.r:g})")
+    idx = np.minimum((sweep(frames, mode) * len(ks)).astype(int), len(ks) - 1)
+    return [FrameSpec(s.lam, None, int(round(ns[i])), f"eps = 2^-{ks[i]}") for i in idx]

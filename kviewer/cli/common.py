@@ -1,0 +1,185 @@
+"""What every subcommand shares: the session options, the progress line, and the one
+error boundary.
+
+The boundary (:func:`guarded`) turns a user's mistake (ValueError, OverBudget, OSError
+for a path, MemoryError, numpy's LinAlgError, RuntimeError from VTK or ffmpeg) into one
+line on stderr and exit status 2, and a bug in kviewer (any other exception) into a
+short report and exit status 1; the traceback only with ``--debug`` or KVIEWER_DEBUG=1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable
+
+import numpy as np
+
+from ..core.presets import PRESETS
+from ..core.session import Session
+
+__all__ = [
+    "UserError",
+    "Progress",
+    "debug_enabled",
+    "guarded",
+    "headless",
+    "load_session",
+    "session_args",
+    "session_overrides",
+    "yes_option",
+]
+
+REPORT_URL = "the kviewer issue tracker"
+
+
+class UserError(Exception):
+    """A mistake in the command line or its input: reported without a traceback."""
+
+
+def debug_enabled() -> bool:
+    return os.environ.get("KVIEWER_DEBUG", "") not in ("", "0")
+
+
+def session_args(p: argparse.ArgumentParser, required: bool = True) -> None:
+    """SESSION.json or --preset NAME (one of them when ``required``)."""
+    g = p.add_mutually_exclusive_group(required=required)
+    g.add_argument("session", nargs="?", help="a kviewer session file (.json)")
+    g.add_argument("--preset", choices=list(PRESETS), help="a built-in scene")
+
+
+def session_overrides(p: argparse.ArgumentParser) -> None:
+    """Options that override the session's lambda, n, r and sampling."""
+    p.add_argument("--lam", type=float, help="spectral parameter lambda")
+    p.add_argument("--n", type=int, help="cells a side")
+    p.add_argument("--r", type=float, help="domain [0, r]^2")
+    p.add_argument("--sampling", choices=("midpoint", "vertex"))
+
+
+def yes_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--yes",
+        action="store_true",
+        help="go ahead with a job over the time or memory budget (the estimate is printed)",
+    )
+
+
+def load_session(args: argparse.Namespace) -> Session:
+    """The session of --preset, SESSION.json or the default, with the overrides."""
+    try:
+        if getattr(args, "preset", None):
+            s = Session.from_preset(args.preset)
+        elif getattr(args, "session", None) is not None:
+            if not args.session.strip():
+                raise UserError("the session file name is empty")
+            s = Session.load(args.session)
+        else:
+            s = Session.from_preset("generic")
+        changes = {
+            k: getattr(args, k)
+            for k in ("lam", "n", "r", "sampling")
+            if getattr(args, k, None) is not None
+        }
+        return s.replace(**changes) if changes else s
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+
+
+def headless() -> None:
+    """Off-screen rendering without an X server: VTK through EGL, and VTK's own error
+    printing off (kviewer checks every writer's result and says what failed)."""
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    if not debug_enabled():
+        import vtk
+
+        vtk.vtkObject.GlobalWarningDisplayOff()
+
+
+class Progress:
+    """One self-overwriting line on stderr."""
+
+    def __init__(self, what: str) -> None:
+        self.what, self.t0, self.last, self.finished = what, time.perf_counter(), 0.0, False
+
+    def __call__(self, done: float, total: float = 1.0, note: str = "") -> None:
+        now = time.perf_counter()
+        if self.finished or (now - self.last < 0.2 and done < total):
+            return
+        self.last = now
+        frac = done / total if total else 1.0
+        sys.stderr.write(
+            f"\r{self.what}: {100 * frac:5.1f}%  {now - self.t0:6.1f} s  {note[:60]:60}"
+        )
+        sys.stderr.flush()
+        if done >= total:
+            self.finished = True
+            sys.stderr.write("\n")
+
+    def end(self) -> None:
+        """Leave the line (a failure mid-way must start its message on a new line)."""
+        if self.last and not self.finished:
+            self.finished = True
+            sys.stderr.write("\n")
+
+
+def one_line(exc: BaseException) -> str:
+    """The first non-empty line of an exception's message, at most 300 characters."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename:
+        text = f"{exc.strerror}: {exc.filename}"
+    else:
+        text = str(exc)
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    text = lines[0] if lines else type(exc).__name__
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
+def guarded(command: str, run: Callable[[list[str]], int], argv: list[str], debug: bool) -> int:
+    """Run one subcommand inside the error boundary; returns its exit status."""
+    try:
+        status = run(argv)
+    except SystemExit:
+        raise  # argparse (status 2 for a usage error, 0 for --help) and the signal handlers
+    except KeyboardInterrupt:
+        print("\nkviewer: interrupted", file=sys.stderr)
+        return 130
+    except (UserError, ValueError) as exc:  # OverBudget is a ValueError
+        return _mistake(one_line(exc), exc, debug)
+    except MemoryError as exc:
+        return _mistake(f"not enough memory: {one_line(exc)}", exc, debug)
+    except np.linalg.LinAlgError as exc:
+        return _mistake(f"cannot place the camera ({one_line(exc)})", exc, debug)
+    except OSError as exc:
+        return _mistake(one_line(exc), exc, debug)
+    except (RecursionError, NotImplementedError) as exc:
+        return _bug(command, exc, debug)
+    except RuntimeError as exc:  # VTK, ffmpeg, the renderer
+        return _mistake(one_line(exc), exc, debug)
+    except Exception as exc:  # a bug in kviewer
+        return _bug(command, exc, debug)
+    if not isinstance(status, int):
+        return _bug(command, TypeError(f"{command} returned {status!r}"), debug)
+    return status
+
+
+def _mistake(message: str, exc: BaseException, debug: bool) -> int:
+    if debug:
+        traceback.print_exception(exc)
+    print(f"kviewer: {message}", file=sys.stderr)
+    return 2
+
+
+def _bug(command: str, exc: BaseException, debug: bool) -> int:
+    if debug:
+        traceback.print_exception(exc)
+    print(
+        f"kviewer {command}: internal error: {type(exc).__name__}: {one_line(exc)}\n"
+        f"This is a bug in kviewer; please report it at {REPORT_URL} with the command line"
+        + ("" if debug else " and the output of the same command with --debug")
+        + ".",
+        file=sys.stderr,
+    )
+    return 1

@@ -1,0 +1,50 @@
+"""``kviewer render``: a PNG of the 3D view, off-screen."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import UserError, headless, load_session, session_args, session_overrides, yes_option
+
+__all__ = ["parser", "run"]
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="kviewer render", description="Render the 3D view to a PNG, off-screen."
+    )
+    session_args(p)
+    p.add_argument("--out", required=True, metavar="PICTURE.png")
+    p.add_argument("--size", nargs=2, type=int, default=(1200, 900), metavar=("W", "H"))
+    p.add_argument(
+        "--scale", type=int, default=1, help="multiply the size (print); at most 16384 px a side"
+    )
+    p.add_argument("--transparent", action="store_true", help="transparent background")
+    session_overrides(p)
+    yes_option(p)
+    return p
+
+
+def run(argv: list[str]) -> int:
+    args = parser().parse_args(argv)
+    if not args.out.lower().endswith(".png"):
+        raise UserError("--out must be a .png file")
+    from ..core.budget import picture_estimate
+    from ..core.files import check_output
+
+    picture_estimate(tuple(args.size), args.scale).check(args.yes)  # before any work
+    check_output(args.out)
+    session = load_session(args)
+    headless()
+    from ..scene.render import render_session
+
+    render_session(
+        session,
+        args.out,
+        size=tuple(args.size),
+        scale=args.scale,
+        transparent=args.transparent,
+        yes=args.yes,
+    )
+    print(f"wrote {args.out}")
+    return 0
