@@ -23,9 +23,9 @@ from PySide6.QtWidgets import (
     QVBoxLayout,
 )
 
+from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec
 from ..core.convergence import ConvergenceResult, convergence_study
 from ..core.session import Session
-from ..scene.movie import ANIMATIONS, FrameSpec, animation_frames
 
 __all__ = ["AnimationPanel", "Animator", "ConvergenceDialog"]
 
@@ -75,16 +75,20 @@ class AnimationPanel(QGroupBox):
         lo, hi = sorted((self.k1.value(), self.k2.value()))
         return tuple(range(lo, hi + 1))
 
-    def frames(self, s: Session) -> list[FrameSpec]:
-        count = max(2, round(self.fps.value() * self.seconds.value()))
-        return animation_frames(
-            s,
-            self.kind.currentText(),
-            count,
-            L=self.L.value(),
+    def settings(self) -> AnimationSettings:
+        """What the panel shows, as the one settings object the animator, the movie
+        export and the command line read."""
+        return AnimationSettings(
+            kind=self.kind.currentText(),
+            fps=float(self.fps.value()),
+            seconds=float(self.seconds.value()),
+            L=float(self.L.value()),
             mode=self.mode.currentText(),
             ks=self.ks(),
         )
+
+    def frames(self, s: Session) -> list[FrameSpec]:
+        return self.settings().frames(s)
 
 
 class Animator(QObject):

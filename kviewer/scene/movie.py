@@ -1,108 +1,116 @@
 """Movies of the three animations, rendered off-screen frame by frame.
 
 The number of frames is exactly round(fps x seconds); each frame is computed and rendered
-on its own (never screen-recorded), so a movie is deterministic. The file is written
-under a temporary name and renamed when complete: a cancelled or failed export leaves no
-file behind.
+on its own (never screen-recorded), so a movie is deterministic. What a movie is comes
+from one :class:`~kviewer.core.animation.AnimationSettings`; its size, frame count and
+cost are checked before the first frame (:mod:`kviewer.core.budget`), and so is the
+output folder.
+
+Every writer's errors are checked: a GIF is encoded in memory and written through
+Python's own I/O (a full disk is an OSError), an MP4 goes through ffmpeg whose exit
+status is checked and whose output is re-read for its frame count before the rename. A
+cancelled or failed export leaves no file behind (kviewer.core.files).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import os
+import subprocess
+import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
 
-from ..core.animation import family_lambdas, stage_parameters, sweep
-from ..core.files import atomic_path
-from ..core.pipeline import Pipeline
+from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec, animation_frames
+from ..core.budget import Estimate, movie_estimate, movie_size
+from ..core.files import atomic_path, check_output, write_atomic
+from ..core.pipeline import Pipeline, needs_smooth
 from ..core.session import Session
-from .render import distance, show_frames
+from .render import check_finite, distance, show_frames
 from .scene import KScene
 
-__all__ = ["ANIMATIONS", "Cancelled", "FrameSpec", "animation_frames", "write_movie"]
+__all__ = [
+    "ANIMATIONS",
+    "Cancelled",
+    "FrameSpec",
+    "animation_frames",
+    "check_movie",
+    "write_movie",
+]
 
-ANIMATIONS = ("family", "backlund", "convergence")
+MOVIE_FORMATS = ("mp4", "gif")
 
 
 class Cancelled(Exception):
     """The user cancelled the export."""
 
 
-@dataclass(frozen=True)
-class FrameSpec:
-    """What one frame shows: lambda, a Baecklund blend parameter, the net's n."""
-
-    lam: float
-    morph: float | None
-    n: int
-    label: str
+def _ext(path: str) -> str:
+    ext = os.path.splitext(os.fspath(path))[1].lower().lstrip(".")
+    if ext not in MOVIE_FORMATS:
+        raise ValueError("a movie must be a .mp4 or .gif file")
+    return ext
 
 
-def animation_frames(
+def check_movie(
     s: Session,
-    kind: str,
-    frames: int,
-    *,
-    L: float = 3.0,
-    mode: str | None = None,
-    ks: tuple[int, ...] = (3, 4, 5, 6, 7),
-) -> list[FrameSpec]:
-    """The frames of an animation of session ``s``."""
-    if kind == "family":
-        lams = family_lambdas(L, frames, mode or "ping-pong")
-        return [FrameSpec(float(v), None, s.n, f"lambda = {v:.3f}") for v in lams]
-    if kind == "backlund":
-        us = stage_parameters(len(s.chain) + 1, frames, mode or "loop")
-        return [
-            FrameSpec(s.lam, float(u), s.n, f"F{int(u)} -> F{min(int(u) + 1, len(s.chain))}")
-            for u in us
-        ]
-    if kind == "convergence":
-        ns = [s.r * 2.0**k for k in ks]
-        if any(abs(n - round(n)) > 1e-9 or n < 1 for n in ns):
-            raise ValueError(f"r * 2^k must be a whole number for every k (r = {s.r:g})")
-        idx = np.minimum((sweep(frames, mode or "loop") * len(ks)).astype(int), len(ks) - 1)
-        return [FrameSpec(s.lam, None, int(round(ns[i])), f"eps = 2^-{ks[i]}") for i in idx]
-    raise ValueError(f"unknown animation {kind!r}; choose one of {', '.join(ANIMATIONS)}")
+    settings: AnimationSettings,
+    path: str,
+    size: tuple[int, int] = (960, 720),
+    yes: bool = False,
+) -> tuple[list[FrameSpec], Estimate]:
+    """Everything a movie needs checked before its first frame: the format, the settings
+    (fps, seconds, frames, L, mode, ks), the frame size, the output folder, and the
+    estimated time and memory (OverBudget unless ``yes``). Returns the frames and the
+    estimate."""
+    ext = _ext(path)
+    settings.validate()
+    movie_size(size, ext)
+    if settings.kind == "backlund" and not s.chain:
+        raise ValueError("the session has no Baecklund step to animate")
+    specs = settings.frames(s)
+    est = movie_estimate(len(specs), size, ext, n=max(sp.n for sp in specs))
+    if ext == "gif":  # the encoder keeps every frame (one byte a pixel) until the end
+        w, h = movie_size(size, ext)
+        est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(specs))
+    est.check(yes)
+    check_output(path)
+    return specs, est
 
 
 def write_movie(
     s: Session,
-    kind: str,
+    settings: AnimationSettings,
     path: str,
     *,
-    fps: float = 24.0,
-    seconds: float = 4.0,
     size: tuple[int, int] = (960, 720),
-    L: float = 3.0,
-    mode: str | None = None,
-    ks: tuple[int, ...] = (3, 4, 5, 6, 7),
     progress: Callable[[int, int], None] | None = None,
     cancelled: Callable[[], bool] | None = None,
+    yes: bool = False,
 ) -> int:
     """Write an MP4 or GIF of an animation; returns the number of frames written.
 
-    Raises ValueError for bad parameters, Cancelled if ``cancelled()`` turned true.
+    Raises ValueError for bad parameters or a job over budget (OverBudget, unless
+    ``yes``), OSError for the file, RuntimeError when a writer fails, Cancelled if
+    ``cancelled()`` turned true. Never leaves a partial file.
     """
-    ext = path.lower().rsplit(".", 1)[-1]
-    if ext not in ("mp4", "gif"):
-        raise ValueError("a movie must be a .mp4 or .gif file")
-    if not (fps > 0 and seconds > 0):
-        raise ValueError("fps and seconds must be positive")
-    count = max(1, int(round(fps * seconds)))
-    specs = animation_frames(s, kind, count, L=L, mode=mode, ks=ks)
-    w, h = size if ext == "gif" else (max(16, 16 * round(v / 16)) for v in size)  # H.264: x16
+    path = os.fspath(path)
+    specs, _ = check_movie(s, settings, path, size, yes)
+    ext = _ext(path)
+    w, h = movie_size(size, ext)
+    fps = float(settings.fps)
+    count = len(specs)
     pipe = Pipeline()
-    want_smooth = s.display.show_smooth or s.display.color_by == "distance"
-    with atomic_path(path) as tmp:
+    want_smooth = needs_smooth(s)
+    sink = _GifSink(fps) if ext == "gif" else None
+    with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
+        if sink is None:
+            sink = _Mp4Sink(tmp, w, h, fps, count)
         plotter = pv.Plotter(off_screen=True, window_size=[w, h])
         try:
-            if ext == "gif":
-                plotter.open_gif(tmp, fps=fps)
-            else:
-                plotter.open_movie(tmp, framerate=fps, quality=7)
             scene = KScene(plotter)
             view = _fixed_view(pipe, s, specs)
             for i, spec in enumerate(specs):
@@ -110,30 +118,155 @@ def write_movie(
                     raise Cancelled
                 si = s if spec.n == s.n else s.replace(n=spec.n)
                 net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph)
+                check_finite(net.F, "the net")
                 smooth = (
-                    pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph) if want_smooth else None
+                    pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph, net=net)
+                    if want_smooth
+                    else None
                 )
+                if smooth is not None:
+                    check_finite(smooth.F, "the smooth surface")
                 show_frames(scene, si, net, smooth)
                 if i == 0:
                     scene.reset_camera(view)
-                elif kind == "convergence":
+                elif settings.kind == "convergence":
                     # a slow orbit: frames that hold one eps still differ (and GIF encoders
                     # would merge identical frames, changing the frame count)
                     plotter.camera.azimuth = plotter.camera.azimuth + 40.0 / count
                 d = distance(net, smooth)
-                if kind == "convergence" and d is not None:
+                if settings.kind == "convergence" and d is not None:
                     text = f"{spec.label}   distance to the smooth surface {d.max():.2e}"
                 else:
                     text = spec.label
                 plotter.add_text(
                     text, position="upper_left", font_size=11, color="#333333", name="label"
                 )
-                plotter.write_frame()
+                img = plotter.screenshot(None)
+                if img is None or img.shape[:2] != (h, w):
+                    raise RuntimeError(
+                        f"the renderer gave a frame of {None if img is None else img.shape} "
+                        f"instead of {h} x {w}"
+                    )
+                sink.add(np.ascontiguousarray(img[..., :3]))
                 if progress is not None:
                     progress(i + 1, count)
+            sink.close()
         finally:
             plotter.close()
+            sink.abort()
+    if isinstance(sink, _GifSink):
+        write_atomic(path, sink.data)
     return count
+
+
+class _GifSink:
+    """GIF frames quantized as they come (one byte a pixel), encoded in memory at the end
+    so that the bytes reach the disk through Python's checked I/O."""
+
+    def __init__(self, fps: float) -> None:
+        self.fps, self.frames, self.data = fps, [], b""
+
+    def add(self, img: np.ndarray) -> None:
+        from PIL import Image
+
+        self.frames.append(Image.fromarray(img).quantize(colors=256, dither=0))
+
+    def close(self) -> None:
+        buf = io.BytesIO()
+        first, *rest = self.frames
+        first.save(
+            buf,
+            format="GIF",
+            save_all=True,
+            append_images=rest,
+            duration=1000.0 / self.fps,
+            loop=0,
+            optimize=False,
+        )
+        self.data, self.frames = buf.getvalue(), []
+
+    def abort(self) -> None:
+        self.frames = []
+
+
+class _Mp4Sink:
+    """H.264 through the bundled ffmpeg; its exit status and its stderr are checked, and
+    the file is re-read for its frame count before it may be renamed into place."""
+
+    def __init__(self, path: str, w: int, h: int, fps: float, count: int) -> None:
+        import imageio_ffmpeg
+
+        self.path, self.count, self.size = path, count, (w, h)
+        self.err = tempfile.TemporaryFile()
+        cmd = [
+            imageio_ffmpeg.get_ffmpeg_exe(),
+            "-y",
+            "-v",
+            "error",
+            "-f",
+            "rawvideo",
+            "-vcodec",
+            "rawvideo",
+            "-s",
+            f"{w}x{h}",
+            "-pix_fmt",
+            "rgb24",
+            "-r",
+            f"{fps:.6f}",
+            "-i",
+            "-",
+            "-an",
+            "-vcodec",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-crf",
+            "15",
+            "-f",
+            "mp4",
+            path,
+        ]
+        self.proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.err
+        )
+
+    def _failure(self, what: str) -> RuntimeError | OSError:
+        self.err.seek(0)
+        text = self.err.read().decode(errors="replace").strip().splitlines()
+        last = text[-1] if text else "no message"
+        if "No space left" in " ".join(text):
+            return OSError(f"cannot write the movie: no space left on the device ({last})")
+        return RuntimeError(f"ffmpeg {what}: {last}")
+
+    def add(self, img: np.ndarray) -> None:
+        try:
+            self.proc.stdin.write(img.tobytes())
+        except (BrokenPipeError, OSError):
+            self.proc.wait()
+            raise self._failure(f"stopped (exit status {self.proc.returncode})") from None
+
+    def close(self) -> None:
+        try:
+            self.proc.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass
+        rc = self.proc.wait()
+        if rc != 0:
+            raise self._failure(f"failed (exit status {rc})")
+        import imageio_ffmpeg
+
+        try:
+            frames, _ = imageio_ffmpeg.count_frames_and_secs(self.path)
+        except (RuntimeError, OSError) as exc:
+            raise OSError(f"the movie written cannot be read back: {exc}") from None
+        if frames != self.count:
+            raise OSError(f"the movie has {frames} frames instead of {self.count}")
+
+    def abort(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        self.err.close()
 
 
 def _fixed_view(pipe: Pipeline, s: Session, specs: list[FrameSpec]) -> np.ndarray:
@@ -143,5 +276,6 @@ def _fixed_view(pipe: Pipeline, s: Session, specs: list[FrameSpec]) -> np.ndarra
     for spec in specs[:: max(1, len(specs) // 24)] + specs[-1:]:
         si = s if spec.n == s.n else s.replace(n=spec.n)
         F = pipe.net_frame(si, lam=spec.lam, morph=spec.morph).F
+        check_finite(F, "the net")
         pts.append(F[:: max(1, F.shape[0] // 32), :: max(1, F.shape[1] // 32)].reshape(-1, 3))
     return np.concatenate(pts)

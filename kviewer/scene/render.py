@@ -2,20 +2,33 @@
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 import pyvista as pv
 
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame
+from ..core.budget import picture_estimate
+from ..core.files import check_output, write_atomic
+from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
 from ..core.session import Session
 from .scene import KScene
 
-__all__ = ["distance", "render_session", "show_frames"]
+__all__ = ["check_finite", "distance", "png_bytes", "render_session", "save_png", "show_frames"]
+
+
+def check_finite(F: np.ndarray, what: str) -> None:
+    """A non-finite point is an error, never a NaN mesh, picture or file."""
+    if not np.all(np.isfinite(F)):
+        raise ValueError(f"{what} has non-finite points (NaN or inf): nothing was written")
 
 
 def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
-    """|F^eps - F| per vertex when the smooth frame matches the net, else None."""
+    """|F^eps - F| at the shown vertices when the smooth frame matches the net, else None
+    (measured over the full net by ``Pipeline.smooth_frame(net=...)``)."""
     if not net.matches(smooth):
         return None
+    if smooth.distance is not None:
+        return smooth.distance
     return np.linalg.norm(net.F - smooth.F, axis=-1)
 
 
@@ -28,13 +41,30 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
     for name in ("x_lines", "y_lines"):
         scene.set_visible(name, d.show_net and d.show_lines)
     # a smooth surface of other data (stale during a drag) is hidden, not shown wrong
-    show = d.show_smooth and smooth is not None and smooth.data == net.data
+    show = d.show_smooth and smooth is not None and smooth.key.data == net.key.data
     if show:
         scene.update_smooth(smooth.F, d.smooth_opacity)
     scene.set_visible("smooth", show)
     scene.update_segments(net.F_prev if d.show_segments else None, net.F)
     scene.update_highlight(net.F if s.preset == "amsler" else None)
     scene.show_axes(d.show_axes)
+
+
+def png_bytes(img: np.ndarray) -> bytes:
+    """An RGB(A) uint8 image as PNG bytes."""
+    from PIL import Image
+
+    img = np.asarray(img)
+    if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8 or img.size == 0:
+        raise RuntimeError(f"the renderer returned no picture (array {img.shape}, {img.dtype})")
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def save_png(img: np.ndarray, path: str) -> None:
+    """Write an image as PNG atomically (any case of extension: ``x.PNG`` too)."""
+    write_atomic(path, png_bytes(img))
 
 
 def render_session(
@@ -45,20 +75,26 @@ def render_session(
     scale: int = 1,
     transparent: bool = False,
     pipeline: Pipeline | None = None,
+    yes: bool = False,
 ) -> np.ndarray:
-    """Render the session's 3D view off-screen to a PNG; returns the image array."""
+    """Render the session's 3D view off-screen to a PNG (written atomically); returns the
+    image array. The picture's size and the output folder are checked before any work
+    (ValueError / OSError); a picture over the memory budget needs ``yes``."""
+    picture_estimate(size, scale).check(yes)
+    check_output(path)
     pipe = pipeline or Pipeline()
     net = pipe.net_frame(s)
-    smooth = (
-        pipe.smooth_frame(s)
-        if (s.display.show_smooth or s.display.color_by == "distance")
-        else None
-    )
-    plotter = pv.Plotter(off_screen=True, window_size=list(size))
+    check_finite(net.F, "the net")
+    smooth = pipe.smooth_frame(s, net=net) if needs_smooth(s) else None
+    if smooth is not None:
+        check_finite(smooth.F, "the smooth surface")
+    plotter = pv.Plotter(off_screen=True, window_size=[int(v) for v in size])
     try:
         scene = KScene(plotter)
         show_frames(scene, s, net, smooth)
         scene.reset_camera()
-        return scene.screenshot(path, scale=scale, transparent=transparent)
+        img = scene.screenshot(None, scale=scale, transparent=transparent)
     finally:
         plotter.close()
+    save_png(img, path)
+    return img

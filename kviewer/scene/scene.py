@@ -230,8 +230,14 @@ class KScene:
         self.plotter.render()
 
     def screenshot(self, path: str | None = None, scale: int = 1, transparent: bool = False):
-        """PNG of the 3D view at window size times ``scale``."""
-        return self.plotter.screenshot(path, transparent_background=transparent, scale=scale)
+        """The 3D view at window size times ``scale`` as an array; with ``path``, also a
+        PNG written atomically (kviewer.core.files: checked, verified, renamed)."""
+        img = self.plotter.screenshot(None, transparent_background=transparent, scale=scale)
+        if path is not None:
+            from .render import save_png
+
+            save_png(img, path)
+        return img
 
 
 def principal_view(plotter: pv.Plotter, points: np.ndarray) -> None:
