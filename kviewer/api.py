@@ -6,6 +6,11 @@ and the smooth surface of the same data compare point by point.
 A Baecklund step moves the surface by the constant distance 2 lam alpha/(alpha^2 + lam^2)
 (at lam = 1: 2 alpha/(1 + alpha^2) = sin(2 arctan alpha)); the transformed surface keeps
 that offset, F~ = F + (F~ - F), rather than being moved back to the origin.
+
+Bad arguments raise ValueError with the reason, before any large allocation: the grid,
+lambda, the chain (any iterable, read once) and the curves on all of [0, r] are checked
+first, the smooth reference's size is estimated against its budgets, and a surface that
+comes out non-finite is refused rather than returned.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .core.curves import CurveLike
-from .core.net import check_backlund, check_grid, solve_net
+from .core.net import check_backlund, check_grid, check_lam, solve_net
 from .core.smooth import solve_smooth
 
 __all__ = ["discrete_surface", "smooth_surface"]
@@ -45,7 +50,9 @@ def discrete_surface(
     -------
     F : float64 array (n + 1, n + 1, 3), the last surface of the chain.
     """
-    return solve_net(a0, b0, r, n, backlund=backlund, sampling=sampling).surface(lam)
+    lam = check_lam(lam)
+    chain = check_backlund(backlund, None)  # a generator is read once, here
+    return solve_net(a0, b0, r, n, backlund=chain, sampling=sampling).surface(lam)
 
 
 def smooth_surface(
@@ -63,8 +70,7 @@ def smooth_surface(
     about 1e-10 for r <= 4 (spectral elements, see :mod:`kviewer.core.smooth`).
     """
     check_grid(r, n, bytes_per_vertex=48)
-    check_backlund(backlund, None)
-    if not (np.isfinite(lam) and lam > 0):
-        raise ValueError(f"lambda must be positive and finite, got {lam!r}")
-    sol = solve_smooth(a0, b0, r, backlund=backlund, lam_range=(lam,))
-    return sol.surface(n, lam)
+    lam = check_lam(lam)
+    chain = check_backlund(backlund, None)  # a generator is read once, here
+    sol = solve_smooth(a0, b0, r, backlund=chain, lam_range=(lam,))
+    return sol.surface(int(n), lam)

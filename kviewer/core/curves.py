@@ -11,28 +11,99 @@ values. Three kinds cover what a user draws or types:
 Every curve knows its ``breakpoints``: abscissae where it is less smooth than analytic
 (spline knots). The smooth reference solver puts its element boundaries there so that
 its high order survives piecewise-polynomial data.
+
+Untrusted input. A formula is checked before it is compiled: its length, the depth and
+size of its syntax tree, every node against a whitelist, every call against the number
+of inputs of its function (so that no extra argument becomes numpy's ``out=``). Numbers
+become float64 scalars before anything is evaluated, so ``9**9**9`` is ``inf`` at once
+instead of an exact integer power that runs for hours; evaluation works on a copy of x.
+Nothing but ValueError leaves the parser or the evaluation. :func:`check_curve` judges a
+curve on its whole interval (a dense grid, the breakpoints and the ends), not only at the
+samples a solver happens to use, so that a pole between samples is refused.
 """
 
 from __future__ import annotations
 
 import ast
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 __all__ = [
+    "CURVE_BOUND",
+    "MAX_FORMULA_DEPTH",
+    "MAX_FORMULA_LENGTH",
+    "MAX_FORMULA_NODES",
+    "MAX_KNOTS",
     "Constant",
     "Curve",
     "CurveLike",
     "Formula",
+    "Function",
     "Spline",
     "as_curve",
+    "check_curve",
     "curve_from_dict",
+    "real_number",
 ]
+
+MAX_FORMULA_LENGTH = 2000
+"""Longest formula accepted, in characters. The presets' longest (the 2-soliton's a0) has
+287; the bound is checked before :func:`ast.parse`, whose C parser recurses (1000 unary
+minus signs or a 10 000-term sum otherwise raise RecursionError or MemoryError)."""
+
+MAX_FORMULA_DEPTH = 100
+"""Deepest syntax tree accepted (the 2-soliton's has depth 13; a sum of k terms has depth
+about k). Python's compiler recurses on the tree and fails near depth 1000."""
+
+MAX_FORMULA_NODES = 2000
+"""Most syntax-tree nodes accepted (the 2-soliton's a0 has 130). Each node costs one numpy
+operation per evaluation, so this bounds the time of one evaluation."""
+
+MAX_KNOTS = 200
+"""Most knots a spline read from a file may have. Every knot is an element boundary of
+the smooth reference (:mod:`kviewer.core.smooth`), so its cost grows with the square of
+the number of knots; a hand-drawn curve has a dozen."""
+
+CURVE_BOUND = 1000.0
+"""|a0| and |b0| must stay below this on [0, r]. a0 = phi_x is the rate at which the
+asymptotic line y = 0 turns: at 1000 radians per unit length no net of a sensible size
+resolves it and the smooth reference could not hold its elements in memory. A larger
+value is almost surely a pole: :func:`check_curve` samples densely enough (spacing at most
+2 / CURVE_BOUND on intervals up to length 32) that c / (x - p) exceeds the bound near p
+for every |c| >= 1."""
+
+_CHECK_POINTS_MIN, _CHECK_POINTS_MAX = 1025, 16385
+
+
+def real_number(value: Any, what: str) -> float:
+    """``value`` as a float if it is a real number (not a bool, not a string, not complex);
+    ValueError otherwise. Python integers too large for a float give ValueError, not
+    OverflowError. Non-finite floats are returned as they are."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{what} must be a real number, got {_short(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{what} = {_short(value)} is too large") from None
+
+
+def _short(value: Any) -> str:
+    """A bounded repr for messages (no recursion into deep or huge structures)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**30:
+        return f"an integer of {len(str(abs(value))) if abs(value) < 10**4000 else 'many'} digits"
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxstring = r.maxother = 60
+    r.maxlevel = 3
+    return r.repr(value)
 
 
 class Curve:
@@ -60,8 +131,10 @@ class Constant(Curve):
     kind: str = field(default="constant", init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not math.isfinite(self.value):
-            raise ValueError(f"constant curve value must be finite, got {self.value!r}")
+        value = real_number(self.value, "a constant curve's value")
+        if not math.isfinite(value):
+            raise ValueError(f"constant curve value must be finite, got {value!r}")
+        object.__setattr__(self, "value", value)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return np.full(np.shape(x), float(self.value))
@@ -84,8 +157,11 @@ class Spline(Curve):
     kind: str = field(default="spline", init=False, repr=False)
 
     def __post_init__(self) -> None:
-        x = np.asarray(self.x, dtype=float)
-        y = np.asarray(self.y, dtype=float)
+        try:
+            x = np.asarray(self.x, dtype=float)
+            y = np.asarray(self.y, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise ValueError("spline knots must be real numbers") from None
         if x.ndim != 1 or x.shape != y.shape:
             raise ValueError("spline knots need equal-length 1-d x and y")
         if len(x) < 2:
@@ -123,29 +199,91 @@ class Spline(Curve):
 
 # --- safe formulas -------------------------------------------------------------------
 
-_FUNCTIONS: dict[str, Callable[..., Any]] = {
-    name: getattr(np, name)
+
+def _sech(t):
+    return 1.0 / np.cosh(t)
+
+
+# name -> (function, number of inputs); every call must pass exactly that many
+_FUNCTIONS: dict[str, tuple[Callable[..., Any], int]] = {
+    name: (getattr(np, name), getattr(np, name).nin)
     for name in (
         "sin cos tan arcsin arccos arctan arctan2 sinh cosh tanh arcsinh arccosh arctanh "
         "exp log log10 log2 sqrt abs sign floor ceil minimum maximum hypot"
     ).split()
 }
-_FUNCTIONS.update({"asin": np.arcsin, "acos": np.arccos, "atan": np.arctan, "atan2": np.arctan2})
-_FUNCTIONS["sech"] = lambda t: 1.0 / np.cosh(t)
+_FUNCTIONS.update(
+    {
+        "asin": (np.arcsin, 1),
+        "acos": (np.arccos, 1),
+        "atan": (np.arctan, 1),
+        "atan2": (np.arctan2, 2),
+        "sech": (_sech, 1),
+    }
+)
 _CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
 _BINOPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.FloorDiv)
 _UNARYOPS = (ast.UAdd, ast.USub)
+_NAMESPACE = {
+    "__builtins__": {},
+    **{k: np.float64(v) for k, v in _CONSTANTS.items()},
+    **{k: f for k, (f, _) in _FUNCTIONS.items()},
+}
 
 
-def _check_formula(expression: str) -> ast.Expression:
-    """Parse ``expression`` and reject every construct but arithmetic, x, numbers,
-    the whitelisted constants and calls of whitelisted numpy functions."""
+def _tree_size(tree: ast.AST) -> tuple[int, int]:
+    """(depth, number of nodes) of a syntax tree, without recursion."""
+    stack, depth, count = [(tree, 1)], 0, 0
+    while stack:
+        node, d = stack.pop()
+        depth, count = max(depth, d), count + 1
+        if depth > MAX_FORMULA_DEPTH or count > MAX_FORMULA_NODES:
+            break
+        stack.extend((child, d + 1) for child in ast.iter_child_nodes(node))
+    return depth, count
+
+
+def _check_formula(expression: str) -> tuple[ast.Expression, dict[str, np.float64]]:
+    """Parse ``expression``, reject every construct but arithmetic, x, numbers, the
+    whitelisted constants and calls of whitelisted numpy functions with their exact
+    number of inputs, and return the tree with every number replaced by a name bound to
+    a float64 scalar (the returned dict), ready to compile."""
+    text = expression.strip()
+    if len(text) > MAX_FORMULA_LENGTH:
+        raise ValueError(
+            f"formula of {len(text)} characters is too long (at most {MAX_FORMULA_LENGTH})"
+        )
     try:
-        tree = ast.parse(expression.strip(), mode="eval")
+        tree = ast.parse(text, mode="eval")
     except SyntaxError as exc:
-        raise ValueError(f"formula {expression!r} is not valid: {exc.msg}") from None
+        raise ValueError(f"formula {_short(expression)} is not valid: {exc.msg}") from None
+    except (RecursionError, MemoryError):
+        raise ValueError(f"formula {_short(expression)} is nested too deeply") from None
+    depth, count = _tree_size(tree)
+    if depth > MAX_FORMULA_DEPTH or count > MAX_FORMULA_NODES:
+        raise ValueError(
+            f"formula {_short(expression)} is too complex (at most depth {MAX_FORMULA_DEPTH} "
+            f"and {MAX_FORMULA_NODES} terms)"
+        )
+    calls = set()
     for node in ast.walk(tree):
-        if isinstance(node, (ast.Expression, ast.Load)) or isinstance(node, _BINOPS + _UNARYOPS):
+        if isinstance(node, ast.Call):
+            if not (isinstance(node.func, ast.Name) and node.func.id in _FUNCTIONS):
+                raise ValueError(
+                    f"formula {_short(expression)}: only calls of numpy functions are allowed"
+                )
+            name, nin = node.func.id, _FUNCTIONS[node.func.id][1]
+            if node.keywords or len(node.args) != nin:
+                raise ValueError(
+                    f"formula {_short(expression)}: {name} takes exactly {nin} "
+                    f"argument{'s' if nin > 1 else ''}"
+                )
+            calls.add(id(node.func))
+    constants: dict[str, np.float64] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Expression, ast.Load, ast.Call)):
+            continue
+        if isinstance(node, _BINOPS + _UNARYOPS):
             continue
         if isinstance(node, ast.BinOp) and isinstance(node.op, _BINOPS):
             continue
@@ -158,18 +296,32 @@ def _check_formula(expression: str) -> ast.Expression:
         ):
             continue
         if isinstance(node, ast.Name):
-            if node.id == "x" or node.id in _CONSTANTS or node.id in _FUNCTIONS:
+            if node.id in _FUNCTIONS:
+                if id(node) in calls:
+                    continue
+                raise ValueError(
+                    f"formula {_short(expression)}: {node.id} must be called, {node.id}(x)"
+                )
+            if node.id == "x" or node.id in _CONSTANTS:
                 continue
             raise ValueError(
-                f"formula {expression!r}: unknown name {node.id!r} "
+                f"formula {_short(expression)}: unknown name {node.id!r} "
                 f"(use x, {', '.join(sorted(_CONSTANTS))} and numpy functions)"
             )
-        if isinstance(node, ast.Call):
-            if isinstance(node.func, ast.Name) and node.func.id in _FUNCTIONS and not node.keywords:
-                continue
-            raise ValueError(f"formula {expression!r}: only calls of numpy functions are allowed")
-        raise ValueError(f"formula {expression!r}: {type(node).__name__} is not allowed")
-    return tree
+        raise ValueError(f"formula {_short(expression)}: {type(node).__name__} is not allowed")
+
+    class _Floats(ast.NodeTransformer):  # depth bounded above, so the recursion is too
+        def visit_Constant(self, node: ast.Constant) -> ast.AST:
+            name = f"_c{len(constants)}"
+            try:
+                value = float(node.value)
+            except OverflowError:  # an integer literal beyond float64
+                value = math.inf
+            constants[name] = np.float64(value)
+            return ast.copy_location(ast.Name(id=name, ctx=ast.Load()), node)
+
+    tree = ast.fix_missing_locations(_Floats().visit(tree))
+    return tree, constants
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,7 +329,11 @@ class Formula(Curve):
     """A curve given by an expression in ``x``, e.g. ``"0.5 + 0.3*sin(2*x)"``.
 
     Only arithmetic, numbers, ``x``, ``pi``, ``e``, ``tau`` and numpy functions such as
-    ``sin``, ``exp``, ``arctan``, ``sech`` are accepted; anything else raises ValueError.
+    ``sin``, ``exp``, ``arctan``, ``sech`` are accepted, each function with its exact
+    number of inputs; anything else raises ValueError. Evaluation is in float64
+    (``(-8)**(1/3)`` is NaN, ``10**400`` is inf): values may be non-finite, and
+    :func:`check_curve` refuses them on the interval where the curve is used. A formula
+    without ``x`` must be finite.
     """
 
     expression: str
@@ -186,22 +342,33 @@ class Formula(Curve):
     def __post_init__(self) -> None:
         if not isinstance(self.expression, str) or not self.expression.strip():
             raise ValueError("a formula must be a non-empty string")
-        tree = _check_formula(self.expression)
-        code = compile(tree, "<formula>", "eval")
+        tree, constants = _check_formula(self.expression)
+        try:
+            code = compile(tree, "<formula>", "eval")
+        except (RecursionError, MemoryError, SyntaxError, ValueError):  # pragma: no cover
+            raise ValueError(f"formula {_short(self.expression)} cannot be compiled") from None
         object.__setattr__(self, "_code", code)
-        probe = self(np.linspace(0.0, 1.0, 3))  # catches e.g. "x(1)" at parse time
-        if probe.shape != (3,):
-            raise ValueError(f"formula {self.expression!r} does not give one value per x")
+        object.__setattr__(self, "_namespace", {**_NAMESPACE, **constants})
+        probe = self(np.linspace(0.0, 1.0, 3))
+        if probe.shape != (3,):  # pragma: no cover - broadcast in __call__
+            raise ValueError(f"formula {_short(self.expression)} does not give one value per x")
+        uses_x = any(isinstance(n, ast.Name) and n.id == "x" for n in ast.walk(tree))
+        if not uses_x and not np.all(np.isfinite(probe)):
+            raise ValueError(
+                f"formula {_short(self.expression)} is not finite (its value is {probe[0]})"
+            )
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        namespace = {"__builtins__": {}, "x": x, **_CONSTANTS, **_FUNCTIONS}
         try:
+            x = np.array(x, dtype=float)  # a copy: nothing can write into the caller's x
             with np.errstate(all="ignore"):
-                value = eval(self._code, namespace)  # noqa: S307 - tree whitelisted above
-        except (TypeError, ValueError, ZeroDivisionError, OverflowError) as exc:
-            raise ValueError(f"formula {self.expression!r} failed: {exc}") from None
-        return np.broadcast_to(np.asarray(value, dtype=float), x.shape).copy()
+                value = eval(self._code, {**self._namespace, "x": x})  # noqa: S307 - whitelisted
+            value = np.asarray(value)
+            if value.dtype.kind == "c":  # pragma: no cover - float64 operations stay real
+                raise ValueError("complex values")
+            return np.broadcast_to(value.astype(float, copy=False), x.shape).copy()
+        except (ArithmeticError, TypeError, ValueError, MemoryError, RecursionError) as exc:
+            raise ValueError(f"formula {_short(self.expression)} failed: {exc}") from None
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Formula) and self.expression == other.expression
@@ -215,14 +382,33 @@ class Formula(Curve):
 
 @dataclass(frozen=True, eq=False)
 class Function(Curve):
-    """Wraps any vectorised Python callable (not serialisable)."""
+    """Wraps any vectorised Python callable (not serialisable).
+
+    The callable gets a copy of x (it may write into it) and must return real values,
+    one per x or one for all; anything it raises, and complex or non-numeric values,
+    become ValueError.
+    """
 
     func: Callable[[np.ndarray], np.ndarray]
     kind: str = field(default="function", init=False, repr=False)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        return np.broadcast_to(np.asarray(self.func(x), dtype=float), x.shape).copy()
+        x = np.array(x, dtype=float)
+        try:
+            value = np.asarray(self.func(x.copy()))
+        except Exception as exc:
+            raise ValueError(f"the curve's function raised {type(exc).__name__}: {exc}") from exc
+        if value.dtype.kind == "c":
+            raise ValueError("the curve's function gives complex values; it must be real")
+        if value.dtype.kind not in "biuf":
+            raise ValueError(f"the curve's function gives {value.dtype} values, not numbers")
+        try:
+            return np.broadcast_to(value.astype(float), x.shape).copy()
+        except ValueError:
+            raise ValueError(
+                f"the curve's function gives an array of shape {value.shape}, "
+                f"not one value per x (shape {x.shape})"
+            ) from None
 
     def to_dict(self) -> dict[str, Any]:
         raise TypeError("a curve given by a Python function cannot be saved; use a formula")
@@ -232,30 +418,108 @@ CurveLike = Curve | float | int | str | Callable[[np.ndarray], np.ndarray]
 
 
 def as_curve(obj: CurveLike) -> Curve:
-    """Turn a number, formula string, callable or curve into a :class:`Curve`."""
+    """Turn a number, formula string, callable or curve into a :class:`Curve`;
+    ValueError for anything else."""
     if isinstance(obj, Curve):
         return obj
-    if isinstance(obj, (int, float)) and not isinstance(obj, bool):
-        return Constant(float(obj))
+    if isinstance(obj, numbers.Real) and not isinstance(obj, (bool, np.bool_)):
+        return Constant(real_number(obj, "a constant curve"))
     if isinstance(obj, str):
         return Formula(obj)
     if callable(obj):
         return Function(obj)
-    raise TypeError(f"cannot use {type(obj).__name__} as a curve")
+    raise ValueError(
+        f"cannot use {type(obj).__name__} as a curve (give a number, a formula or a function)"
+    )
 
 
-def curve_from_dict(data: dict[str, Any]) -> Curve:
-    """Inverse of ``Curve.to_dict``; raises ValueError for anything malformed."""
+def curve_from_dict(data: Any) -> Curve:
+    """Inverse of ``Curve.to_dict``, strict about types (a number is a real number, not a
+    bool or a string; at most :data:`MAX_KNOTS` knots); ValueError for anything else."""
     if not isinstance(data, dict):
         raise ValueError("a curve must be a JSON object")
     kind = data.get("kind")
-    try:
-        if kind == "constant":
-            return Constant(float(data["value"]))
-        if kind == "spline":
-            return Spline(tuple(map(float, data["x"])), tuple(map(float, data["y"])))
-        if kind == "formula":
-            return Formula(str(data["expression"]))
-    except (KeyError, TypeError) as exc:
-        raise ValueError(f"malformed {kind} curve: {exc}") from None
-    raise ValueError(f"unknown curve kind {kind!r}")
+    fields_of = {"constant": {"value"}, "spline": {"x", "y"}, "formula": {"expression"}}
+    if not isinstance(kind, str) or kind not in fields_of:
+        raise ValueError(f"unknown curve kind {_short(kind)}")
+    missing = fields_of[kind] - set(data)
+    if missing:
+        raise ValueError(f"malformed {kind} curve: no {', '.join(sorted(missing))}")
+    extra = set(data) - fields_of[kind] - {"kind"}
+    if extra:
+        raise ValueError(f"malformed {kind} curve: unknown field {_short(sorted(extra)[0])}")
+    if kind == "constant":
+        return Constant(real_number(data["value"], "a constant curve's value"))
+    if kind == "formula":
+        if not isinstance(data["expression"], str):
+            raise ValueError("a formula's expression must be a string")
+        return Formula(data["expression"])
+    xs, ys = data["x"], data["y"]
+    if not (isinstance(xs, list) and isinstance(ys, list)):
+        raise ValueError("a spline's x and y must be lists of numbers")
+    if len(xs) > MAX_KNOTS or len(ys) > MAX_KNOTS:
+        raise ValueError(
+            f"a spline may have at most {MAX_KNOTS} knots, got {max(len(xs), len(ys))}"
+        )
+    return Spline(
+        tuple(real_number(v, "a knot's x") for v in xs),
+        tuple(real_number(v, "a knot's value") for v in ys),
+    )
+
+
+# --- judging a curve on its interval ---------------------------------------------------
+
+
+def check_curve(
+    curve: Curve, lo: float, hi: float, name: str = "the curve", bound: float = CURVE_BOUND
+) -> float:
+    """Judge ``curve`` on the whole interval [lo, hi]; return max |curve| there.
+
+    The curve is evaluated on a grid of spacing at most 2 / bound (between 1025 and 16385
+    points), its breakpoints inside the interval and both ends. ValueError if a value is
+    not finite ("a0 is not finite at x = 2") or beyond ``bound`` in absolute value
+    ("a0 = 1.2e+03 near x = 2: a pole?"). Curves whose values are fixed (constants,
+    formulas, splines) are judged once per interval and remembered.
+    """
+    if isinstance(curve, (Constant, Formula, Spline)):
+        return _check_cached(curve, float(lo), float(hi), name, float(bound))
+    return _check(curve, float(lo), float(hi), name, float(bound))
+
+
+@lru_cache(maxsize=64)
+def _check_cached(curve: Curve, lo: float, hi: float, name: str, bound: float) -> float:
+    return _check(curve, lo, hi, name, bound)
+
+
+def _check(curve: Curve, lo: float, hi: float, name: str, bound: float) -> float:
+    if isinstance(curve, Constant):
+        x, v = np.array([lo]), np.array([curve.value])
+    else:
+        m = (hi - lo) * bound / 2 + 1
+        m = int(min(max(m, _CHECK_POINTS_MIN), _CHECK_POINTS_MAX))
+        x = np.linspace(lo, hi, m)
+        bp = np.asarray(curve.breakpoints, dtype=float)
+        bp = bp[(bp > lo) & (bp < hi)]
+        if len(bp):
+            x = np.union1d(x, bp)
+        v = np.asarray(curve(x), dtype=float)
+        if v.shape != x.shape:
+            raise ValueError(f"{name} must give one value per x")
+    finite = np.isfinite(v)
+    if not finite.all():
+        bad = x[~finite][0]
+        raise ValueError(f"{name} is not finite at x = {bad:g}")
+    big = np.abs(v)
+    k = int(np.argmax(big))
+    if big[k] > bound:
+        typical = float(np.median(big))
+        if big[k] > 10 * max(typical, 1.0):
+            raise ValueError(
+                f"{name} = {v[k]:.3g} near x = {x[k]:g}: a pole? "
+                f"(|{name}| must stay below {bound:g} on [{lo:g}, {hi:g}])"
+            )
+        raise ValueError(
+            f"|{name}| reaches {big[k]:.3g} at x = {x[k]:g}; it must stay below {bound:g} "
+            f"on [{lo:g}, {hi:g}]"
+        )
+    return float(big[k])

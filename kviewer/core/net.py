@@ -15,20 +15,31 @@ of rows, for grids too large to hold (the convergence study).
 
 from __future__ import annotations
 
+import itertools
+import math
+import numbers
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _kernels as K
-from .curves import CurveLike, as_curve
+from .curves import Curve, CurveLike, _short, as_curve, check_curve, real_number
 
 __all__ = [
+    "LAMBDA_RANGE",
+    "MAX_CHAIN",
+    "MAX_N",
+    "NET_MEMORY_FRACTION",
     "SAMPLINGS",
     "KNet",
     "check_backlund",
+    "check_goursat",
     "check_grid",
+    "check_integer",
+    "check_lam",
+    "check_memory",
     "iter_surface_rows",
     "sample_goursat",
     "sample_points",
@@ -37,6 +48,25 @@ __all__ = [
 
 SAMPLINGS = ("vertex", "midpoint")
 BacklundChain = Sequence[tuple[float, float]]
+
+MAX_N = 2**16
+"""Most cells a side. A net of 65536^2 vertices takes about two minutes even streamed
+(:func:`iter_surface_rows`, some 25 ns a vertex); beyond it a request is a typo, and
+``n = 10**400`` must be refused before any float conversion overflows."""
+
+NET_MEMORY_FRACTION = 0.8
+"""A net held in memory may take at most this fraction of the memory free now: the arrays
+are allocated at once, and a request beyond it would swap or be killed."""
+
+MAX_CHAIN = 20
+"""Most Baecklund steps. Each step costs as much as the seed net and moves the surface by
+less than 1, so twenty steps already show everything a chain shows; a chain read from a
+file is cut off here rather than run for minutes."""
+
+LAMBDA_RANGE = (1e-6, 1e6)
+"""The spectral parameter lambda must lie in this range. F_lambda shrinks like lambda
+(or 1 / lambda): at 1e-6 the surface is 1e-6 across, and near 1e-154 the frame's
+entries overflow and the net turns NaN. (The family animation uses [1e-3, 1e3].)"""
 
 
 def _available_bytes() -> int:
@@ -50,44 +80,88 @@ def _available_bytes() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
 
 
+def check_memory(need: float, what: str, hint: str) -> None:
+    """ValueError if ``need`` bytes exceed :data:`NET_MEMORY_FRACTION` of the free memory."""
+    free = _available_bytes()
+    if need > NET_MEMORY_FRACTION * free:
+        raise ValueError(
+            f"{what} needs about {need / 2**30:.3g} GiB, more than the {free / 2**30:.1f} GiB "
+            f"free; {hint}"
+        )
+
+
+def check_integer(value, what: str) -> int:
+    """``value`` as an int if it is an integer (an int, or a float with an integer value;
+    not a bool); ValueError otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{what} must be an integer, got {_short(value)}")
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    v = float(value)
+    if not (math.isfinite(v) and v.is_integer()):
+        raise ValueError(f"{what} must be an integer, got {_short(value)}")
+    return int(v)
+
+
 def check_grid(r: float, n: int, *, bytes_per_vertex: float = 0.0) -> float:
     """Validate the domain [0, r]^2 with n cells a side and return eps = r / n.
 
-    Raises ValueError for n < 1, r <= 0, eps >= 2 (Hirota's equation needs eps^2/4 < 1),
-    and for a grid whose arrays (``bytes_per_vertex`` each vertex) exceed the free memory.
+    Raises ValueError for n < 1 or n > :data:`MAX_N`, r <= 0, eps >= 2 (Hirota's equation
+    needs eps^2/4 < 1), and for a grid whose arrays (``bytes_per_vertex`` each vertex)
+    exceed :data:`NET_MEMORY_FRACTION` of the free memory.
     """
-    if isinstance(n, bool) or int(n) != n:
-        raise ValueError(f"n must be an integer, got {n!r}")
-    n = int(n)
+    n = check_integer(n, "n")
     if n < 1:
         raise ValueError(f"n must be at least 1, got {n}")
-    if not (np.isfinite(r) and r > 0):
+    if n > MAX_N:
+        raise ValueError(f"n = {_short(n)} is too large (at most {MAX_N})")
+    r = real_number(r, "r")
+    if not (math.isfinite(r) and r > 0):
         raise ValueError(f"r must be positive and finite, got {r!r}")
     eps = r / n
     if eps >= 2.0:
         raise ValueError(f"eps = r/n = {eps:g} must be below 2 (Hirota needs eps^2/4 < 1)")
-    need = bytes_per_vertex * (n + 1) ** 2
-    if need > 0.8 * _available_bytes():
-        raise ValueError(
-            f"a grid of {n + 1} x {n + 1} vertices needs about {need / 2**30:.1f} GiB, "
-            f"more than the {_available_bytes() / 2**30:.1f} GiB free; "
-            "use a smaller n (the convergence study streams large grids)"
+    if bytes_per_vertex:
+        check_memory(
+            bytes_per_vertex * (n + 1) ** 2,
+            f"a grid of {n + 1} x {n + 1} vertices",
+            "use a smaller n (the convergence study streams large grids)",
         )
     return eps
 
 
-def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[float, float]]:
-    """Validate a chain of Baecklund steps (alpha, theta0); return it as floats.
+def check_lam(lam: float) -> float:
+    """lambda as a float if it lies in :data:`LAMBDA_RANGE`; ValueError otherwise."""
+    lam = real_number(lam, "lambda")
+    lo, hi = LAMBDA_RANGE
+    if not (math.isfinite(lam) and lam > 0):
+        raise ValueError(f"lambda must be positive and finite, got {lam!r}")
+    if not lo <= lam <= hi:
+        raise ValueError(f"lambda = {lam:g} is outside [{lo:g}, {hi:g}]")
+    return lam
 
+
+def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[float, float]]:
+    """Validate a chain of Baecklund steps (alpha, theta0); return it as a list of floats.
+
+    Any iterable is read once (a generator works), and at most :data:`MAX_CHAIN` steps.
     The discrete steps dBTx, dBTy need eps alpha / 2 < 1 and eps / (2 alpha) < 1.
     """
+    if isinstance(backlund, (str, bytes, dict)) or not isinstance(backlund, Iterable):
+        raise ValueError("the Baecklund chain must be a sequence of pairs (alpha, theta0)")
+    steps = list(itertools.islice(backlund, MAX_CHAIN + 1))
+    if len(steps) > MAX_CHAIN:
+        raise ValueError(f"a Baecklund chain may have at most {MAX_CHAIN} steps")
     chain = []
-    for k, step in enumerate(backlund):
-        try:
-            alpha, theta0 = (float(v) for v in step)
-        except (TypeError, ValueError):
-            raise ValueError(f"Baecklund step {k + 1} must be a pair (alpha, theta0)") from None
-        if not (np.isfinite(alpha) and np.isfinite(theta0)):
+    for k, step in enumerate(steps):
+        if isinstance(step, (str, bytes, dict)) or not isinstance(step, Iterable):
+            raise ValueError(f"Baecklund step {k + 1} must be a pair (alpha, theta0)")
+        pair = list(itertools.islice(step, 3))
+        if len(pair) != 2:
+            raise ValueError(f"Baecklund step {k + 1} must be a pair (alpha, theta0)")
+        alpha = real_number(pair[0], f"Baecklund step {k + 1}: alpha")
+        theta0 = real_number(pair[1], f"Baecklund step {k + 1}: theta0")
+        if not (math.isfinite(alpha) and math.isfinite(theta0)):
             raise ValueError(f"Baecklund step {k + 1}: alpha and theta0 must be finite")
         if alpha <= 0:
             raise ValueError(f"Baecklund step {k + 1}: alpha = {alpha:g} must be positive")
@@ -104,6 +178,18 @@ def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[flo
                 )
         chain.append((alpha, theta0))
     return chain
+
+
+def check_goursat(a0: CurveLike, b0: CurveLike, r: float) -> tuple[Curve, Curve, float, float]:
+    """The Goursat data as curves, judged on all of [0, r] (:func:`check_curve`): the one
+    check that the net, the smooth reference, the session and the API go through.
+
+    Returns (a0, b0, max |a0|, max |b0|); ValueError names the curve and where it fails.
+    """
+    a0, b0 = as_curve(a0), as_curve(b0)
+    amax = check_curve(a0, 0.0, r, "a0")
+    bmax = check_curve(b0, 0.0, r, "b0")
+    return a0, b0, amax, bmax
 
 
 def sample_points(r: float, n: int, sampling: str = "midpoint") -> np.ndarray:
@@ -186,7 +272,7 @@ class KNet:
         float array of shape (S, n + 1, n + 1, 3); F[s, i, j] is the point at (i eps, j eps)
         of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
         """
-        lam = _check_lam(lam)
+        lam = check_lam(lam)
         st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
         order = np.argsort(st, kind="stable")
         F = np.empty((len(st), self.n + 1, self.n + 1, 3))
@@ -197,6 +283,12 @@ class KNet:
         K.frame_band(psi, self.B, self.eps, lam, self.T, alpha, st_sorted, F)
         if np.any(order != np.arange(len(st))):
             F[order] = F.copy()
+        if not math.isfinite(float(np.sum(F))):  # one pass: NaN and inf survive a sum
+            raise ValueError(
+                f"the discrete surface is not finite at lambda = {lam:g} (eps = {self.eps:g}"
+                + (f", alphas {', '.join(f'{a:g}' for a, _ in self.chain)}" if self.chain else "")
+                + "): try a lambda nearer 1"
+            )
         return F
 
     def surface(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
@@ -265,13 +357,6 @@ class KNet:
         return phi
 
 
-def _check_lam(lam: float) -> float:
-    lam = float(lam)
-    if not (np.isfinite(lam) and lam > 0):
-        raise ValueError(f"lambda must be positive and finite, got {lam!r}")
-    return lam
-
-
 def _start(a_row: np.ndarray, b_col: np.ndarray, eps: float, chain):
     """Bottom-row state: edge fields of every stage and the angles T of every step."""
     A_row = np.exp(0.5j * eps * a_row)
@@ -299,9 +384,16 @@ def _solve_band(A_row, B_left, T_rows, eps, chain):
     return A, B, T
 
 
-def _prepare(a0, b0, r, n, backlund, sampling, bytes_per_vertex):
-    eps = check_grid(r, n, bytes_per_vertex=bytes_per_vertex)
-    chain = check_backlund(backlund, eps)
+def _prepare(a0, b0, r, n, backlund, sampling, bytes_per_vertex=None):
+    """Every check before a solve, cheapest first, nothing allocated before the budget.
+    ``bytes_per_vertex(R)`` sizes the arrays of a chain of R steps (None: streamed)."""
+    chain = check_backlund(backlund, None)
+    bpv = 0.0 if bytes_per_vertex is None else bytes_per_vertex(len(chain))
+    eps = check_grid(r, n, bytes_per_vertex=bpv)
+    chain = check_backlund(chain, eps)
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {_short(sampling)}")
+    a0, b0, _, _ = check_goursat(a0, b0, float(r))
     a_row, b_col = sample_goursat(a0, b0, r, n, sampling)
     return eps, chain, a_row, b_col
 
@@ -324,10 +416,9 @@ def solve_net(
         theta_k(0, 0) = theta0_k, applied to the surface of step k - 1.
     sampling : ``"midpoint"`` (default, second order) or ``"vertex"`` (Theorem Kapprox).
     """
-    R = len(backlund)
     # A, B, T (16 B each) and F for every stage (24 B) plus transients
     eps, chain, a_row, b_col = _prepare(
-        a0, b0, r, n, backlund, sampling, bytes_per_vertex=32 + 16 * R + 24 * (R + 1)
+        a0, b0, r, n, backlund, sampling, bytes_per_vertex=lambda R: 32 + 16 * R + 24 * (R + 1)
     )
     A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
     A, B, T = _solve_band(A_row, B_left, T_rows, eps, chain)
@@ -352,8 +443,8 @@ def iter_surface_rows(
     (j0, F) with F float (n + 1, m, 3): the points (i eps, (j0 + l) eps), l < m. The bands
     cover j = 0..n exactly once, in order.
     """
-    lam = _check_lam(lam)
-    eps, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling, 0.0)
+    lam = check_lam(lam)
+    eps, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling)
     A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
     psi = np.empty((n + 1, 4), dtype=np.complex128)
     K.frame_row0(A_row, eps, lam, psi)

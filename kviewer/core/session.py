@@ -4,25 +4,70 @@ It holds everything a user sets (curves, domain, resolution, sampling, lambda, t
 Baecklund chain, display options) and nothing derived. ``Session.validate`` raises
 ValueError with a reason for a state that cannot be solved, so that the app can refuse
 the edit and keep the last good state; ``from_json`` refuses foreign or malformed files.
+
+Reading a file is one error boundary: :meth:`Session.load`, :meth:`Session.from_json`
+and :meth:`Session.from_dict` give a valid Session or raise a one-line ValueError, for
+any input. Types are strict (a number is a finite JSON number and a bool is not one; an
+integer field takes no fraction), only regular files are read, at most
+:data:`MAX_SESSION_BYTES` of them, and the sizes that make solves expensive are bounded
+(:data:`~kviewer.core.curves.MAX_KNOTS`, :data:`~kviewer.core.net.MAX_CHAIN`, and the
+budgets of the net and the smooth reference).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
+import stat
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from .curves import Curve, curve_from_dict
+from .curves import MAX_KNOTS, Curve, Spline, _short, curve_from_dict, real_number
 from .files import write_atomic
-from .net import SAMPLINGS, check_backlund, check_grid
+from .net import SAMPLINGS, check_backlund, check_goursat, check_grid, check_integer, check_lam
 from .presets import Preset, get_preset
 
-__all__ = ["COLOR_MODES", "Display", "Session"]
+__all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session"]
 
 FORMAT = "kviewer-session"
 VERSION = 1
 COLOR_MODES = ("phi", "distance", "plain")
+
+MAX_SESSION_BYTES = 2**20
+"""Largest session file read (1 MiB): a session the app writes has a few kilobytes, and
+the size is checked before reading (``/dev/zero`` would otherwise be read for ever)."""
+
+_MAX_NAME = 200  # longest preset name kept in a session
+
+
+def _number(d: dict, key: str, default: Any = None) -> float:
+    """A finite real number (JSON number, not a bool) from d[key]."""
+    if key not in d:
+        if default is None:
+            raise ValueError(f"malformed session: no {key!r}")
+        return default
+    v = real_number(d[key], key)
+    if not math.isfinite(v):
+        raise ValueError(f"{key} must be finite, got {v!r}")
+    return v
+
+
+def _integer(d: dict, key: str, default: int | None = None) -> int:
+    if key not in d:
+        if default is None:
+            raise ValueError(f"malformed session: no {key!r}")
+        return default
+    return check_integer(d[key], key)
+
+
+def _string(d: dict, key: str, default: str, limit: int = _MAX_NAME) -> str:
+    v = d.get(key, default)
+    if not isinstance(v, str):
+        raise ValueError(f"{key} must be a string, got {_short(v)}")
+    if len(v) > limit:
+        raise ValueError(f"{key} is too long ({len(v)} characters, at most {limit})")
+    return v
 
 
 @dataclass(frozen=True)
@@ -38,9 +83,14 @@ class Display:
     show_axes: bool = False
 
     def validate(self) -> None:
-        if self.color_by not in COLOR_MODES:
-            raise ValueError(f"color_by must be one of {COLOR_MODES}, got {self.color_by!r}")
-        if not 0.0 <= self.smooth_opacity <= 1.0:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.type == "bool" and not isinstance(v, bool):
+                raise ValueError(f"{f.name} must be true or false, got {_short(v)}")
+        if not isinstance(self.color_by, str) or self.color_by not in COLOR_MODES:
+            raise ValueError(f"color_by must be one of {COLOR_MODES}, got {_short(self.color_by)}")
+        opacity = real_number(self.smooth_opacity, "smooth_opacity")
+        if not 0.0 <= opacity <= 1.0:
             raise ValueError("smooth_opacity must lie in [0, 1]")
 
 
@@ -81,22 +131,38 @@ class Session:
             if display_changes:
                 changes["display"] = replace(self.display, **display_changes)
         if "chain" in changes:
-            changes["chain"] = tuple(tuple(map(float, s)) for s in changes["chain"])
+            changes["chain"] = tuple(check_backlund(changes["chain"], None))
         new = replace(self, **changes)
         new.validate()
         return new
 
     def validate(self) -> None:
-        """Raise ValueError with the reason if this state cannot be solved or shown."""
-        check_grid(self.r, self.n)
-        if self.sampling not in SAMPLINGS:
-            raise ValueError(f"sampling must be one of {SAMPLINGS}")
-        if not (self.lam > 0 and self.lam < float("inf")):
-            raise ValueError(f"lambda must be positive, got {self.lam!r}")
-        check_backlund(self.chain, self.eps)
-        if not -1 <= self.stage <= len(self.chain):
-            raise ValueError(f"stage {self.stage} out of range")
+        """Raise ValueError with the reason if this state cannot be solved or shown.
+
+        The curves are judged on all of [0, r] (a pole between the net's samples is
+        refused too), through the check the solvers themselves make.
+        """
+        eps = check_grid(self.r, self.n)
+        if not isinstance(self.sampling, str) or self.sampling not in SAMPLINGS:
+            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {_short(self.sampling)}")
+        check_lam(self.lam)
+        if not isinstance(self.chain, tuple):
+            raise ValueError("the Baecklund chain must be a tuple of (alpha, theta0)")
+        check_backlund(self.chain, eps)
+        stage = check_integer(self.stage, "stage")
+        if not -1 <= stage <= len(self.chain):
+            raise ValueError(f"stage {stage} out of range -1..{len(self.chain)}")
+        if not isinstance(self.preset, str):
+            raise ValueError("preset must be a string")
+        if not isinstance(self.display, Display):
+            raise ValueError("display must be a Display")
         self.display.validate()
+        for name, c in (("a0", self.a0), ("b0", self.b0)):
+            if not isinstance(c, Curve):
+                raise ValueError(f"{name} must be a curve, got {_short(c)}")
+            if isinstance(c, Spline) and len(c.x) > MAX_KNOTS:
+                raise ValueError(f"{name} has {len(c.x)} knots; at most {MAX_KNOTS}")
+        check_goursat(self.a0, self.b0, float(self.r))
 
     # --- files ---------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -118,28 +184,69 @@ class Session:
 
     @classmethod
     def from_dict(cls, d: Any) -> Session:
+        """The session stored in ``d`` (as written by :meth:`to_dict`); ValueError with a
+        one-line reason for anything else, whatever ``d`` holds."""
+        try:
+            return cls._from_dict(d)
+        except ValueError as exc:
+            raise ValueError(
+                str(exc).splitlines()[0] if str(exc) else "malformed session"
+            ) from None
+        except (RecursionError, MemoryError):
+            raise ValueError("malformed session: nested too deeply or too large") from None
+        except Exception as exc:  # a mistake in the file must never become a traceback
+            raise ValueError(
+                f"malformed session: {type(exc).__name__}: {_short(str(exc))}"
+            ) from exc
+
+    @classmethod
+    def _from_dict(cls, d: Any) -> Session:
         if not isinstance(d, dict) or d.get("format") != FORMAT:
             raise ValueError('not a kviewer session (no "format": "kviewer-session")')
-        if d.get("version") != VERSION:
-            raise ValueError(f"unsupported session version {d.get('version')!r}")
-        try:
-            disp = d.get("display", {})
-            if not isinstance(disp, dict) or set(disp) - _DISPLAY_FIELDS:
-                raise ValueError("malformed display options")
-            s = cls(
-                a0=curve_from_dict(d["a0"]),
-                b0=curve_from_dict(d["b0"]),
-                r=float(d["r"]),
-                n=int(d["n"]),
-                sampling=str(d.get("sampling", "midpoint")),
-                lam=float(d.get("lam", 1.0)),
-                chain=tuple((float(a), float(t)) for a, t in d.get("chain", [])),
-                stage=int(d.get("stage", -1)),
-                preset=str(d.get("preset", "")),
-                display=Display(**disp),
-            )
-        except (KeyError, TypeError) as exc:
-            raise ValueError(f"malformed session: {exc}") from None
+        version = d.get("version")
+        if isinstance(version, bool) or version != VERSION:
+            raise ValueError(f"unsupported session version {_short(version)}")
+        known = {"format", "version", *(f.name for f in fields(cls))}
+        extra = set(d) - known
+        if extra:
+            raise ValueError(f"malformed session: unknown field {_short(sorted(extra)[0])}")
+        disp = d.get("display", {})
+        if not isinstance(disp, dict) or set(disp) - _DISPLAY_FIELDS:
+            raise ValueError("malformed display options")
+        chain = d.get("chain", [])
+        if not isinstance(chain, list):
+            raise ValueError("the Baecklund chain must be a list of [alpha, theta0]")
+        for k, step in enumerate(chain):
+            if not isinstance(step, list) or len(step) != 2:
+                raise ValueError(f"Baecklund step {k + 1} must be a pair [alpha, theta0]")
+        defaults = Display()
+        display = Display(
+            **{
+                key: (
+                    _number(disp, key, getattr(defaults, key))
+                    if key == "smooth_opacity"
+                    else _string(disp, key, defaults.color_by)
+                    if key == "color_by"
+                    else disp.get(key, getattr(defaults, key))
+                )
+                for key in _DISPLAY_FIELDS
+            }
+        )
+        for name in ("a0", "b0"):
+            if name not in d:
+                raise ValueError(f"malformed session: no {name!r}")
+        s = cls(
+            a0=curve_from_dict(d["a0"]),
+            b0=curve_from_dict(d["b0"]),
+            r=_number(d, "r"),
+            n=_integer(d, "n"),
+            sampling=_string(d, "sampling", "midpoint"),
+            lam=_number(d, "lam", 1.0),
+            chain=tuple(check_backlund(chain, None)),
+            stage=_integer(d, "stage", -1),
+            preset=_string(d, "preset", ""),
+            display=display,
+        )
         s.validate()
         return s
 
@@ -147,11 +254,26 @@ class Session:
         return json.dumps(self.to_dict(), indent=2)
 
     @classmethod
-    def from_json(cls, text: str) -> Session:
+    def from_json(cls, text: str | bytes) -> Session:
+        """The session in the JSON ``text``; ValueError for anything else (not JSON, too
+        large, nested too deeply, NaN or Infinity, not a valid session)."""
+        if isinstance(text, (bytes, bytearray)):
+            if len(text) > MAX_SESSION_BYTES:
+                raise ValueError(_too_large(len(text)))
+            try:
+                text = bytes(text).decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise ValueError(f"not UTF-8 text: {exc.reason}") from None
+        if not isinstance(text, str):
+            raise ValueError(f"a session is JSON text, not {type(text).__name__}")
+        if len(text) > MAX_SESSION_BYTES:
+            raise ValueError(_too_large(len(text)))
         try:
-            data = json.loads(text)
+            data = json.loads(text, parse_constant=_no_constant)
         except json.JSONDecodeError as exc:
             raise ValueError(f"not valid JSON: {exc}") from None
+        except (RecursionError, MemoryError):
+            raise ValueError("not a kviewer session: the JSON is nested too deeply") from None
         return cls.from_dict(data)
 
     def save(self, path: str | os.PathLike) -> None:
@@ -159,12 +281,58 @@ class Session:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Session:
+        """The session in the file ``path``. Only a regular file of at most
+        :data:`MAX_SESSION_BYTES` is read (not a FIFO, a device or a folder); ValueError
+        with the reason otherwise, or if it is not a valid session."""
         try:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ValueError(f"cannot read {os.fspath(path)}: {exc}") from None
-        return cls.from_json(text)
+            name = os.fspath(path)
+        except TypeError:
+            raise ValueError(
+                f"a session path must be a string, not {type(path).__name__}"
+            ) from None
+        if not name:
+            raise ValueError("no session file given (the path is empty)")
+        shown = _short(os.fsdecode(name))
+        try:
+            # O_NONBLOCK: opening a FIFO must not wait for a writer
+            fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        except (OSError, ValueError) as exc:
+            raise ValueError(
+                f"cannot read {shown}: {getattr(exc, 'strerror', None) or exc}"
+            ) from None
+        try:
+            info = os.fstat(fd)
+            if not stat.S_ISREG(info.st_mode):
+                kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+                raise ValueError(f"cannot read {shown}: {kind}")
+            if info.st_size > MAX_SESSION_BYTES:
+                raise ValueError(f"cannot read {shown}: {_too_large(info.st_size)}")
+            chunks, size = [], 0
+            while size <= MAX_SESSION_BYTES:
+                chunk = os.read(fd, MAX_SESSION_BYTES + 1 - size)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                size += len(chunk)
+        except OSError as exc:
+            raise ValueError(f"cannot read {shown}: {exc.strerror or exc}") from None
+        finally:
+            os.close(fd)
+        data = b"".join(chunks)
+        if len(data) > MAX_SESSION_BYTES:
+            raise ValueError(f"cannot read {shown}: {_too_large(len(data))}")
+        try:
+            return cls.from_json(data)
+        except ValueError as exc:
+            raise ValueError(f"{shown}: {exc}") from None
+
+
+def _too_large(size: int) -> str:
+    return f"{size} bytes is too large for a session (at most {MAX_SESSION_BYTES})"
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a finite number")
 
 
 _DISPLAY_FIELDS = {f.name for f in fields(Display)}

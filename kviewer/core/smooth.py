@@ -22,6 +22,9 @@ on the closed-form pseudosphere and Dini surfaces for r <= 4 in well under a sec
 
 from __future__ import annotations
 
+import itertools
+import math
+import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -29,10 +32,55 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 
 from . import _kernels as K
-from .curves import CurveLike, as_curve
-from .net import BacklundChain, check_backlund
+from .curves import Curve, CurveLike, real_number
+from .net import (
+    NET_MEMORY_FRACTION,
+    BacklundChain,
+    _available_bytes,
+    check_backlund,
+    check_goursat,
+    check_integer,
+    check_lam,
+)
 
-__all__ = ["ElementAxis", "SmoothSolution", "solve_smooth"]
+__all__ = [
+    "MAX_DEGREE",
+    "SMOOTH_MAX_BYTES",
+    "SMOOTH_MAX_NODES",
+    "SMOOTH_MAX_PICARD",
+    "ElementAxis",
+    "SmoothConvergenceError",
+    "SmoothEstimate",
+    "SmoothSolution",
+    "estimate_smooth",
+    "solve_smooth",
+]
+
+SMOOTH_MAX_NODES = 4_000_000
+"""Most element nodes (Nx Ny) of a smooth solve: about 15 s and 1 to 2 GiB on a laptop
+(some 4 us and 200 to 450 bytes a node, measured). The default scenes need 5e4; the
+count grows like (r L)^2 with L from |a0|, lambda, the Baecklund alphas (see
+:func:`estimate_smooth`), and with the square of the number of spline knots, so that
+a0 = 300, lambda = 1e-3, alpha = 1e-3 or 1e3, r = 20 or 1000 knots all exceed it."""
+
+SMOOTH_MAX_BYTES = 2 * 2**30
+"""Most memory a smooth solve may take (and never more than the net's fraction of the
+memory free now), estimated before anything is allocated."""
+
+SMOOTH_MAX_PICARD = 2e8
+"""Most node-iterations of the Goursat Picard iteration (about 60 ns each, so some 12 s):
+the iteration count grows with r (the error falls like (r^2)^k / (k!)^2)."""
+
+MAX_DEGREE = 64
+"""Highest polynomial degree per element (the default is 20; the nodes' integration
+matrix is dense, and beyond this the Chebyshev construction loses accuracy)."""
+
+_STALL_TOL = 1e-9  # a Picard iteration stuck at rounding noise below this has converged
+
+
+class SmoothConvergenceError(RuntimeError, ValueError):
+    """A Picard iteration of the smooth solver did not converge. A ValueError (the data
+    are beyond what the solver can do), and a RuntimeError for callers that retry."""
 
 
 @dataclass
@@ -121,9 +169,21 @@ class ElementAxis:
         return np.moveaxis(out, 0, axis)
 
 
+def _coarse(r: float, breakpoints: np.ndarray) -> np.ndarray:
+    """[0, the breakpoints inside (0, r), r]: the boundaries every element grid keeps."""
+    bp = np.asarray(breakpoints, dtype=float)
+    inner = np.unique(bp[(bp > 1e-12 * r) & (bp < r * (1 - 1e-12))])
+    return np.concatenate([[0.0], inner, [r]])
+
+
+def _element_count(r: float, breakpoints: np.ndarray, h_max: float) -> float:
+    """How many elements :func:`_axis` makes (a float: it may be astronomically many)."""
+    d = np.diff(_coarse(r, breakpoints))
+    return float(np.sum(np.maximum(1.0, np.ceil(d / h_max))))
+
+
 def _axis(r: float, breakpoints: np.ndarray, h_max: float, degree: int) -> ElementAxis:
-    inner = np.unique(breakpoints[(breakpoints > 1e-12 * r) & (breakpoints < r * (1 - 1e-12))])
-    coarse = np.concatenate([[0.0], inner, [r]])
+    coarse = _coarse(r, breakpoints)
     pieces = [
         np.linspace(lo, hi, max(1, int(np.ceil((hi - lo) / h_max))) + 1)[:-1]
         for lo, hi in zip(coarse[:-1], coarse[1:])
@@ -156,7 +216,10 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
             if change <= tol * max(1.0, float(np.abs(Y.view(real)).max())):
                 break
         else:
-            raise RuntimeError("smooth solver: Picard iteration did not converge on an element")
+            raise SmoothConvergenceError(
+                "smooth solver: the frame's Picard iteration did not converge on an element "
+                "(elements too long for this lambda?)"
+            )
         out[e] = Y
         start = Y[-1]
     return out
@@ -210,6 +273,7 @@ class SmoothSolution:
     def frames(self, lam: float, stages: list[int]) -> list[np.ndarray]:
         """Frame first columns and lambda-derivatives at the nodes of each of ``stages``
         (ascending): complex arrays (Nx, Ny, 4). The seed frame is marched once."""
+        lam = check_lam(lam)
         a, b = self.a[0], self.b[0]
         Ex, N1 = self.x.nodes.shape
         Ey = self.y.nodes.shape[0]
@@ -262,8 +326,15 @@ class SmoothSolution:
         return out
 
     def surfaces_nodes(self, lam: float, stages: list[int]) -> list[np.ndarray]:
-        """F_lambda of each of ``stages`` (ascending) at the nodes: floats (Nx, Ny, 3)."""
-        return [_sym(psi, lam) for psi in self.frames(lam, stages)]
+        """F_lambda of each of ``stages`` (ascending) at the nodes: floats (Nx, Ny, 3).
+        ValueError if a surface is not finite."""
+        out = [_sym(psi, lam) for psi in self.frames(lam, stages)]
+        for k, F in zip(stages, out):
+            if not math.isfinite(float(np.sum(F))):
+                raise ValueError(
+                    f"the smooth surface of stage {k} is not finite at lambda = {lam:g}"
+                )
+        return out
 
     def surface_nodes(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
         """F_lambda at the nodes: float (Nx, Ny, 3)."""
@@ -290,6 +361,135 @@ class SmoothSolution:
         return self.on_grid(self.surface_nodes(lam, stage), n)
 
 
+def _picard_iterations(r: float) -> int:
+    """Goursat Picard iterations until (r^2)^k / (k!)^2 < 1e-14, the a priori bound."""
+    log_r2 = 2 * math.log(max(r, 1e-300))
+    for k in range(1, 10_000):
+        if k * log_r2 - 2 * math.lgamma(k + 1) < math.log(1e-14):
+            return k
+    return 10_000  # pragma: no cover - r beyond any budget
+
+
+@dataclass(frozen=True)
+class SmoothEstimate:
+    """What a smooth solve will cost, known before anything is allocated.
+
+    Attributes
+    ----------
+    h : element size; elements_x, elements_y : elements along each axis;
+    nodes : Nx Ny, the number of element nodes; bytes : peak memory (estimate);
+    picard : node-iterations of the Goursat iteration; seconds : rough time on a laptop;
+    cause : what makes the elements small, in words.
+    """
+
+    h: float
+    elements_x: float
+    elements_y: float
+    nodes: float
+    bytes: float
+    picard: float
+    seconds: float
+    cause: str
+
+    def check(self) -> None:
+        """ValueError with the estimate if the solve exceeds a budget
+        (:data:`SMOOTH_MAX_NODES`, :data:`SMOOTH_MAX_BYTES`, :data:`SMOOTH_MAX_PICARD`)."""
+        limit = min(SMOOTH_MAX_BYTES, NET_MEMORY_FRACTION * _available_bytes())
+        size = (
+            f"{self.elements_x:.3g} x {self.elements_y:.3g} elements of size {self.h:.3g}, "
+            f"{self.nodes:.3g} nodes, about {_bytes(self.bytes)}"
+        )
+        if self.nodes > SMOOTH_MAX_NODES or self.bytes > limit:
+            raise ValueError(
+                f"the smooth reference needs {size}; the limit is {SMOOTH_MAX_NODES:.3g} nodes "
+                f"and {_bytes(limit)} (the elements are small because of {self.cause})"
+            )
+        if self.picard > SMOOTH_MAX_PICARD:
+            raise ValueError(
+                f"the smooth reference needs about {self.picard:.3g} node-iterations "
+                f"({size}); the limit is {SMOOTH_MAX_PICARD:.3g} (r is large)"
+            )
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 2**20:.3g} MiB"
+
+
+def estimate_smooth(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    *,
+    backlund: BacklundChain = (),
+    degree: int = 20,
+    h_max: float | None = None,
+    lam_range: Sequence[float] = (1.0,),
+    _checked: tuple | None = None,
+) -> SmoothEstimate:
+    """The size of the smooth solve of :func:`solve_smooth` (same arguments), from the
+    data's size, lambda, the alphas, r and the knots, without solving; ValueError for
+    invalid arguments. ``.check()`` applies the budgets."""
+    r, degree, h_max, lams, chain, a0, b0, amax = _checked or _arguments(
+        a0, b0, r, backlund, degree, h_max, lam_range
+    )
+    alphas = np.array([c[0] for c in chain] or [1.0])
+    # bound on |a| over the chain: |a| <= |a0| + r for the seed, |a~| <= |a| + 2 alpha;
+    # Picard on an element of size h contracts like (L h)^k / k!
+    terms = {
+        f"|a0| up to {amax:.3g}": 0.5 * amax,
+        f"r = {r:g}": 0.5 * r,
+        "the sum of the Baecklund alphas": float(alphas.sum()) if chain else 0.0,
+        f"lambda = {lams.max():g}": 0.5 * lams.max(),
+        f"lambda = {lams.min():g}": 0.5 / lams.min(),
+        f"alpha = {alphas.max():g}": float(alphas.max()) if chain else 0.0,
+        f"alpha = {alphas.min():g}": float(1 / alphas.min()) if chain else 0.0,
+    }
+    L = 0.5 * (amax + r + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
+    L = max(L, alphas.max(), 1 / alphas.min())
+    h = min(0.5, 2.0 / L) if h_max is None else h_max
+    cause = max(terms, key=terms.get) if h_max is None else f"h_max = {h_max:g}"
+    ex = _element_count(r, a0.breakpoints, h)
+    ey = _element_count(r, b0.breakpoints, h)
+    knots = max(len(a0.breakpoints), len(b0.breakpoints))
+    if knots > max(r / h, 1.0):
+        cause = f"{knots} spline knots (each is an element boundary)"
+    nodes = ex * ey * (degree + 1) ** 2
+    R = len(chain)
+    # measured peak: about 210 B a node for the seed, 400 to 450 with a chain
+    nbytes = nodes * (256.0 + (192.0 if R else 0.0) + 24.0 * R)
+    picard = nodes * _picard_iterations(r)
+    seconds = nodes * (2e-6 + 1e-6 * R) + picard * 6e-8
+    return SmoothEstimate(h, ex, ey, nodes, nbytes, picard, seconds, cause)
+
+
+def _arguments(a0, b0, r, backlund, degree, h_max, lam_range):
+    """The checked arguments of a smooth solve (ValueError for any invalid one)."""
+    r = real_number(r, "r")
+    if not (math.isfinite(r) and r > 0):
+        raise ValueError(f"r must be positive and finite, got {r!r}")
+    degree = check_integer(degree, "degree")
+    if not 2 <= degree <= MAX_DEGREE:
+        raise ValueError(f"degree must lie in 2..{MAX_DEGREE}, got {degree}")
+    if h_max is not None:
+        h_max = real_number(h_max, "h_max")
+        if not (math.isfinite(h_max) and h_max > 0):
+            raise ValueError(f"h_max must be positive and finite, got {h_max!r}")
+    if isinstance(lam_range, numbers.Real):
+        lam_range = (lam_range,)
+    try:
+        lams = [check_lam(v) for v in itertools.islice(lam_range, 16)]
+    except TypeError:
+        raise ValueError("lam_range must be a sequence of lambdas") from None
+    if not lams:
+        raise ValueError("lam_range must hold at least one lambda")
+    chain = check_backlund(backlund, None)
+    a0, b0, amax, _ = check_goursat(a0, b0, r)
+    return r, degree, h_max, np.asarray(lams), chain, a0, b0, amax
+
+
 def solve_smooth(
     a0: CurveLike,
     b0: CurveLike,
@@ -304,41 +504,22 @@ def solve_smooth(
 
     Parameters
     ----------
-    degree : polynomial degree per element.
+    degree : polynomial degree per element (2 .. :data:`MAX_DEGREE`).
     h_max : largest element size; by default chosen from bounds of the fields so that
         each element's Picard iteration contracts fast.
     lam_range : the lambdas the frames will be asked for (only used to size elements).
+
+    The size of the solve is estimated first (:func:`estimate_smooth`) and refused with
+    the estimate if it exceeds a budget; ValueError for invalid data, and
+    :class:`SmoothConvergenceError` (a ValueError) if an iteration does not converge.
     """
-    if not (np.isfinite(r) and r > 0):
-        raise ValueError(f"r must be positive and finite, got {r!r}")
-    chain = check_backlund(backlund, None)
-    a0, b0 = as_curve(a0), as_curve(b0)
-    probe = np.linspace(0.0, r, 257)
-    amax = float(np.max(np.abs(a0(probe))))
-    if not (np.all(np.isfinite(a0(probe))) and np.all(np.isfinite(b0(probe)))):
-        raise ValueError("a0 and b0 must be finite on [0, r]")
-    lams = np.asarray(lam_range, dtype=float)
-    alphas = np.array([c[0] for c in chain] or [1.0])
-    # bound on |a| over the chain: |a| <= |a0| + r for the seed, |a~| <= |a| + 2 alpha
-    L = 0.5 * (amax + r + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
-    L = max(L, alphas.max(), 1 / alphas.min())
-    # Picard on an element of size h contracts like (L h)^k / k!
-    h = min(0.5, 2.0 / L) if h_max is None else float(h_max)
-    ax = _axis(r, a0.breakpoints, h, degree)
-    ay = _axis(r, b0.breakpoints, h, degree)
-    X, Y = ax.flat, ay.flat
-    a0X, b0Y = a0(X), b0(Y)
-    a = np.repeat(a0X[:, None], len(Y), axis=1)
-    b = b0Y[None, :] + ax.integrate(a)
-    for _ in range(500):  # Picard on the integral equations of contABeqn
-        a_new = a0X[:, None] + ay.integrate(np.sin(b).T).T
-        b = b0Y[None, :] + ax.integrate(a_new)
-        change = np.max(np.abs(a_new - a))
-        a = a_new
-        if change <= 1e-14 * max(1.0, np.max(np.abs(a))):
-            break
-    else:
-        raise RuntimeError("smooth solver: the Goursat iteration did not converge")
+    checked = _arguments(a0, b0, r, backlund, degree, h_max, lam_range)
+    r, degree, h_max, lams, chain, a0, b0, _ = checked
+    est = estimate_smooth(a0, b0, r, _checked=checked)
+    est.check()
+    ax = _axis(r, a0.breakpoints, est.h, degree)
+    ay = _axis(r, b0.breakpoints, est.h, degree)
+    a, b = _goursat(ax, ay, a0, b0, r)
 
     A, B, TH = [a], [b], []
     Ex, N1 = ax.nodes.shape
@@ -355,4 +536,42 @@ def solve_smooth(
         TH.append(th)
         A.append(-a_k + 2 * alpha * np.sin(th))  # BTfin
         B.append(b_k + 2 * th)
+    for k, (a_k, b_k) in enumerate(zip(A, B)):
+        if not (np.isfinite(a_k).all() and np.isfinite(b_k).all()):  # pragma: no cover
+            raise ValueError(f"the smooth fields of stage {k} are not finite")
     return SmoothSolution(r=float(r), x=ax, y=ay, a=A, b=B, theta=TH, chain=chain)
+
+
+def _goursat(ax: ElementAxis, ay: ElementAxis, a0: Curve, b0: Curve, r: float):
+    """Picard on the integral equations of contABeqn: a, b on the nodes, floats (Nx, Ny).
+
+    Converged when a step changes a by less than 1e-14 (relative); for larger r the
+    rounding noise, amplified like the Picard bound, can keep the steps at a floor: an
+    iteration that makes no progress for 8 steps past k = r has converged if that floor
+    is below 1e-9 and fails otherwise.
+    """
+    X, Y = ax.flat, ay.flat
+    a0X, b0Y = a0(X), b0(Y)
+    a = np.repeat(a0X[:, None], len(Y), axis=1)
+    b = b0Y[None, :] + ax.integrate(a)
+    best, k_best = math.inf, 0
+    for k in range(500):
+        a_new = a0X[:, None] + ay.integrate(np.sin(b).T).T
+        b = b0Y[None, :] + ax.integrate(a_new)
+        change = float(np.max(np.abs(a_new - a)))
+        a = a_new
+        scale = max(1.0, float(np.max(np.abs(a))))
+        if change <= 1e-14 * scale:
+            return a, b
+        if not math.isfinite(change):
+            break
+        if change < best:
+            best, k_best = change, k
+        elif k - k_best >= 8 and k > r + 8:
+            if best <= _STALL_TOL * scale:
+                return a, b
+            break
+    raise SmoothConvergenceError(
+        f"smooth solver: the Goursat iteration does not converge on [0, {r:g}]^2 "
+        f"(stuck at {best:.2g}; rounding grows like exp(2 r): use a smaller r)"
+    )

@@ -87,7 +87,9 @@ def test_non_finite_curve_values_are_refused():
 def test_a_grid_too_large_is_refused_before_allocating():
     t = time.perf_counter()
     with pytest.raises(ValueError, match="GiB"):
-        solve_net(0.0, 1.0, 1000.0, 1_000_000)
+        solve_net(0.0, 1.0, 1000.0, 60_000)  # 3.6e9 vertices, about 190 GiB
+    with pytest.raises(ValueError, match="too large"):
+        solve_net(0.0, 1.0, 1000.0, 1_000_000)  # beyond MAX_N
     assert time.perf_counter() - t < 5  # it did not try
 
 
