@@ -42,10 +42,10 @@ def _net_job(ctx, pipe: Pipeline, s: Session, key: FrameKey, morph) -> NetFrame:
     return pipe.net_frame(s, key.n, key.lam, morph, most=DISPLAY_MAX, cancel=ctx.check)
 
 
-def _smooth_job(ctx, pipe: Pipeline, s: Session, net: NetFrame, morph, preview) -> SmoothFrame:
+def _smooth_job(ctx, pipe: Pipeline, net: NetFrame, morph, preview) -> SmoothFrame:
     k = net.key
     return pipe.smooth_frame(
-        s, k.n, k.lam, morph, net=net, most=DISPLAY_MAX, preview=preview, cancel=ctx.check
+        net.session, k.n, k.lam, morph, net=net, most=DISPLAY_MAX, preview=preview, cancel=ctx.check
     )
 
 
@@ -168,7 +168,7 @@ class FrameController(QObject):
         if target is None and self.net_frame is not None and self.net_frame.key == key:
             target = self.net_frame
         if needs_smooth(s) and target is not None and not self.smooth_ok(target):
-            self._want_smooth(s, target)
+            self._want_smooth(target)
         self._report_busy()
 
     def _start_net(self, s: Session, key: FrameKey) -> None:
@@ -180,7 +180,7 @@ class FrameController(QObject):
         job.finished.connect(lambda: self._finished("net"))
         self._jobs["net"] = job
 
-    def _want_smooth(self, s: Session, net: NetFrame) -> None:
+    def _want_smooth(self, net: NetFrame) -> None:
         preview = self.dragging
         pipe = self._pipes["smooth"]
         for p in (False, True) if preview else (False,):  # a full frame serves a drag too
@@ -198,8 +198,8 @@ class FrameController(QObject):
                 self._held = None
                 self._show_net(net)
             return
-        morph = self.override.get("morph")
-        job = jobs.start(_smooth_job, pipe, s, net, morph, preview, name="smooth", key=net.key)
+        morph = None if isinstance(net.key.stage, int) else net.key.stage
+        job = jobs.start(_smooth_job, pipe, net, morph, preview, name="smooth", key=net.key)
         job.succeeded.connect(self._smooth_arrived)
         job.failed.connect(lambda m, k=net.key: self._failed("smooth", k, m))
         job.finished.connect(lambda: self._finished("smooth"))

@@ -118,7 +118,8 @@ class NetFrame:
     F : float (m + 1, m + 1, 3), the shown stage at the shown vertices (m = n unless the
     frame was asked for with a display budget); F_prev: the stage before it or None;
     phi : float (m + 1, m + 1), the angle of the shown stage; F_full : float
-    (n + 1, n + 1, 3), the shown stage at every vertex (the same array as F when m = n).
+    (n + 1, n + 1, 3), the shown stage at every vertex (the same array as F when m = n);
+    session : the session it was computed from.
     """
 
     key: FrameKey
@@ -127,6 +128,7 @@ class NetFrame:
     phi: np.ndarray
     F_full: np.ndarray
     solve_ms: float
+    session: Session | None = None
 
     @property
     def n(self) -> int:
@@ -236,7 +238,7 @@ class Pipeline:
         else:
             shown, prev = F_now, F_prev
         ms = (time.perf_counter() - t) * 1e3
-        return NetFrame(key, shown, prev, phi, F_now, ms)
+        return NetFrame(key, shown, prev, phi, F_now, ms, s)
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
         """The smooth solution (cached per degree). Its elements are sized for

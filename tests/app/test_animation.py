@@ -6,7 +6,9 @@ import pytest
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QFileDialog
 
+from kviewer.core.net import solve_net
 from kviewer.core.session import Session
+from kviewer.core.smooth import solve_smooth
 
 
 def points(w):
@@ -23,12 +25,37 @@ def test_play_and_pause_the_family_animation(window, qtbot):
     assert window.model.undo_stack.count() == 0  # an animation is not an edit
     window.play_action.trigger()  # what Space does
     assert not window.animator.playing
-    lam_paused = window.model.session.lam
+    qtbot.waitUntil(window.is_current, timeout=20000)
+    lam_paused = window.net_frame.lam
     qtbot.wait(300)
-    assert window.model.session.lam == lam_paused
+    assert window.net_frame.lam == lam_paused  # paused: the frame stays
     # lambda stays in its range [1/L, L]
     L = window.animation.L.value()
     assert 1 / L - 1e-9 <= lam_paused <= L + 1e-9
+
+
+def test_pausing_the_family_leaves_the_session_alone_until_the_frame_is_kept(
+    window, qtbot, tmp_path
+):
+    """Issue 7, case 9: pausing left lambda = 0.896 in the session, saved, not undoable."""
+    window.animation.kind.setCurrentText("family")
+    lam0 = window.model.session.lam
+    window.animator.start()
+    qtbot.waitUntil(lambda: abs(window.net_frame.lam - lam0) > 0.05, timeout=20000)
+    window.animator.stop()
+    qtbot.waitUntil(window.is_current, timeout=20000)
+    paused = window.net_frame.lam
+    assert paused != lam0 and window.model.session.lam == lam0
+    assert "animation frame" in window.status_grid.text()
+    window.save_as(str(tmp_path / "s.json"))
+    assert Session.load(tmp_path / "s.json").lam == lam0  # the file has the session
+    assert window.model.undo_stack.count() == 0
+    window.keep_frame_action.trigger()  # Animate > Keep this frame: one undoable edit
+    assert window.model.session.lam == paused and window.model.undo_stack.count() == 1
+    window.undo_action.trigger()
+    assert window.model.session.lam == lam0
+    qtbot.waitUntil(window.is_current, timeout=20000)
+    assert window.net_frame.lam == lam0  # an edit shows the session, not the old frame
 
 
 def test_space_toggles_play(window, qtbot):
@@ -46,14 +73,39 @@ def test_the_baecklund_animation_morphs_between_stages(make_window, qtbot):
     w.animation.kind.setCurrentText("backlund")
     w.animation.seconds.setValue(1.0)
     w.animator.start()
+    s = w.model.session
     qtbot.waitUntil(lambda: 0.05 < w.net_frame.stage < 0.95, timeout=20000)
     f = w.net_frame
     # vertex by vertex between the straight line F0 and the pseudosphere F1
     u = f.stage
-    F01 = w.service._workers["net"].pipeline.net(w.model.session).surfaces(1.0, [0, 1])
+    F01 = solve_net(s.a0, s.b0, s.r, s.n, backlund=s.chain).surfaces(1.0, [0, 1])
     np.testing.assert_allclose(f.F, (1 - u) * F01[0] + u * F01[1], atol=1e-12)
-    w.animator.stop()
+    w.animator.back_to_session()
     qtbot.waitUntil(lambda: w.is_current() and w.net_frame.stage == 1, timeout=20000)
+
+
+def test_pausing_the_chain_animation_shows_no_stale_smooth_surface(make_window, qtbot, tmp_path):
+    """Issue 7, case 4: after play / pause of a two-step chain, a smooth surface of no
+    shown stage stayed on screen (and in a PNG) and the status kept "..."."""
+    s = Session.from_preset("generic")
+    w = make_window(s.replace(chain=((1.3, 0.5), (0.7, 1.0))))
+    w.animation.kind.setCurrentText("backlund")
+    w.animation.seconds.setValue(2.0)
+    w.animator.start()
+    qtbot.wait(3000)
+    w.animator.stop()
+    # the smooth frame of exactly the paused blend comes, and the readout says its distance
+    qtbot.waitUntil(w.is_current, timeout=60000)
+    u = w.net_frame.stage
+    assert 0 < u < 2 and u == w.controller.override["morph"]
+    assert w.smooth_frame.key == w.net_frame.key and w.scene.is_visible("smooth")
+    smooth_pts = np.array(w.scene.meshes["smooth"].points)
+    sol = solve_smooth(w.model.session.a0, w.model.session.b0, 4.0, backlund=w.model.session.chain)
+    k, t = int(u), u - int(u)
+    G = (1 - t) * sol.surface(128, 1.0, k) + t * sol.surface(128, 1.0, k + 1)
+    np.testing.assert_allclose(smooth_pts, G.transpose(1, 0, 2).reshape(-1, 3), atol=1e-8)
+    assert "max |F^eps - F| = " in w.status_error_dist.text()
+    assert not w.controller.running_jobs()
 
 
 def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, monkeypatch):
@@ -69,6 +121,11 @@ def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, monkeypatch
         if a.text().startswith("Movie")
     )
     action.trigger()
+    job = window.exports[0]
+    assert job.running  # in the background: the window goes on answering
+    with qtbot.waitSignal(job.finished, timeout=120000):
+        pass
+    assert job.state == "done", job.error
     assert out.exists()
     assert len(list(iio.imiter(out))) == 5
 
@@ -77,8 +134,11 @@ def test_cancel_a_movie_export_leaves_no_file(window, qtbot, tmp_path):
     out = tmp_path / "x.mp4"
     window.animation.fps.setValue(10)
     window.animation.seconds.setValue(3.0)
-    QTimer.singleShot(0, lambda: window.movie_progress.cancel())
-    assert not window.export_movie(str(out))
+    job = window.export_movie(str(out))
+    QTimer.singleShot(1500, window.export_progress.cancel)  # the dialog's Cancel button
+    with qtbot.waitSignal(job.finished, timeout=60000):
+        pass
+    assert job.state == "cancelled"
     assert list(tmp_path.iterdir()) == []
 
 
@@ -91,11 +151,14 @@ def test_screenshot_at_twice_the_view_size(window, tmp_path):
 
 
 @pytest.mark.parametrize("what,ext", [("net", "ply"), ("smooth", "vts"), ("lines", "obj")])
-def test_mesh_export_from_the_window(window, tmp_path, what, ext):
+def test_mesh_export_from_the_window(window, qtbot, tmp_path, what, ext):
     import pyvista as pv
 
     out = tmp_path / f"{what}.{ext}"
-    assert window.export_mesh(str(out), what)
+    job = window.export_mesh(str(out), what)
+    with qtbot.waitSignal(job.finished, timeout=60000):
+        pass
+    assert job.state == "done", job.error
     n = window.model.session.n
     assert pv.read(out).n_points == (n + 1) ** 2 * (2 if what == "lines" else 1)
 

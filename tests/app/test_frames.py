@@ -1,0 +1,115 @@
+"""What the window shows is what the session (or a paused animation frame) asks for, and
+computing it never stalls the window: large n, cancelling, closing, drags with the smooth
+overlay on."""
+
+import time
+
+import numpy as np
+from PySide6.QtCore import QPoint, Qt, QTimer
+
+from kviewer.core.net import solve_net
+from kviewer.core.pipeline import DISPLAY_MAX
+from kviewer.core.smooth import solve_smooth
+
+
+class StallMeter:
+    """The longest gap between ticks of a 10 ms timer on the GUI thread."""
+
+    def __init__(self) -> None:
+        self.last = time.perf_counter()
+        self.longest = 0.0
+        self.timer = QTimer()
+        self.timer.timeout.connect(self._tick)
+        self.timer.start(10)
+
+    def _tick(self) -> None:
+        now = time.perf_counter()
+        self.longest = max(self.longest, now - self.last)
+        self.last = now
+
+    def stop(self) -> float:
+        self.timer.stop()
+        return self.longest
+
+
+def test_a_large_net_is_shown_within_a_display_budget_with_its_full_distance(window, qtbot):
+    window.model.apply("n", n=1024)
+    qtbot.waitUntil(window.is_current, timeout=120000)
+    s = window.model.session
+    shown = DISPLAY_MAX + 1
+    assert window.scene.meshes["net"].n_points == shown**2
+    assert (
+        "n = 1024" in window.status_grid.text() and "shown 512 x 512" in window.status_grid.text()
+    )
+    # the distance readout is measured over all 1025 x 1025 vertices, not the shown ones
+    F = solve_net(s.a0, s.b0, s.r, 1024).surface()
+    G = solve_smooth(s.a0, s.b0, s.r).surface(1024)
+    d = np.linalg.norm(F - G, axis=-1)
+    assert abs(window.max_distance() - d.max()) < 1e-12
+    np.testing.assert_allclose(window.net_frame.F, F[::2, ::2], atol=1e-12)
+
+
+def test_n_4096_keeps_the_window_answering_and_can_be_left_at_once(window, qtbot):
+    """Issue 7, case 10: n = 4096 froze the window for 100 s; going back to 128 took 50 s."""
+    meter = StallMeter()
+    window.controls.n.setValue(4096)
+    window.controls.n.editingFinished.emit()
+    qtbot.waitUntil(lambda: window.busy_bar.isVisible(), timeout=5000)  # says it is busy
+    qtbot.wait(1000)
+    assert window.model.session.n == 4096 and not window.is_current()
+    t = time.perf_counter()
+    window.model.apply("n", n=128)  # changed her mind: the big solve is cancelled
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    back = time.perf_counter() - t
+    stall = meter.stop()
+    assert window.net_frame.n == 128 and window.scene.meshes["net"].n_points == 129**2
+    assert back < 10.0, f"back to n = 128 took {back:.1f} s"
+    assert stall < 1.0, f"the GUI thread stalled for {stall * 1e3:.0f} ms"
+    qtbot.waitUntil(lambda: not window.busy_bar.isVisible(), timeout=60000)
+
+
+def test_cancel_undoes_the_edit_that_asked_for_a_long_solve(window, qtbot):
+    window.controls.n.setValue(4096)
+    window.controls.n.editingFinished.emit()
+    qtbot.waitUntil(lambda: window.cancel_button.isVisible(), timeout=5000)
+    qtbot.mouseClick(window.cancel_button, Qt.LeftButton)
+    assert window.model.session.n == 128  # undone: what is shown is what the session says
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert window.net_frame.n == 128 and window.model.undo_stack.canRedo()
+
+
+def test_closing_with_a_solve_running_returns_at_once(make_window, qtbot):
+    w = make_window()
+    w.model.apply("n", n=4096)
+    qtbot.wait(300)
+    assert w.controller.running_jobs()
+    t = time.perf_counter()
+    w.close()
+    assert time.perf_counter() - t < 2.0
+
+
+def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
+    graph = window.editor_a.graph
+    start = graph.knot_pos(4).toPoint()
+    shown = []
+    window.controller.frameReady.connect(
+        lambda: shown.append((window.net_frame, window.smooth_frame))
+    )
+    qtbot.mousePress(graph, Qt.LeftButton, pos=start)
+    for dy in range(1, 41, 4):
+        qtbot.mouseMove(graph, QPoint(start.x(), start.y() - dy))
+        qtbot.wait(60)
+    during = [(n, s) for n, s in shown if s is not None and s.preview]
+    assert during, "no smooth frame was shown during the drag"
+    # during the drag, every picture pairs a net with the smooth frame of the same data
+    assert all(n.key == s.key for n, s in during)
+    assert window.scene.is_visible("smooth")
+    qtbot.mouseRelease(graph, Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert not window.smooth_frame.preview
+    # the preview was within 1e-4 of the full-degree smooth surface at the vertices
+    net, preview = during[-1]
+    s = window.model.session
+    a0 = net.key.data[0]
+    G = solve_smooth(a0, s.b0, s.r).surface(net.n)
+    assert np.abs(preview.F - G).max() < 1e-4
