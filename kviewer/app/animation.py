@@ -1,15 +1,17 @@
 """Animations in the window (play / pause, loop or ping-pong, speed) and the exports that
 belong to them: movies with a progress dialog, the convergence study with its plot.
 
-An animation changes the session live, without undo steps (as a drag does): lambda for
-the family, the net's n for the convergence animation; the Baecklund animation sets the
-window's blend parameter. The smooth overlay follows as its worker delivers.
+An animation never changes the session: each frame is an *override* of the frame
+controller (lambda for the family, n for the convergence animation, the blend parameter
+for the Baecklund chain). Pausing keeps the frame on screen; Animate > Keep frame writes it
+into the session as one undoable edit, and Animate > Back to the session (or any edit)
+drops it. The smooth overlay follows as its worker delivers.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from PySide6.QtCore import QObject, QThread, QTimer, Signal
+from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import (
     QComboBox,
     QDialog,
@@ -26,6 +28,7 @@ from PySide6.QtWidgets import (
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec
 from ..core.convergence import ConvergenceResult, convergence_study
 from ..core.session import Session
+from . import jobs
 
 __all__ = ["AnimationPanel", "Animator", "ConvergenceDialog"]
 
@@ -123,7 +126,11 @@ class Animator(QObject):
 
     def start(self) -> None:
         s = self.window.model.session
-        self.kind = self.panel.kind.currentText()
+        kind = self.panel.kind.currentText()
+        if kind != self.kind:  # resuming the same animation goes on where it paused
+            self.window.controller.clear_override()
+            self.index = 0
+        self.kind = kind
         try:
             if self.kind == "backlund" and not s.chain:
                 raise ValueError("add a Baecklund step to animate the chain")
@@ -132,20 +139,25 @@ class Animator(QObject):
             self.window.show_error(str(exc))
             self._set_button(False)
             return
-        self.index = 0
         self.timer.start(max(1, round(1000 / self.panel.fps.value())))
+        self.window.controller.animating = True
         self._set_button(True)
         self.started.emit()
         self._tick()
 
     def stop(self) -> None:
+        """Pause: the frame shown stays (an override, not an edit)."""
         if not self.timer.isActive():
             return
         self.timer.stop()
+        self.window.controller.animating = False
         self._set_button(False)
-        if self.kind == "backlund":
-            self.window.set_morph(None)
         self.stopped.emit()
+
+    def back_to_session(self) -> None:
+        """Stop and show the session itself again."""
+        self.stop()
+        self.window.controller.clear_override()
 
     def _set_button(self, on: bool) -> None:
         self.panel.play.blockSignals(True)
@@ -154,45 +166,23 @@ class Animator(QObject):
         self.panel.play.blockSignals(False)
 
     def _tick(self) -> None:
-        w = self.window
-        if w.service.pending["net"]:
+        c = self.window.controller
+        if c.net_busy:
             return  # the last frame is still being computed: drop this tick
         spec = self.specs[self.index % len(self.specs)]
         self.index += 1
         if self.kind == "family":
-            w.model.preview(lam=spec.lam)
+            c.set_override(lam=spec.lam)
         elif self.kind == "convergence":
-            w.model.preview(n=spec.n)
+            c.set_override(n=spec.n)
         else:
-            w.set_morph(spec.morph)
+            c.set_override(morph=spec.morph)
 
 
-class _StudyThread(QThread):
-    progressed = Signal(float, str)
-    finished_with = Signal(object)
-    failed = Signal(str)
-
-    def __init__(self, s: Session, r: float, ks, parent=None) -> None:
-        super().__init__(parent)
-        self.s, self.r, self.ks = s, r, ks
-
-    def run(self) -> None:
-        s = self.s
-        try:
-            res = convergence_study(
-                s.a0,
-                s.b0,
-                self.r,
-                self.ks,
-                sampling=s.sampling,
-                lam=s.lam,
-                backlund=s.chain,
-                progress=self.progressed.emit,
-            )
-        except (ValueError, RuntimeError) as exc:
-            self.failed.emit(str(exc))
-            return
-        self.finished_with.emit(res)
+def _study(ctx, s: Session, ks) -> ConvergenceResult:
+    return convergence_study(
+        s.a0, s.b0, s.r, ks, sampling=s.sampling, lam=s.lam, backlund=s.chain, progress=ctx.progress
+    )
 
 
 class ConvergenceDialog(QDialog):
@@ -216,11 +206,11 @@ class ConvergenceDialog(QDialog):
         lay.addWidget(self.status)
         lay.addWidget(self.save)
         self.save.clicked.connect(self._save_dialog)
-        self.thread_ = _StudyThread(s, s.r, ks, self)
-        self.thread_.progressed.connect(lambda f, m: self.status.setText(f"{100 * f:.0f}%  {m}"))
-        self.thread_.finished_with.connect(self._show)
-        self.thread_.failed.connect(lambda m: self.status.setText(f"failed: {m}"))
-        self.thread_.start()
+        self.job = jobs.start(_study, s, ks, name="convergence study")
+        self.job.progressed.connect(lambda f, m: self.status.setText(f"{100 * f:.0f}%  {m}"))
+        self.job.succeeded.connect(self._show)
+        self.job.failed.connect(lambda m: self.status.setText(f"failed: {m}"))
+        self.finished.connect(self.job.cancel)  # closing the dialog stops the study
 
     def _show(self, res: ConvergenceResult) -> None:
         self.result = res

@@ -1,29 +1,29 @@
 """The main window: two curve editors, the 3D view, control panels, menus, status bar.
 
-Data flow: widgets -> SessionModel (validated, undoable) -> ``_on_session_change`` ->
-SolveService (worker threads) -> ``_on_net_ready`` / ``_on_smooth_ready`` -> KScene,
-updated in place. While a knot is dragged, the net is re-solved at the preview
-resolution, throttled on the leading edge: an edit is solved at once when no preview is
-in flight, otherwise the latest edit is solved as soon as the one in flight is shown
-(so the rate follows the machine and edits never queue up). When the drag ends the net
-is solved at full resolution, and the smooth reference is recomputed in its own worker.
+Data flow: widgets -> SessionModel (validated, undoable) -> FrameController (jobs on
+worker threads, see :mod:`kviewer.app.controller`) -> ``frameReady`` -> ``_show`` ->
+KScene, updated in place. The window holds widgets and shows what the controller has;
+it never solves, checks a large file or writes an export on the GUI thread.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
+import tempfile
 import time
 
 from PySide6.QtCore import QSettings, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
-    QApplication,
     QFileDialog,
     QInputDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
+    QProgressBar,
     QProgressDialog,
+    QPushButton,
     QScrollArea,
     QSplitter,
     QVBoxLayout,
@@ -33,29 +33,22 @@ from pyvistaqt import QtInteractor
 
 from ..core.files import atomic_path
 from ..core.net import sample_points
-from ..core.pipeline import data_key
 from ..core.presets import PRESETS
 from ..core.session import Session
 from ..scene.export import MESH_FORMATS, export_session_mesh
-from ..scene.movie import Cancelled, write_movie
-from ..scene.render import distance, show_frames
+from ..scene.render import show_frames
 from ..scene.scene import KScene
+from . import jobs
 from .animation import AnimationPanel, Animator, ConvergenceDialog
+from .controller import PREVIEW_N, FrameController
 from .curve_editor import CurveEditor
+from .document import Document, ask
+from .feedback import refused
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
-from .workers import SolveService
 
 __all__ = ["MainWindow", "PREVIEW_N"]
-
-PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
 MAX_RECENT = 8
-_NET_FIELDS = ("a0", "b0", "r", "n", "sampling", "chain", "lam", "stage")
-_SMOOTH_FIELDS = ("a0", "b0", "r", "n", "chain", "lam", "stage")
-
-
-def _changed(old: Session, new: Session, names) -> bool:
-    return any(getattr(old, f) != getattr(new, f) for f in names)
 
 
 class MainWindow(QMainWindow):
@@ -70,11 +63,9 @@ class MainWindow(QMainWindow):
         self.setWindowTitle("kviewer")
         self.settings = QSettings("kviewer", "kviewer")
         self.model = SessionModel(session or Session.from_preset("generic"), self)
-        self.path: str | None = None
-        self.net_frame = None
-        self.smooth_frame = None
-        self.morph: float | None = None  # Baecklund blend shown by the chain animation
-        self._studies: list = []  # convergence dialogs whose thread may still run
+        self.document = Document(self, self.model)  # its file, modified state, recovery
+        self.controller = FrameController(self.model, self)
+        self.exports: list[jobs.Job] = []  # movies and meshes being written
         self._shown_once = False
         self._drag_frames: list[float] = []
 
@@ -91,13 +82,9 @@ class MainWindow(QMainWindow):
         self._build_menus()
         self._build_status()
 
-        self.service = SolveService(self)
-        self.service.netReady.connect(self._on_net_ready)
-        self.service.smoothReady.connect(self._on_smooth_ready)
-        self.service.failed.connect(self.show_error)
-        self._preview_dirty = False  # an edit came while a preview was in flight
-        self._smooth_requested: tuple | None = None  # the smooth frame asked for last
-
+        self.controller.frameReady.connect(self._show)
+        self.controller.failed.connect(self.show_error)
+        self.controller.busyChanged.connect(self._on_busy)
         self.model.changed.connect(self._on_session_change)
         self.model.error.connect(self.show_error)
         for editor, name in ((self.editor_a, "a0"), (self.editor_b, "b0")):
@@ -118,7 +105,7 @@ class MainWindow(QMainWindow):
         else:
             self.resize(1600, 1000)
         self._refresh_widgets(self.model.session)
-        self._request_full(self.model.session)
+        self.controller.update()
 
     # --- layout ---------------------------------------------------------------------
     def _build_layout(self) -> None:
@@ -157,6 +144,7 @@ class MainWindow(QMainWindow):
     def _build_menus(self) -> None:
         bar = self.menuBar()
         f = bar.addMenu("&File")
+        self._action(f, "&New", lambda: self.load_preset("generic"), QKeySequence.New)
         self._action(f, "&Open...", self._open_dialog, QKeySequence.Open)
         self.recent_menu = f.addMenu("Open &Recent")
         self._action(f, "&Save", self.save, QKeySequence.Save)
@@ -175,7 +163,11 @@ class MainWindow(QMainWindow):
         undo = self.model.undo_stack.createUndoAction(self, "&Undo")
         undo.setShortcut(QKeySequence.Undo)
         redo = self.model.undo_stack.createRedoAction(self, "&Redo")
-        redo.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence.Redo])
+        # Ctrl+Shift+Z and Ctrl+Y, each once: the platform's Redo binding already holds
+        # Ctrl+Shift+Z on Linux, and a key in two shortcuts is an ambiguous overload
+        keys = QKeySequence.keyBindings(QKeySequence.Redo) + [QKeySequence("Ctrl+Y")]
+        keys = [QKeySequence("Ctrl+Shift+Z")] + keys
+        redo.setShortcuts(list({k.toString(): k for k in keys if not k.isEmpty()}.values()))
         e.addAction(undo)
         e.addAction(redo)
         self.undo_action, self.redo_action = undo, redo
@@ -188,6 +180,10 @@ class MainWindow(QMainWindow):
         self.play_action = self._action(
             a, "Play / Pause", lambda: self.animator.toggle(), Qt.Key_Space
         )
+        self.keep_frame_action = self._action(
+            a, "&Keep this frame", self.keep_animation_frame, "Ctrl+K"
+        )
+        self._action(a, "&Back to the session", lambda: self.animator.back_to_session())
         self._update_recent_menu()
 
     def _build_status(self) -> None:
@@ -198,7 +194,25 @@ class MainWindow(QMainWindow):
         self.status_error_dist = QLabel()
         self.status_message = QLabel()
         self.status_message.setStyleSheet("color: #b00020;")
-        for w in (self.status_grid, self.status_time, self.status_fps, self.status_error_dist):
+        self.status_busy = QLabel()
+        self.busy_bar = QProgressBar()
+        self.busy_bar.setRange(0, 0)  # busy, no fraction: a solve has no progress to tell
+        self.busy_bar.setMaximumWidth(90)
+        self.busy_bar.setVisible(False)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop the computation; undo the edit that asked for it (Esc)")
+        self.cancel_button.setShortcut(Qt.Key_Escape)
+        self.cancel_button.clicked.connect(self.cancel_work)
+        self.cancel_button.setVisible(False)
+        for w in (
+            self.status_busy,
+            self.busy_bar,
+            self.cancel_button,
+            self.status_grid,
+            self.status_time,
+            self.status_fps,
+            self.status_error_dist,
+        ):
             sb.addPermanentWidget(w)
         sb.addWidget(self.status_message, 1)
 
@@ -213,11 +227,17 @@ class MainWindow(QMainWindow):
     def _panel_edited(self, text: str, merge, changes: dict) -> None:
         self.model.apply(text, merge, **changes)
 
-    def load_preset(self, name: str) -> None:
-        self.model.reset(Session.from_preset(name), f"Preset {name}")
+    def load_preset(self, name: str) -> bool:
+        """Start a new untitled document on a preset (after Save / Discard / Cancel if the
+        current one is modified)."""
+        if not self.document.maybe_save():
+            return False
+        self.document.start(Session.from_preset(name))
         self.scene.reset_camera()
+        return True
 
     def show_error(self, message: str) -> None:
+        refused(message)  # an input being submitted learns that it was refused, and why
         self.status_message.setText(message)
         self.errorShown.emit(message)
 
@@ -228,102 +248,89 @@ class MainWindow(QMainWindow):
                 editor.set_curve(curve, s.r, sample_points(s.r, s.n, s.sampling))
         self.controls.show(s)
         self.backlund.show(s)
-        title = os.path.basename(self.path) if self.path else (s.preset or "untitled")
-        self.setWindowTitle(f"kviewer - {title}")
+        self.document.update_title()
 
     def _on_session_change(self, old: Session, new: Session) -> None:
         self.status_message.clear()
         self._refresh_widgets(new)
-        if self.model.dragging:
-            if self.service.pending["net"]:
-                self._preview_dirty = True
-            else:
-                self._solve_preview()
-            return
-        self._drag_frames.clear()
-        self._request_smooth_if_needed(new)
-        if _changed(old, new, _NET_FIELDS):
-            self.service.request_net(new, morph=self.morph)  # shown when it arrives
-        else:
-            self._show()  # display options only: at once
+        if not self.model.dragging:
+            self._drag_frames.clear()
+        if old.display != new.display and self.net_frame is not None:
+            self._show()  # display options: at once (the controller adds what is missing)
 
-    @staticmethod
-    def _needs_smooth(s: Session) -> bool:
-        """The smooth surface is computed only while it is shown or colours the net."""
-        return s.display.show_smooth or s.display.color_by == "distance"
+    # the frames shown are the controller's
+    @property
+    def net_frame(self):
+        return self.controller.net_frame
 
-    def _smooth_key(self, s: Session) -> tuple:
-        stage = s.shown_stage if self.morph is None else float(self.morph)
-        return (data_key(s), s.n, s.lam, stage)
+    @property
+    def smooth_frame(self):
+        return self.controller.smooth_frame
 
-    def _request_smooth_if_needed(self, s: Session) -> None:
-        f = self.smooth_frame
-        have = f is not None and (f.data, f.n, f.lam, f.stage) == self._smooth_key(s)
-        if not self._needs_smooth(s) or have:
-            return
-        kept = self.service.kept_smooth(s, morph=self.morph)
-        if kept is not None:  # computed before (an animation's earlier loop): no new work
-            self.smooth_frame = kept
-        elif self._smooth_requested != self._smooth_key(s):
-            self._smooth_requested = self._smooth_key(s)
-            self.service.request_smooth(s, morph=self.morph)
-
-    def _request_full(self, s: Session) -> None:
-        self.service.request_net(s, morph=self.morph)
-        self._request_smooth_if_needed(s)
+    @property
+    def morph(self) -> float | None:
+        return self.controller.override.get("morph")
 
     def set_morph(self, u: float | None) -> None:
         """Show the blend of the chain's stages at u in [0, R] (None: the session's stage)."""
-        self.morph = u
-        self._request_full(self.model.session)
+        self.controller.set_override(morph=u)
 
-    def _solve_preview(self) -> None:
-        s = self.model.session
-        self._preview_dirty = False
-        self.service.request_net(s, min(s.n, PREVIEW_N))
-
-    def _on_net_ready(self, frame) -> None:
-        self.net_frame = frame
-        if self.model.dragging:
-            self._drag_frames.append(time.perf_counter())
-        self._show()
-        if self._preview_dirty and self.model.dragging:
-            self._solve_preview()
-
-    def _on_smooth_ready(self, frame) -> None:
-        self.smooth_frame = frame
-        self._show()
-        self._request_smooth_if_needed(self.model.session)  # if the session moved on
+    def is_current(self) -> bool:
+        """The full net, and the smooth surface if needed, of what is wanted are shown."""
+        return self.controller.is_current()
 
     def _show(self) -> None:
-        if self.net_frame is None:
+        net = self.net_frame
+        if net is None:
             return
         s = self.model.session
-        show_frames(self.scene, s, self.net_frame, self.smooth_frame)
+        smooth = self.smooth_frame if self.controller.smooth_ok(net) else None
+        show_frames(self.scene, s, net, smooth)
         if not self._shown_once:
             self.scene.reset_camera()
             self._shown_once = True
+        if self.model.dragging:
+            self._drag_frames.append(time.perf_counter())
         self.plotter.render()
         self._update_status()
         if self.is_current():
             self.surfaceShown.emit()
 
-    def is_current(self) -> bool:
-        """The full net, and the smooth surface if shown, of the current session are up."""
-        s = self.model.session
-        net = self.net_frame
-        stage = s.shown_stage if self.morph is None else float(self.morph)
-        now = (data_key(s), s.n, s.lam, stage, s.sampling)
-        if net is None or (net.data, net.n, net.lam, net.stage, net.sampling) != now:
-            return False
-        if self._needs_smooth(s):
-            return net.matches(self.smooth_frame)
-        return True
+    def keep_animation_frame(self) -> None:
+        """Write the paused animation frame (lambda, n or stage) into the session."""
+        self.animator.stop()
+        if not self.controller.keep_override():
+            self.show_error("no animation frame to keep: play an animation and pause it")
+
+    def _on_busy(self, text: str) -> None:
+        self.status_busy.setText(text)
+        self.busy_bar.setVisible(bool(text))
+        self.cancel_button.setVisible(bool(text))
+
+    def cancel_work(self) -> None:
+        """Stop the solve in flight; the edit that asked for it is undone, so that what is
+        shown is again what the session says."""
+        shown = self.net_frame
+        self.controller.cancel()
+        self.animator.stop()
+        if (
+            shown is not None
+            and shown.key != self.controller.wanted()
+            and self.model.undo_stack.canUndo()
+        ):
+            self.model.undo_stack.undo()
+        self.statusBar().showMessage("Cancelled", 4000)
 
     def _update_status(self) -> None:
         f = self.net_frame
         eps = self.model.session.r / f.n
-        self.status_grid.setText(f"n = {f.n}   eps = {eps:.4g}")
+        shown = f.F.shape[0] - 1
+        note = "" if shown == f.n else f"   (shown {shown} x {shown})"
+        over = self.controller.override
+        if over:
+            what = ", ".join(f"{'stage' if k == 'morph' else k} = {v:.4g}" for k, v in over.items())
+            note += f"   animation frame: {what} (not in the session)"
+        self.status_grid.setText(f"n = {f.n}   eps = {eps:.4g}{note}")
         self.status_time.setText(f"solve {f.solve_ms:.1f} ms")
         now = time.perf_counter()
         recent = [t for t in self._drag_frames if now - t < 1.0]
@@ -331,44 +338,66 @@ class MainWindow(QMainWindow):
         self.status_fps.setText(
             f"{len(recent)} fps" if self.model.dragging and len(recent) > 1 else ""
         )
-        d = distance(f, self.smooth_frame)
+        state = self.controller.smooth_state()
+        d = self.max_distance()
         if d is not None:
-            text = f"max |F^eps - F| = {d.max():.3e}"
-        elif self._needs_smooth(self.model.session):
-            text = "max |F^eps - F| = ..."
-        else:
+            text = f"max |F^eps - F| = {d:.3e}"
+        elif state == "off":
             text = "smooth surface off"
+        elif state == "computing":
+            text = "smooth surface: computing..."
+        else:
+            text = f"smooth surface {state.split(':')[0]}"
         self.status_error_dist.setText(text)
+        self.status_error_dist.setToolTip(state)
 
     def max_distance(self) -> float | None:
-        d = distance(self.net_frame, self.smooth_frame) if self.net_frame is not None else None
-        return None if d is None else float(d.max())
+        """max |F^eps - F| over every vertex of the net shown, None if not known."""
+        if not self.controller.smooth_ok(self.net_frame):
+            return None
+        return self.smooth_frame.max_distance
 
     def _reset_camera(self) -> None:
         self.scene.reset_camera()
         self.plotter.render()
 
     # --- files ------------------------------------------------------------------------
-    def open_file(self, path: str) -> bool:
-        """Load a session file; on any problem show why and change nothing."""
-        try:
-            session = Session.load(path)
-        except ValueError as exc:
-            self.show_error(f"Cannot open {os.path.basename(path)}: {exc}")
+    @property
+    def path(self) -> str | None:
+        """The document's file (None: untitled)."""
+        return self.document.path
+
+    @path.setter
+    def path(self, value: str | None) -> None:
+        self.document.path = value
+
+    def open_file(self, path: str, wait: bool = True) -> bool:
+        """Open a session file as a new document (after Save / Discard / Cancel if the
+        current one is modified). It is read and parsed in a job; ``wait`` returns when
+        it is done (the event loop runs meanwhile), otherwise at once. On any problem
+        the reason is shown and nothing changes."""
+        if not self.document.maybe_save():
+            return False
+        self.statusBar().showMessage(f"Opening {os.path.basename(path)} ...", 4000)
+        return self.document.read(path, self._file_read, wait)
+
+    def _file_read(self, path: str, session: Session | None, reason: str) -> bool:
+        if session is None:
+            self.show_error(f"Cannot open {os.path.basename(path)}: {reason}")
             box = QMessageBox(
-                QMessageBox.Warning, "kviewer", f"Cannot open {path}:\n{exc}", parent=self
+                QMessageBox.Warning, "kviewer", f"Cannot open {path}:\n{reason}", parent=self
             )
             box.open()
             self._last_box = box
             return False
-        self.path = path
-        self.model.reset(session, f"Open {os.path.basename(path)}")
-        self.model.undo_stack.setClean()
+        self.document.start(session, path)
         self._add_recent(path)
         self.scene.reset_camera()
+        self.statusBar().showMessage(f"Opened {path}", 4000)
         return True
 
     def save(self) -> bool:
+        """Save to the document's file; an untitled document asks for a name."""
         if self.path is None:
             return self._save_as_dialog()
         return self.save_as(self.path)
@@ -379,22 +408,18 @@ class MainWindow(QMainWindow):
         except (OSError, TypeError) as exc:
             self.show_error(f"Cannot save {path}: {exc}")
             return False
-        self.path = path
-        self.model.undo_stack.setClean()
+        self.document.saved(path)
         self._add_recent(path)
-        self._refresh_widgets(self.model.session)
         self.statusBar().showMessage(f"Saved {path}", 4000)
         return True
 
     def _open_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Open session", "", "kviewer sessions (*.json)")
+        path = ask(self, "open-path", "Open session", os.path.dirname(self.path or ""))
         if path:
-            self.open_file(path)
+            self.open_file(path, wait=False)
 
     def _save_as_dialog(self) -> bool:
-        path, _ = QFileDialog.getSaveFileName(
-            self, "Save session", self.path or "session.json", "kviewer sessions (*.json)"
-        )
+        path = ask(self, "save-path", "Save session", self.path or "session.json")
         return self.save_as(path) if path else False
 
     def _screenshot_dialog(self) -> None:
@@ -428,44 +453,41 @@ class MainWindow(QMainWindow):
         if path:
             self.export_movie(path)
 
-    def export_movie(self, path: str) -> bool:
-        """Render the panel's animation off-screen into ``path`` with a progress dialog;
-        Cancel leaves no file. Returns True when the movie was written."""
+    def export_movie(self, path: str) -> jobs.Job:
+        """Render the panel's animation into ``path`` in a separate process (the command
+        line's ``kviewer movie``), with a progress dialog that does not block the window;
+        Cancel leaves no file. Returns the job."""
         p = self.animation
-        progress = QProgressDialog("Rendering movie...", "Cancel", 0, 1, self)
-        progress.setWindowModality(Qt.WindowModal)
-        progress.setMinimumDuration(0)
-        self.movie_progress = progress
-
-        def step(i: int, n: int) -> None:
-            progress.setMaximum(n)
-            progress.setValue(i)
-            QApplication.processEvents()
-
         self.animator.stop()
-        try:
-            write_movie(
-                self.model.session,
-                p.kind.currentText(),
-                path,
-                fps=p.fps.value(),
-                seconds=p.seconds.value(),
-                L=p.L.value(),
-                mode=p.mode.currentText(),
-                ks=p.ks(),
-                progress=step,
-                cancelled=progress.wasCanceled,
-            )
-        except Cancelled:
-            self.statusBar().showMessage("Movie export cancelled", 4000)
-            return False
-        except (ValueError, OSError) as exc:
-            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
-            return False
-        finally:
-            progress.close()
-        self.statusBar().showMessage(f"Wrote {path}", 4000)
-        return True
+        folder = tempfile.mkdtemp(prefix="kviewer-movie-")
+        session_file = os.path.join(folder, "session.json")
+        self.model.session.save(session_file)
+        lo, hi = p.ks()[0], p.ks()[-1]
+        args = ["movie", session_file, "--animate", p.kind.currentText(), "--out", path]
+        args += ["--fps", str(p.fps.value()), "--seconds", str(p.seconds.value())]
+        args += ["--L", str(p.L.value()), "--mode", p.mode.currentText()]
+        args += ["--k", str(lo), str(hi)]
+        job = jobs.start_process(args, name=f"movie {os.path.basename(path)}")
+        job.finished.connect(lambda: shutil.rmtree(folder, ignore_errors=True))
+        self._track_export(job, "Writing movie", path)
+        return job
+
+    def _track_export(self, job: jobs.Job, what: str, path: str) -> None:
+        """A progress dialog that leaves the window usable; the outcome in the status."""
+        progress = QProgressDialog(f"{what} {os.path.basename(path)}...", "Cancel", 0, 100, self)
+        progress.setWindowModality(Qt.NonModal)
+        progress.setMinimumDuration(300)
+        progress.setAutoClose(False)
+        progress.setAutoReset(False)
+        progress.canceled.connect(job.cancel)
+        job.progressed.connect(lambda f, _text: progress.setValue(round(100 * f)))
+        job.succeeded.connect(lambda _r: self.statusBar().showMessage(f"Wrote {path}", 6000))
+        job.failed.connect(lambda m: self.show_error(f"Cannot write {os.path.basename(path)}: {m}"))
+        job.cancelled.connect(lambda: self.statusBar().showMessage(f"{what}: cancelled", 6000))
+        job.finished.connect(progress.close)
+        job.finished.connect(lambda: self.exports.remove(job))
+        self.export_progress = progress
+        self.exports.append(job)
 
     def _mesh_dialog(self, what: str) -> None:
         filters = "Meshes (" + " ".join(f"*.{e}" for e in MESH_FORMATS) + ")"
@@ -473,20 +495,16 @@ class MainWindow(QMainWindow):
         if path:
             self.export_mesh(path, what)
 
-    def export_mesh(self, path: str, what: str = "net") -> bool:
-        try:
-            export_session_mesh(self.model.session, path, what)
-        except (ValueError, OSError) as exc:
-            self.show_error(f"Cannot export {os.path.basename(path)}: {exc}")
-            return False
-        self.statusBar().showMessage(f"Wrote {path}", 4000)
-        return True
+    def export_mesh(self, path: str, what: str = "net") -> jobs.Job:
+        """Write a mesh of what is shown (at the full n) on a worker thread."""
+        s = self.controller.shown_session()
+        job = jobs.start(lambda _ctx: export_session_mesh(s, path, what), name="mesh export")
+        self._track_export(job, "Writing mesh", path)
+        return job
 
     def open_convergence_study(self) -> ConvergenceDialog:
-        """Run the Fig. 3 study in a dialog. Closing it does not wait for the study; the
-        window keeps its dialogs (a running QThread must not be destroyed)."""
+        """Run the Fig. 3 study in a dialog (a job: closing the dialog cancels it)."""
         dlg = ConvergenceDialog(self.model.session, self.animation.ks(), self)
-        self._studies.append(dlg)
         dlg.show()
         return dlg
 
@@ -514,10 +532,16 @@ class MainWindow(QMainWindow):
         return self.grab().save(path)
 
     def closeEvent(self, event) -> None:  # noqa: N802
+        if not self.document.maybe_save():  # Cancel: the window stays, nothing stops
+            event.ignore()
+            return
+        self.document.close()  # a clean close: no recovery file left
         self.animator.stop()
-        for dlg in self._studies:
-            dlg.thread_.wait()  # a QThread must not be destroyed while it runs
+        for job in self.exports:
+            job.cancel()
+        for dlg in self.findChildren(ConvergenceDialog):
+            dlg.job.cancel()
         self.settings.setValue("geometry", self.saveGeometry())
-        self.service.shutdown()
+        self.controller.shutdown()
         self.plotter.close()
         super().closeEvent(event)
