@@ -67,6 +67,9 @@ def ask(parent: QWidget | None, kind: str, text: str, start: str = "") -> Any:
             QMessageBox.Save | QMessageBox.Discard | QMessageBox.Cancel,
             QMessageBox.Save,
         )
+    if kind == "confirm":  # a yes / no question: True to go ahead
+        reply = QMessageBox.question(parent, "kviewer", text, QMessageBox.Yes | QMessageBox.No)
+        return reply == QMessageBox.Yes
     if kind == "open-path":
         return QFileDialog.getOpenFileName(parent, "Open session", start, FILTER)[0]
     if kind == "save-path":

@@ -108,7 +108,7 @@ class ControlsPanel(QWidget):
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
         self.r = QDoubleSpinBox(decimals=3, minimum=0.05, maximum=50.0, singleStep=0.25)
-        self.n = QSpinBox(minimum=1, maximum=4096, singleStep=16)
+        self.n = QSpinBox(minimum=1, maximum=16384, singleStep=16)  # beyond 4096: asked
         self.n.setToolTip("cells per side; eps = r / n")
         # the spin boxes apply each arrow step and each typed value on Enter (not each
         # keystroke): valueChanged with keyboard tracking off, one undo step each

@@ -33,6 +33,7 @@ from pyvistaqt import QtInteractor
 
 from ..core.files import atomic_path
 from ..core.net import sample_points
+from ..core.pipeline import estimate_net
 from ..core.presets import PRESETS
 from ..core.session import Session
 from ..scene.export import MESH_FORMATS, export_session_mesh
@@ -48,6 +49,9 @@ from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
 
 __all__ = ["MainWindow", "PREVIEW_N"]
+
+# a solve estimated beyond these (seconds, bytes) is asked for first
+LARGE_SOLVE = (20.0, 3 * 2**30)
 MAX_RECENT = 8
 
 
@@ -225,7 +229,22 @@ class MainWindow(QMainWindow):
             self.model.apply(text, **{name: curve})
 
     def _panel_edited(self, text: str, merge, changes: dict) -> None:
+        n = changes.get("n")
+        if n is not None and n > self.model.session.n and not self._confirm_large(n):
+            self.controls.show(self.model.session)  # the spinner goes back to the session
+            return
         self.model.apply(text, merge, **changes)
+
+    def _confirm_large(self, n: int) -> bool:
+        """Ask before a solve that takes long or much memory (see LARGE_SOLVE)."""
+        seconds, nbytes = estimate_net(n, len(self.model.session.chain) + 1)
+        if seconds < LARGE_SOLVE[0] and nbytes < LARGE_SOLVE[1]:
+            return True
+        text = (
+            f"A net of n = {n} takes about {seconds:.0f} s and {nbytes / 2**30:.1f} GiB "
+            "(the window stays usable, and Cancel stops it). Solve it?"
+        )
+        return bool(ask(self, "confirm", text))
 
     def load_preset(self, name: str) -> bool:
         """Start a new untitled document on a preset (after Save / Discard / Cancel if the

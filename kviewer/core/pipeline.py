@@ -108,7 +108,7 @@ def estimate_net(n: int, stages: int = 1) -> tuple[float, float]:
     """Rough (seconds, bytes) of a net frame with n cells a side and ``stages`` surfaces,
     for asking before a very large solve."""
     v = (n + 1) ** 2
-    return NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1)), (80 + 40 * stages) * v
+    return NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1)), (40 + 40 * stages) * v
 
 
 @dataclass

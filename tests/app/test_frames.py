@@ -113,3 +113,15 @@ def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
     a0 = net.key.data[0]
     G = solve_smooth(a0, s.b0, s.r).surface(net.n)
     assert np.abs(preview.F - G).max() < 1e-4
+
+
+def test_a_very_large_n_is_asked_for_first(window, qtbot, monkeypatch):
+    from kviewer.app import document
+
+    questions = []
+    monkeypatch.setattr(document, "answer", lambda kind, text: questions.append(text) or False)
+    window.controls.n.setValue(8192)
+    window.controls.n.editingFinished.emit()
+    assert questions and "n = 8192" in questions[0] and "GiB" in questions[0]
+    assert window.model.session.n == 128 and window.controls.n.value() == 128  # declined
+    assert not window.controller.running_jobs()
