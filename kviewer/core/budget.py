@@ -41,6 +41,7 @@ MAX_FRAMES = 10_000
 # default budgets (what runs without asking)
 TIME_BUDGET_S = 300.0
 MEMORY_BUDGET = 4 * 2**30
+PICTURE_BUDGET = 2**30  # 16 bytes a pixel: about 8192 x 8192 px without asking
 
 # measured: the streamed convergence study, generic preset, r = 1 and 4, k = 5..10:
 # 540-800 ns per vertex of all nets together (smooth reference included), 235-280 MiB
@@ -160,7 +161,8 @@ def picture_estimate(size, scale: int = 1) -> Estimate:
             "(lower --size or --scale)"
         )
     px = W * H
-    return Estimate(f"a {W} x {H} picture", FRAME_BASE_S + px * NS_PER_PIXEL_FRAME * 1e-9, 16 * px)
+    seconds = FRAME_BASE_S + px * NS_PER_PIXEL_FRAME * 1e-9
+    return Estimate(f"a {W} x {H} picture", seconds, 16 * px, memory_budget=PICTURE_BUDGET)
 
 
 def movie_frames(fps: float, seconds: float) -> int:
