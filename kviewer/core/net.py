@@ -121,7 +121,7 @@ def check_grid(r: float, n: int, *, bytes_per_vertex: float = 0.0) -> float:
     eps = r / n
     if eps >= 2.0:
         raise ValueError(f"eps = r/n = {eps:g} must be below 2 (Hirota needs eps^2/4 < 1)")
-    if bytes_per_vertex:
+    if bytes_per_vertex * (n + 1) ** 2 > 2**26:  # below 64 MiB, not worth reading meminfo
         check_memory(
             bytes_per_vertex * (n + 1) ** 2,
             f"a grid of {n + 1} x {n + 1} vertices",

@@ -211,6 +211,8 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
             Ynew = start + Sf.view(f.dtype).reshape(Y.shape)
             change = float(np.abs((Ynew - Y).view(real)).max())
             Y = Ynew
+            if not math.isfinite(change):
+                raise ValueError("the smooth frame is not finite (the fields are not)")
             # relative to the solution's size on the element (the lambda-derivative of the
             # frame grows like y / lam^2), so that rounding alone cannot stall the test
             if change <= tol * max(1.0, float(np.abs(Y.view(real)).max())):
@@ -328,7 +330,8 @@ class SmoothSolution:
     def surfaces_nodes(self, lam: float, stages: list[int]) -> list[np.ndarray]:
         """F_lambda of each of ``stages`` (ascending) at the nodes: floats (Nx, Ny, 3).
         ValueError if a surface is not finite."""
-        out = [_sym(psi, lam) for psi in self.frames(lam, stages)]
+        with np.errstate(all="ignore"):  # non-finite values are refused just below
+            out = [_sym(psi, lam) for psi in self.frames(lam, stages)]
         for k, F in zip(stages, out):
             if not math.isfinite(float(np.sum(F))):
                 raise ValueError(
@@ -438,19 +441,21 @@ def estimate_smooth(
     alphas = np.array([c[0] for c in chain] or [1.0])
     # bound on |a| over the chain: |a| <= |a0| + r for the seed, |a~| <= |a| + 2 alpha;
     # Picard on an element of size h contracts like (L h)^k / k!
-    terms = {
-        f"|a0| up to {amax:.3g}": 0.5 * amax,
-        f"r = {r:g}": 0.5 * r,
-        "the sum of the Baecklund alphas": float(alphas.sum()) if chain else 0.0,
-        f"lambda = {lams.max():g}": 0.5 * lams.max(),
-        f"lambda = {lams.min():g}": 0.5 / lams.min(),
-        f"alpha = {alphas.max():g}": float(alphas.max()) if chain else 0.0,
-        f"alpha = {alphas.min():g}": float(1 / alphas.min()) if chain else 0.0,
-    }
+    terms = [
+        (0.5 * amax, f"|a0| up to {amax:.3g}"),
+        (0.5 * r, f"r = {r:g}"),
+        (0.5 * lams.max(), f"lambda = {lams.max():g}"),
+        (0.5 / lams.min(), f"lambda = {lams.min():g}"),
+    ]
+    if chain:
+        terms += [(alphas.max(), f"alpha = {alphas.max():g}")]
+        terms += [(1 / alphas.min(), f"alpha = {alphas.min():g}")]
+    if len(chain) > 1:
+        terms += [(alphas.sum(), "the sum of the Baecklund alphas")]
     L = 0.5 * (amax + r + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
     L = max(L, alphas.max(), 1 / alphas.min())
     h = min(0.5, 2.0 / L) if h_max is None else h_max
-    cause = max(terms, key=terms.get) if h_max is None else f"h_max = {h_max:g}"
+    cause = max(terms)[1] if h_max is None else f"h_max = {h_max:g}"
     ex = _element_count(r, a0.breakpoints, h)
     ey = _element_count(r, b0.breakpoints, h)
     knots = max(len(a0.breakpoints), len(b0.breakpoints))
