@@ -4,6 +4,7 @@ import csv
 import os
 import subprocess
 import sys
+import time
 
 import imageio.v3 as iio
 import numpy as np
@@ -157,3 +158,164 @@ def test_help_of_every_subcommand():
             timeout=60,
         )
         assert r.returncode == 0 and "usage: kviewer " + cmd in r.stdout
+
+
+# --- budgets before any work (issue 8, "CLI") ---------------------------------------------
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Fail the test if a solve starts: a refusal must come before any work."""
+    from kviewer.core.pipeline import Pipeline
+
+    def refuse(*a, **k):
+        raise AssertionError("the work started before the request was checked")
+
+    monkeypatch.setattr(Pipeline, "net_frame", refuse)
+    monkeypatch.setattr("kviewer.core.convergence.convergence_study", refuse)
+
+
+MOVIE = "movie --preset dini --animate family"
+
+
+@pytest.mark.parametrize(
+    "command,message",
+    [
+        (f"{MOVIE} --fps inf", "fps must be between 1 and 120, got inf"),
+        (f"{MOVIE} --fps nan", "fps must be between 1 and 120"),
+        (f"{MOVIE} --fps 0", "fps must be between 1 and 120"),
+        (f"{MOVIE} --fps 1e9 --seconds 1e9", "fps must be between 1 and 120"),
+        (f"{MOVIE} --fps 100 --seconds 1e9", "frames; at most 10000"),
+        (f"{MOVIE} --seconds 0", "seconds must be positive"),
+        (f"{MOVIE} --seconds=-inf", "seconds must be positive"),
+        (f"{MOVIE} --size 0 0", "at least 16 x 16, got 0 x 0"),
+        (f"{MOVIE} --size -16 16", "at least 16 x 16, got -16 x 16"),
+        (f"{MOVIE} --size 100000 100000", "at most 7680 x 4320"),
+        (f"{MOVIE} --fps 120 --seconds 80 --size 7680 4320", "run it anyway with --yes"),
+        (f"{MOVIE} --L 1", "L must be above 1"),
+        (f"{MOVIE} --L inf", "L must be above 1"),
+        ("movie --preset amsler --animate convergence --k 5 3", "K1 <= K2"),
+        ("render --preset dini --size 1200 900 --scale 20", "at most 16384 px a side"),
+        ("render --preset dini --size 0 0", "at least 16 x 16"),
+        ("render --preset dini --size 8000 8000 --scale 2", "run it anyway with --yes"),
+        ("convergence --preset generic --k 5 40", "refused"),
+        ("convergence --preset generic --r 4 --k 5 13", "run it anyway with --yes"),
+        ("convergence --preset generic --k 9 5", "K1 <= K2"),
+    ],
+)
+def test_a_request_over_budget_is_refused_before_any_work(
+    tmp_path, capsys, no_work, command, message
+):
+    """Before: --fps inf and --size 100000 100000 crashed (SIGABRT), --size 0 0 wrote a
+    300 x 300 file, convergence --k 5 40 ran for ever."""
+    ext = {"movie": "mp4", "render": "png", "convergence": "c"}[command.split()[0]]
+    t0 = time.perf_counter()
+    assert run(command, tmp_path / f"out.{ext}") == 2
+    assert time.perf_counter() - t0 < 10
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_estimate_says_how_long_and_how_much_memory(tmp_path, capsys, no_work):
+    assert run("convergence --preset generic --r 4 --k 5 13", tmp_path / "c") == 2
+    err = capsys.readouterr().err
+    assert "1.43 billion vertices" in err and "about 14 min and 1.04 GiB of memory" in err
+
+
+def test_yes_goes_ahead_over_budget(tmp_path, capsys, monkeypatch):
+    import kviewer.core.budget as budget
+
+    monkeypatch.setattr(budget, "NS_PER_VERTEX_STUDY", 1e9)  # pretend each vertex takes 1 s
+    cmd = "convergence --preset generic --r 1 --k 3 4"
+    assert run(cmd, tmp_path / "c") == 2
+    assert "--yes" in capsys.readouterr().err and os.listdir(tmp_path) == []
+    assert run(cmd + " --yes", tmp_path / "c") == 0
+    assert sorted(os.listdir(tmp_path)) == ["c.csv", "c.png"]
+    assert "going ahead (--yes)" in capsys.readouterr().err
+
+
+def test_an_empty_session_name_is_not_the_default_scene(tmp_path, capsys):
+    """Before: ``kviewer render ''`` rendered the generic preset and exited 0."""
+    assert main(["render", "", "--out", str(tmp_path / "x.png")]) == 2
+    assert "empty" in capsys.readouterr().err and os.listdir(tmp_path) == []
+
+
+# --- one error boundary -----------------------------------------------------------------
+
+
+def _raise(exc):
+    def boom(*a, **k):
+        raise exc
+
+    return boom
+
+
+@pytest.mark.parametrize(
+    "exc,status,message",
+    [
+        (OSError(28, "No space left on device", "x.png"), 2, "No space left on device: x.png"),
+        (MemoryError("Unable to allocate 35.8 GiB"), 2, "not enough memory: Unable to allocate"),
+        (np.linalg.LinAlgError("SVD did not converge"), 2, "cannot place the camera"),
+        (RuntimeError("vtkEGLRenderWindow: no device\nmore VTK text"), 2, "no device"),
+        (ValueError("lambda must be positive"), 2, "lambda must be positive"),
+        (KeyError("oops"), 1, "internal error: KeyError"),
+        (RecursionError("deep"), 1, "internal error: RecursionError"),
+    ],
+)
+def test_every_failure_is_one_line_and_a_nonzero_status(
+    tmp_path, capsys, monkeypatch, exc, status, message
+):
+    """Before: render caught nothing (OSError, MemoryError, RuntimeError, LinAlgError
+    ended in a traceback)."""
+    import kviewer.scene.render
+
+    monkeypatch.setattr(kviewer.scene.render, "render_session", _raise(exc))
+    monkeypatch.delenv("KVIEWER_DEBUG", raising=False)
+    assert run("render --preset dini", tmp_path / "x.png") == status
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == (1 if status == 2 else 2)
+    if status == 1:
+        assert "please report" in err and "--debug" in err
+    # the same with --debug: the traceback too
+    assert run("render --preset dini --debug", tmp_path / "x.png") == status
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_kviewer_debug_in_the_environment_prints_the_traceback(tmp_path, capsys, monkeypatch):
+    import kviewer.scene.render
+
+    monkeypatch.setattr(kviewer.scene.render, "render_session", _raise(KeyError("x")))
+    monkeypatch.setenv("KVIEWER_DEBUG", "1")
+    assert run("render --preset dini", tmp_path / "x.png") == 1
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_a_broken_subcommand_fails_loudly_instead_of_opening_the_gui(monkeypatch):
+    """Before: ``except ImportError: pass`` turned a broken cli_export into a GUI launch."""
+    import kviewer.cli.gui
+
+    monkeypatch.setitem(sys.modules, "kviewer.cli.movie", None)  # import fails
+    monkeypatch.setattr(kviewer.cli.gui, "run", _raise(AssertionError("the GUI started")))
+    with pytest.raises(ImportError):
+        main(["movie", "--preset", "dini", "--animate", "family", "--out", "x.mp4"])
+
+
+def test_the_entry_point_and_every_option_are_kept():
+    import tomllib
+
+    with open(os.path.join(os.path.dirname(__file__), "..", "pyproject.toml"), "rb") as fh:
+        assert tomllib.load(fh)["project"]["scripts"]["kviewer"] == "kviewer.cli:main"
+    r = subprocess.run(
+        [sys.executable, "-m", "kviewer", "movie", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    for option in ("--animate", "--fps", "--seconds", "--size", "--L", "--mode", "--k"):
+        assert option in r.stdout
+    for option in ("--lam", "--n", "--r", "--sampling", "--yes", "--preset"):
+        assert option in r.stdout

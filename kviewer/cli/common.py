@@ -146,12 +146,12 @@ def guarded(command: str, run: Callable[[list[str]], int], argv: list[str], debu
     except KeyboardInterrupt:
         print("\nkviewer: interrupted", file=sys.stderr)
         return 130
+    except np.linalg.LinAlgError as exc:  # a ValueError: before it
+        return _mistake(f"cannot place the camera ({one_line(exc)})", exc, debug)
     except (UserError, ValueError) as exc:  # OverBudget is a ValueError
         return _mistake(one_line(exc), exc, debug)
     except MemoryError as exc:
         return _mistake(f"not enough memory: {one_line(exc)}", exc, debug)
-    except np.linalg.LinAlgError as exc:
-        return _mistake(f"cannot place the camera ({one_line(exc)})", exc, debug)
     except OSError as exc:
         return _mistake(one_line(exc), exc, debug)
     except (RecursionError, NotImplementedError) as exc:
