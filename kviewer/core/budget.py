@@ -51,6 +51,8 @@ STUDY_BYTES_PER_COLUMN = 12 * 2**10  # per grid column of every net (bands are s
 # measured: one movie frame (solve + off-screen render + encode) at 960 x 720, software GL
 NS_PER_PIXEL_FRAME = 150.0
 FRAME_BASE_S = 0.02
+# measured: generic preset (smooth surface shown), 30 frames of 960 x 720: 1.8 s a frame
+SMOOTH_FRAME_S = 1.5
 
 
 @dataclass(frozen=True)
@@ -188,12 +190,16 @@ def movie_size(size, ext: str) -> tuple[int, int]:
     return w, h
 
 
-def movie_estimate(frames: int, size, ext: str = "mp4", n: int = 128) -> Estimate:
-    """A movie of ``frames`` frames of ``size`` of a net with n cells a side. Memory: the
-    render buffers, the net's frames, and for GIF the palette images the encoder keeps."""
+def movie_estimate(
+    frames: int, size, ext: str = "mp4", n: int = 128, smooth: bool = False
+) -> Estimate:
+    """A movie of ``frames`` frames of ``size`` of a net with n cells a side (``smooth``:
+    with the smooth surface, solved per frame). Memory: the render buffers and the net's
+    frames (GIF: add the palette images the encoder keeps, see scene.movie)."""
     w, h = movie_size(size, ext)
     px = w * h
     per_frame = FRAME_BASE_S + px * NS_PER_PIXEL_FRAME * 1e-9 + (n + 1) ** 2 * 100e-9
+    per_frame += SMOOTH_FRAME_S if smooth else 0.0
     memory = 16 * px + 400 * (n + 1) ** 2 + 200 * 2**20
     return Estimate(f"{frames} frames of {w} x {h}", frames * per_frame, memory)
 

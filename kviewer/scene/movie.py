@@ -72,7 +72,8 @@ def check_movie(
     if settings.kind == "backlund" and not s.chain:
         raise ValueError("the session has no Baecklund step to animate")
     specs = settings.frames(s)
-    est = movie_estimate(len(specs), size, ext, n=max(sp.n for sp in specs))
+    n = max(sp.n for sp in specs)
+    est = movie_estimate(len(specs), size, ext, n=n, smooth=needs_smooth(s))
     if ext == "gif":  # the encoder keeps every frame (one byte a pixel) until the end
         w, h = movie_size(size, ext)
         est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(specs))
