@@ -1,16 +1,24 @@
-"""Edit-to-rendered-frame latency of the app: ``python -m kviewer.app.bench`` (needs an X
-server; ``make bench`` runs it under Xvfb).
+"""Latency of the app: ``python -m kviewer.app.bench`` (needs an X server; ``make bench``
+runs it under Xvfb).
 
-A knot of a0 is moved programmatically, as a drag would move it, and the time until the
-window has rendered the net of exactly that edit is taken; once during a drag (preview
-resolution) and once for finished edits at n = 256 with the smooth overlay off (so the
-smooth reference, otherwise computed in its own worker, is excluded). Prints median and
-90th percentile in milliseconds, with the solve time alone and the time of one render.
+A knot of a0 is moved programmatically, as a drag moves it, and the time until the window
+has rendered exactly that edit is taken:
+
+* during a drag with the smooth overlay off (the net at the preview resolution);
+* during a drag with the smooth overlay on (net and low-degree smooth preview, shown
+  together);
+* finished edits at n = 256 with the smooth overlay off;
+* n = 4096: time until the net is shown and until its smooth surface and full-n distance
+  are, with the longest stall of the GUI thread meanwhile and the peak resident memory.
+
+The GUI thread's longest stall is the longest single ``processEvents()`` call of the
+waiting loop: everything the window does between two looks at its event queue.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import time
 
 import numpy as np
@@ -20,71 +28,115 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m kviewer.app.bench", description=__doc__)
     ap.add_argument("--edits", type=int, default=40)
     ap.add_argument("--size", nargs=2, type=int, default=(1600, 1000))
+    ap.add_argument("--large", type=int, default=4096, help="n of the large-net run")
     args = ap.parse_args(argv)
 
     from PySide6.QtWidgets import QApplication
 
-    from ..core.pipeline import data_key
-    from .window import PREVIEW_N, MainWindow
+    from ..core.pipeline import FrameKey
+    from .controller import PREVIEW_N
+    from .window import MainWindow
 
     app = QApplication.instance() or QApplication([])
     w = MainWindow()
     w.resize(*args.size)
     w.show()
+    stall = [0.0]
 
-    def wait(pred, timeout=60.0) -> None:
+    def wait(pred, timeout=300.0) -> None:
         t = time.perf_counter()
         while not pred():
+            t0 = time.perf_counter()
             app.processEvents()
-            if time.perf_counter() - t > timeout:
+            stall[0] = max(stall[0], time.perf_counter() - t0)
+            if t0 - t > timeout:
                 raise RuntimeError("the window did not show the frame in time")
             time.sleep(0.0002)
 
     wait(w.is_current)
     base = w.model.session.a0
+    c = w.controller
 
-    def shown(s, n) -> bool:
-        f = w.net_frame
-        return f is not None and f.data == data_key(s) and f.n == n
+    def shown(key: FrameKey, smooth: bool) -> bool:
+        f = c.net_frame
+        if f is None or f.key != key:
+            return False
+        return not smooth or (c.smooth_frame is not None and c.smooth_frame.key == key)
 
-    def measure(edit, n) -> tuple[list[float], list[float]]:
-        lat, solve = [], []
+    def measure(edit, n, smooth=False):
+        lat, solve, smooth_ms = [], [], []
         for k in range(args.edits):
             t = time.perf_counter()
             edit(k)
-            s = w.model.session
-            wait(lambda s=s: shown(s, n))
+            key = FrameKey.of(w.model.session, n)
+            wait(lambda key=key: shown(key, smooth))
             lat.append((time.perf_counter() - t) * 1e3)
-            solve.append(w.net_frame.solve_ms)
-        return lat, solve
+            solve.append(c.net_frame.solve_ms)
+            if smooth:
+                smooth_ms.append(c.smooth_frame.solve_ms)
+        return lat, solve, smooth_ms
 
     def knot(k):
         return base.with_knot(4, base.x[4], float(base.y[4] + 0.2 * np.sin(0.3 * k)))
 
-    w.model.begin_drag()
-    preview = min(w.model.session.n, PREVIEW_N)
-    lat_p, solve_p = measure(lambda k: w.model.preview(a0=knot(k)), preview)
-    w.model.end_drag("bench")
+    def drag(smooth_on: bool, offset: int):
+        w.model.apply("bench", show_smooth=smooth_on)
+        wait(w.is_current)
+        w.model.begin_drag()
+        preview = min(w.model.session.n, PREVIEW_N)
+        res = measure(lambda k: w.model.preview(a0=knot(k + offset)), preview, smooth_on)
+        w.model.end_drag("bench")
+        wait(w.is_current)
+        return preview, res
+
+    preview, (lat_p, solve_p, _) = drag(False, 0)
+    _, (lat_s, solve_s, smooth_s) = drag(True, 500)
+    w.model.apply("n", n=256, show_smooth=False)
     wait(w.is_current)
-    w.model.apply("n", n=256, show_smooth=False)  # the smooth reference excluded
-    wait(w.is_current)
-    lat_f, solve_f = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)
+    lat_f, solve_f, _ = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)
     t = time.perf_counter()
     for _ in range(10):
         w.plotter.render()
     render = (time.perf_counter() - t) / 10 * 1e3
+
+    # the large net, smooth overlay on: time to the net, to the smooth surface; stalls
+    w.model.apply("n", n=128, show_smooth=True)
+    wait(w.is_current)
+    stall[0] = 0.0
+    t = time.perf_counter()
+    w.model.apply("n", n=args.large)
+    key = FrameKey.of(w.model.session)
+    wait(lambda: c.net_frame is not None and c.net_frame.key == key)
+    t_net = time.perf_counter() - t
+    wait(w.is_current)
+    t_all = time.perf_counter() - t
+    big_stall = stall[0] * 1e3
+    t = time.perf_counter()
+    w.model.apply("n", n=128)
+    wait(w.is_current)
+    t_back = time.perf_counter() - t
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
     view = w.plotter.interactor.size()
     print(f"kviewer app latency, {args.edits} edits, 3D view {view.width()} x {view.height()} px")
-    print(f"{'':28} {'median':>8} {'p90':>8}   solve median")
-    for label, lat, sol in (
-        (f"drag preview (n = {preview})", lat_p, solve_p),
-        ("finished edit (n = 256)", lat_f, solve_f),
-    ):
+    print(f"{'':44} {'median':>8} {'p90':>8}   solve median")
+    rows = (
+        (f"drag, smooth off (n = {preview})", lat_p, solve_p),
+        (f"drag, smooth preview on (n = {preview})", lat_s, solve_s),
+        ("finished edit (n = 256), smooth off", lat_f, solve_f),
+    )
+    for label, lat, sol in rows:
         print(
-            f"{label:28} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
+            f"{label:44} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
             f"   {np.median(sol):8.1f}"
         )
+    print(f"smooth preview alone during the drag: median {np.median(smooth_s):.1f} ms")
     print(f"one render of the view: {render:.1f} ms")
+    print(
+        f"n = {args.large}: net shown after {t_net:.1f} s, smooth surface and full-n distance "
+        f"after {t_all:.1f} s; longest GUI-thread stall {big_stall:.0f} ms; back to n = 128 "
+        f"in {t_back:.2f} s; peak resident memory of the process {peak:.0f} MiB"
+    )
     w.close()
 
 

@@ -31,12 +31,14 @@ from PySide6.QtWidgets import (
 )
 from pyvistaqt import QtInteractor
 
+from ..core.budget import OverBudget
 from ..core.files import atomic_path
 from ..core.net import sample_points
 from ..core.pipeline import estimate_net
 from ..core.presets import PRESETS
 from ..core.session import Session
 from ..scene.export import MESH_FORMATS, export_session_mesh
+from ..scene.movie import check_movie
 from ..scene.render import show_frames
 from ..scene.scene import KScene
 from . import jobs
@@ -472,20 +474,31 @@ class MainWindow(QMainWindow):
         if path:
             self.export_movie(path)
 
-    def export_movie(self, path: str) -> jobs.Job:
+    def export_movie(self, path: str) -> jobs.Job | None:
         """Render the panel's animation into ``path`` in a separate process (the command
         line's ``kviewer movie``), with a progress dialog that does not block the window;
-        Cancel leaves no file. Returns the job."""
-        p = self.animation
+        Cancel leaves no file. Checked first (format, folder, sizes); a movie over the
+        time or memory budget is asked for. Returns the job, None if refused."""
         self.animator.stop()
+        s, settings = self.model.session, self.animation.settings()
+        try:
+            try:
+                check_movie(s, settings, path)
+                yes = False
+            except OverBudget as exc:
+                if not ask(self, "confirm", f"{exc} Render it anyway?"):
+                    return None
+                yes = True
+        except ValueError as exc:
+            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
+            return None
         folder = tempfile.mkdtemp(prefix="kviewer-movie-")
         session_file = os.path.join(folder, "session.json")
-        self.model.session.save(session_file)
-        lo, hi = p.ks()[0], p.ks()[-1]
-        args = ["movie", session_file, "--animate", p.kind.currentText(), "--out", path]
-        args += ["--fps", str(p.fps.value()), "--seconds", str(p.seconds.value())]
-        args += ["--L", str(p.L.value()), "--mode", p.mode.currentText()]
-        args += ["--k", str(lo), str(hi)]
+        s.save(session_file)
+        args = ["movie", session_file, "--animate", settings.kind, "--out", path]
+        args += ["--fps", repr(settings.fps), "--seconds", repr(settings.seconds)]
+        args += ["--L", repr(settings.L), "--mode", settings.sweep_mode]
+        args += ["--k", str(min(settings.ks)), str(max(settings.ks))] + ["--yes"] * yes
         job = jobs.start_process(args, name=f"movie {os.path.basename(path)}")
         job.finished.connect(lambda: shutil.rmtree(folder, ignore_errors=True))
         self._track_export(job, "Writing movie", path)

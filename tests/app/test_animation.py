@@ -4,7 +4,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from PySide6.QtCore import Qt, QTimer
-from PySide6.QtWidgets import QFileDialog
+from PySide6.QtWidgets import QFileDialog, QPushButton
 
 from kviewer.core.net import solve_net
 from kviewer.core.session import Session
@@ -135,7 +135,8 @@ def test_cancel_a_movie_export_leaves_no_file(window, qtbot, tmp_path):
     window.animation.fps.setValue(10)
     window.animation.seconds.setValue(3.0)
     job = window.export_movie(str(out))
-    QTimer.singleShot(1500, window.export_progress.cancel)  # the dialog's Cancel button
+    cancel = window.export_progress.findChild(QPushButton)
+    QTimer.singleShot(1500, cancel.click)  # the dialog's Cancel button
     with qtbot.waitSignal(job.finished, timeout=60000):
         pass
     assert job.state == "cancelled"
