@@ -49,7 +49,10 @@ __all__ = [
     "needs_smooth",
 ]
 
-DISPLAY_MAX = 512  # cells a side a view shows; beyond, every k-th vertex
+# cells a side a view shows; beyond, every k-th vertex. One render of a 512 x 512 net with
+# its translucent smooth surface costs 250-350 ms in software OpenGL (llvmpipe), 256 x 256
+# about a quarter of that
+DISPLAY_MAX = 256
 # polynomial degree of the smooth preview while dragging: measured on the presets at
 # n = 128, 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface, in 20-60 ms
 PREVIEW_DEGREE = 8

@@ -39,14 +39,16 @@ def test_a_large_net_is_shown_within_a_display_budget_with_its_full_distance(win
     shown = DISPLAY_MAX + 1
     assert window.scene.meshes["net"].n_points == shown**2
     assert (
-        "n = 1024" in window.status_grid.text() and "shown 512 x 512" in window.status_grid.text()
+        "n = 1024" in window.status_grid.text()
+        and f"shown {DISPLAY_MAX} x {DISPLAY_MAX}" in window.status_grid.text()
     )
     # the distance readout is measured over all 1025 x 1025 vertices, not the shown ones
     F = solve_net(s.a0, s.b0, s.r, 1024).surface()
     G = solve_smooth(s.a0, s.b0, s.r).surface(1024)
     d = np.linalg.norm(F - G, axis=-1)
     assert abs(window.max_distance() - d.max()) < 1e-12
-    np.testing.assert_allclose(window.net_frame.F, F[::2, ::2], atol=1e-12)
+    k = 1024 // DISPLAY_MAX
+    np.testing.assert_allclose(window.net_frame.F, F[::k, ::k], atol=1e-12)
 
 
 def test_n_4096_keeps_the_window_answering_and_can_be_left_at_once(window, qtbot):
