@@ -172,7 +172,15 @@ class Spline(Curve):
             raise ValueError("spline knot abscissae must be strictly increasing")
         object.__setattr__(self, "x", tuple(map(float, x)))
         object.__setattr__(self, "y", tuple(map(float, y)))
-        object.__setattr__(self, "_spline", CubicSpline(x, y, bc_type="not-a-knot"))
+        try:
+            with np.errstate(all="ignore"):
+                spline = CubicSpline(x, y, bc_type="not-a-knot")
+            finite = np.all(np.isfinite(spline.c))
+        except ValueError:
+            finite = False
+        if not finite:
+            raise ValueError("the spline through these knots is not finite (knots too close?)")
+        object.__setattr__(self, "_spline", spline)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return self._spline(np.asarray(x, dtype=float))

@@ -19,7 +19,6 @@ import signal
 import time
 import traceback
 from collections.abc import Callable
-from contextlib import contextmanager
 from typing import Any
 
 MEMORY_LIMIT = 3 * 2**30
@@ -40,9 +39,13 @@ class Outcome:
 
 
 def bounded(
-    fn: Callable[..., Any], *args: Any, seconds: float = 20.0, memory: int = MEMORY_LIMIT
+    fn: Callable[..., Any],
+    *args: Any,
+    seconds: float = 20.0,
+    memory: int = MEMORY_LIMIT,
+    **kwargs: Any,
 ) -> Outcome:
-    """``fn(*args)`` in a forked child under ``memory`` bytes of address space.
+    """``fn(*args, **kwargs)`` in a forked child under ``memory`` bytes of address space.
 
     Returns an :class:`Outcome` of kind "ok" (the value, pickled back) or "ValueError"
     (the message). Anything else fails the test: another exception (MemoryError
@@ -57,7 +60,7 @@ def bounded(
             os.close(r)
             resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
             try:
-                result = ("ok", fn(*args))
+                result = ("ok", fn(*args, **kwargs))
             except ValueError as exc:
                 result = ("ValueError", str(exc))
             except BaseException as exc:  # noqa: BLE001 - reported to the parent
@@ -95,21 +98,6 @@ def bounded(
     if kind not in ("ok", "ValueError"):
         raise AssertionError(f"{_name(fn)}{_args(args)} raised {kind}: {value}")
     return Outcome(kind, value, elapsed)
-
-
-@contextmanager
-def address_space(extra: int = 2**30):
-    """Lower this process's soft RLIMIT_AS to its current size plus ``extra`` for the
-    block (a cheap bound for calls that need no fork), and restore it afterwards."""
-    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
-    with open("/proc/self/status") as fh:
-        size = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("VmSize:"))
-    limit = size + extra if hard == resource.RLIM_INFINITY else min(size + extra, hard)
-    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
-    try:
-        yield
-    finally:
-        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
 def _name(fn: Callable) -> str:
