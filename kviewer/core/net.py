@@ -85,8 +85,9 @@ def check_memory(need: float, what: str, hint: str) -> None:
     free = _available_bytes()
     if need > NET_MEMORY_FRACTION * free:
         raise ValueError(
-            f"{what} needs about {need / 2**30:.3g} GiB, more than the {free / 2**30:.1f} GiB "
-            f"free; {hint}"
+            f"{what} needs about {need / 2**30:.3g} GiB, more than the "
+            f"{NET_MEMORY_FRACTION * free / 2**30:.3g} GiB allowed "
+            f"({NET_MEMORY_FRACTION:.0%} of the {free / 2**30:.1f} GiB free); {hint}"
         )
 
 
