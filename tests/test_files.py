@@ -225,7 +225,7 @@ def test_a_signal_mid_movie_leaves_no_part_file(tmp_path, sig, ext):
     proc = subprocess.Popen(
         [sys.executable, "-m", "kviewer", "movie", "--preset", "dini", "--animate", "family"]
         + ["--fps", "10", "--seconds", "60", "--size", "320", "240", "--n", "24"]
-        + ["--out", str(out)],
+        + ["--out", str(out), "--yes"],
         stderr=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
     )
