@@ -132,6 +132,8 @@ class NetFrame:
     F_full: np.ndarray
     solve_ms: float
     session: Session | None = None
+    # every stage 0..R of the chain at the shown vertices, when asked for (``stages``)
+    F_stages: tuple[np.ndarray, ...] | None = None
 
     @property
     def n(self) -> int:
@@ -210,12 +212,15 @@ class Pipeline:
         *,
         most: int | None = None,
         cancel: Callable[[], None] = _nothing,
+        stages: bool = False,
     ) -> NetFrame:
         """The shown stage of the net (n defaults to the session's, lam likewise).
 
         morph : a stage parameter u in [0, R]; the frame then blends stages floor(u) and
         floor(u) + 1 vertex by vertex (the Baecklund animation), F_prev is stage floor(u).
         most : display budget (cells a side of the arrays shown), None for all.
+        stages : also every stage of the chain at the shown vertices (``F_stages``), for
+        a view of the chain together.
         """
         t = time.perf_counter()
         key = FrameKey.of(s, n, lam, morph)
@@ -240,8 +245,12 @@ class Pipeline:
             shown, prev, phi = F_now[sub], (None if F_prev is None else F_prev[sub]), phi[sub]
         else:
             shown, prev = F_now, F_prev
+        F_stages = None
+        if stages:
+            every = net.surfaces(key.lam, list(range(len(s.chain) + 1)))
+            F_stages = tuple(G[np.ix_(idx, idx)] if len(idx) < key.n + 1 else G for G in every)
         ms = (time.perf_counter() - t) * 1e3
-        return NetFrame(key, shown, prev, phi, F_now, ms, s)
+        return NetFrame(key, shown, prev, phi, F_now, ms, s, F_stages)
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
         """The smooth solution (cached per degree). Its elements are sized for

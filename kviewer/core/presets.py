@@ -38,6 +38,7 @@ class Preset:
     chain: tuple[tuple[float, float], ...] = ()
     description: str = ""
     params: dict = field(default_factory=dict)
+    display: dict = field(default_factory=dict)  # Display options the preset sets
 
 
 def _f(v: float) -> str:
@@ -111,6 +112,7 @@ def _build() -> dict[str, Preset]:
         description="a0 = 0, b0 = const: phi is constant on both axes, which are straight "
         "asymptotic lines meeting at the angle b0.",
         params={"angle": 1.2},
+        display={"highlight_axes": True},
     )
     a0, b0 = one_soliton_data(1.0, -4.0)
     P["pseudosphere"] = Preset(

@@ -81,6 +81,8 @@ class Display:
     color_by: str = "phi"
     show_segments: bool = False
     show_axes: bool = False
+    show_chain: bool = False  # all stages of the Baecklund chain, earlier ones ghosted
+    highlight_axes: bool = False  # the two coordinate lines drawn thick (Amsler's lines)
 
     def validate(self) -> None:
         for f in fields(self):
@@ -113,7 +115,15 @@ class Session:
     @classmethod
     def from_preset(cls, name: str | Preset) -> Session:
         p = get_preset(name) if isinstance(name, str) else name
-        return cls(a0=p.a0, b0=p.b0, r=p.r, n=p.n, chain=tuple(p.chain), preset=p.name)
+        return cls(
+            a0=p.a0,
+            b0=p.b0,
+            r=p.r,
+            n=p.n,
+            chain=tuple(p.chain),
+            preset=p.name,
+            display=Display(**dict(p.display)),
+        )
 
     @property
     def eps(self) -> float:

@@ -13,7 +13,15 @@ from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
 from ..core.session import Session
 from .scene import KScene
 
-__all__ = ["check_finite", "distance", "png_bytes", "render_session", "save_png", "show_frames"]
+__all__ = [
+    "chain_view",
+    "check_finite",
+    "distance",
+    "png_bytes",
+    "render_session",
+    "save_png",
+    "show_frames",
+]
 
 
 def check_finite(F: np.ndarray, what: str) -> None:
@@ -46,8 +54,25 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
         scene.update_smooth(smooth.F, d.smooth_opacity)
     scene.set_visible("smooth", show)
     scene.update_segments(net.F_prev if d.show_segments else None, net.F)
-    scene.update_highlight(net.F if s.preset == "amsler" else None)
+    scene.update_highlight(net.F if d.highlight_axes else None)
+    scene.update_chain(*(chain_view(net) if d.show_chain else (None, None)))
     scene.show_axes(d.show_axes)
+
+
+def chain_view(net: NetFrame) -> tuple[list[np.ndarray] | None, list[str] | None]:
+    """The earlier stages of the chain a view ghosts beside the frame, and the labels
+    F0, F1, ... of those stages and of the frame itself (a blend of the Baecklund
+    animation is labelled "Fk → Fk+1" and ghosts stage k). (None, None) without the
+    stages (``Pipeline.net_frame(stages=True)``) or without a chain."""
+    if net.F_stages is None or len(net.F_stages) < 2:
+        return None, None
+    steps = len(net.F_stages) - 1
+    u = min(max(float(net.key.stage), 0.0), float(steps))
+    k = int(np.floor(u + 1e-9))
+    if abs(u - round(u)) < 1e-9:  # a stage of the chain itself
+        k = int(round(u))
+        return list(net.F_stages[:k]), [f"F{i}" for i in range(k + 1)]
+    return list(net.F_stages[: k + 1]), [f"F{i}" for i in range(k + 1)] + [f"F{k} → F{k + 1}"]
 
 
 def png_bytes(img: np.ndarray) -> bytes:
@@ -76,24 +101,30 @@ def render_session(
     transparent: bool = False,
     pipeline: Pipeline | None = None,
     yes: bool = False,
+    tubes: bool = False,
 ) -> np.ndarray:
     """Render the session's 3D view off-screen to a PNG (written atomically); returns the
     image array. The picture's size and the output folder are checked before any work
-    (ValueError / OSError); a picture over the memory budget needs ``yes``."""
+    (ValueError / OSError); a picture over the memory budget needs ``yes``. Framed for
+    its own aspect, anti-aliased, translucency by depth peeling; ``tubes``: the
+    asymptotic lines as shaded tubes."""
     picture_estimate(size, scale).check(yes)
     check_output(path)
     pipe = pipeline or Pipeline()
-    net = pipe.net_frame(s)
+    net = pipe.net_frame(s, stages=s.display.show_chain)
     check_finite(net.F, "the net")
     smooth = pipe.smooth_frame(s, net=net) if needs_smooth(s) else None
     if smooth is not None:
         check_finite(smooth.F, "the smooth surface")
-    plotter = pv.Plotter(off_screen=True, window_size=[int(v) for v in size])
+    # rendered at its final size (not tiled up by VTK): the legend's fonts and the lines
+    # are sized from the picture's height, and the camera is framed for its aspect
+    plotter = pv.Plotter(off_screen=True, window_size=[int(v) * int(scale) for v in size])
     try:
         scene = KScene(plotter)
+        scene.set_quality(export=True, tubes=tubes)
         show_frames(scene, s, net, smooth)
         scene.reset_camera()
-        img = scene.screenshot(None, scale=scale, transparent=transparent)
+        img = scene.screenshot(None, transparent=transparent)
     finally:
         plotter.close()
     save_png(img, path)

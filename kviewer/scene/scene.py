@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
+import vtk
 
+from .camera import BOX, View, apply_view, best_direction, fit_view
+from .legend import ColorLegend, sci, text_property
 from .meshes import (
     grid_mesh,
     grid_points,
@@ -30,6 +33,7 @@ COLORS = {
     "smooth": "#8fbf9a",
     "segments": "#222222",
     "highlight": "#ff9f1c",
+    "ghost": "#8d99a6",  # earlier stages of a Baecklund chain, desaturated
 }
 CMAPS = {"phi": "PuOr", "distance": "viridis"}
 
@@ -46,8 +50,11 @@ class KScene:
         self.color_by = "phi"
         self._axes = False
         self._luts: dict[str, pv.LookupTable] = {}
-        self._bars: dict[str, object] = {}  # colour legends by mode
+        self._legend: ColorLegend | None = None
         self._camera_set = False
+        self._ghosts = 0  # ghosted earlier chain stages shown
+        self._labels: list = []  # F0, F1, ... text actors at the stages' corners
+        self.line_width = 1.0
 
     # --- generic in-place update ---------------------------------------------------
     def _put(self, name: str, make, points: np.ndarray, **style) -> pv.DataSet:
@@ -65,6 +72,8 @@ class KScene:
     def set_visible(self, name: str, visible: bool) -> None:
         if name in self.actors:
             self.actors[name].SetVisibility(bool(visible))
+        if name == "net":
+            self._sync_legend()  # a legend only for what is shown
 
     def is_visible(self, name: str) -> bool:
         return name in self.actors and bool(self.actors[name].GetVisibility())
@@ -98,6 +107,9 @@ class KScene:
             mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
         if distance is None and "distance" in mesh.point_data:
             mesh.point_data.remove("distance")  # stale: the net is plain until it is known
+        # the lines run along the quads' edges: the quads step back in depth, so the
+        # lines are drawn whole instead of dashed by depth fighting
+        _push_back(self.actors["net"].mapper, 1.0)
         self._apply_color()
         k = stride_for(n)
         for axis, name in ((0, "x_lines"), (1, "y_lines")):
@@ -106,8 +118,9 @@ class KScene:
                 lambda a=axis: polylines(F, a, k),
                 line_points(F, axis, k),
                 color=COLORS[name],
-                line_width=1.0,
+                line_width=self.line_width,
             )
+            self.actors[name].prop.line_width = self.line_width
         self._fit_camera_once()
 
     def set_color_by(self, mode: str) -> None:
@@ -137,27 +150,45 @@ class KScene:
         self._show_bar(mode, mapper)
 
     def _show_bar(self, mode: str, mapper) -> None:
-        """A colour legend for phi or the distance; none for plain."""
-        titles = {"phi": "phi (folded)", "distance": "distance to smooth"}  # no "|" in VTK fonts
-        for m, title in titles.items():
-            bar = self._bars.get(m)
-            if m == mode and bar is None:
-                self._bars[m] = self.plotter.add_scalar_bar(
-                    title,
-                    mapper=mapper,
-                    n_labels=4,
-                    fmt="%.2g" if m == "phi" else "%.1e",
-                    vertical=False,
-                    position_x=0.3,
-                    position_y=0.03,
-                    height=0.07,
-                    width=0.4,
-                    color="#333333",
-                    title_font_size=12,
-                    label_font_size=11,
-                )
-            elif bar is not None:
-                bar.SetVisibility(m == mode)
+        """The colour legend of phi (ticks at 0, π/2, π) or of the distance (in
+        scientific notation); none for plain or while the net is hidden."""
+        if mode == "plain":
+            self._legend_mode = None
+            self._sync_legend()
+            return
+        if self._legend is None:
+            self._legend = ColorLegend(self.plotter.renderer)
+        lo, hi = mapper.scalar_range
+        if mode == "phi":
+            ticks = [(0.0, "0"), (np.pi / 2, "π/2"), (np.pi, "π")]
+            title = "φ, the angle of the asymptotic lines (folded into [0, π])"
+            if self._legend_ascii():
+                ticks = [(0.0, "0"), (np.pi / 2, "pi/2"), (np.pi, "pi")]
+                title = "phi, the angle of the asymptotic lines (folded into [0, pi])"
+        else:
+            ticks = [(lo + (hi - lo) * t, sci(lo + (hi - lo) * t)) for t in (0.0, 0.5, 1.0)]
+            ticks[0] = (lo, sci(lo))
+            title = "distance to the smooth surface"
+        self._legend.set(mapper.lookup_table, lo, hi, ticks, title)
+        self._legend_mode = mode
+        self._sync_legend()
+
+    @staticmethod
+    def _legend_ascii() -> bool:
+        from .legend import FONT_FILE
+
+        return FONT_FILE is None
+
+    def _sync_legend(self) -> None:
+        if self._legend is not None:
+            mode = getattr(self, "_legend_mode", None)
+            self._legend.set_visible(mode is not None and self.is_visible("net"))
+
+    def legend_fraction(self) -> float:
+        """The fraction of the view's height the colour legend takes at the bottom."""
+        if self._legend is None or not self._legend.visible:
+            return 0.0
+        return self._legend.top_fraction(self.plotter.window_size[1])
 
     # --- the smooth surface, segments, highlights ----------------------------------
     def update_smooth(self, F: np.ndarray, opacity: float) -> None:
@@ -167,9 +198,12 @@ class KScene:
             grid_points(F),
             color=COLORS["smooth"],
             opacity=opacity,
-            smooth_shading=True,
+            smooth_shading=True,  # point normals through the pipeline: phong-smooth
             specular=0.3,
+            specular_power=20.0,
         )
+        # where the two surfaces nearly coincide the net (and its lines) is in front
+        _push_back(self.actors["smooth"].mapper, 3.0)
         self.actors["smooth"].prop.opacity = opacity
 
     def update_segments(self, F0: np.ndarray | None, F1: np.ndarray | None) -> None:
@@ -201,23 +235,134 @@ class KScene:
         self._put("highlight", make, pts, color=COLORS["highlight"], line_width=5)
         self.set_visible("highlight", True)
 
+    # --- the chain together -----------------------------------------------------------
+    def update_chain(
+        self, stages: list[np.ndarray] | None, labels: list[str] | None = None
+    ) -> None:
+        """Earlier stages of a Baecklund chain, ghosted (translucent, desaturated), and
+        text labels (F0, F1, ...) at a corner of each stage; ``labels`` has one more
+        entry than ``stages``, for the stage shown (the net). None hides them."""
+        stages = stages or []
+        for k, F in enumerate(stages):
+            name = f"ghost{k}"
+            self._put(
+                name,
+                lambda F=F: grid_mesh(F),
+                grid_points(F),
+                color=COLORS["ghost"],
+                opacity=0.28,
+                smooth_shading=True,
+                specular=0.0,
+                ambient=0.3,
+            )
+            self.set_visible(name, True)
+        for k in range(len(stages), self._ghosts):
+            self.set_visible(f"ghost{k}", False)
+        self._ghosts = len(stages)
+        corners = [F for F in stages]
+        net = self.meshes.get("net")
+        if labels and net is not None:
+            corners.append(None)  # the net's own corner, read from its mesh below
+        shown = labels if labels and len(labels) == len(corners) else []
+        while len(self._labels) < len(shown):
+            a = vtk.vtkTextActor()
+            a.GetPositionCoordinate().SetCoordinateSystemToWorld()
+            self.plotter.renderer.AddViewProp(a)
+            self._labels.append(a)
+        h = self.plotter.window_size[1]
+        fs = ColorLegend.font_size(h)
+        for a, text, F in zip(self._labels, shown, corners):
+            if F is None:
+                dims = net.dimensions
+                P = np.asarray(net.points).reshape(dims[1], dims[0], 3).transpose(1, 0, 2)
+            else:
+                P = F
+            corner = P[-1, -1]  # the corner (r, r): where the chain's stages part most
+            a.SetInput(text)
+            text_property(a.GetTextProperty(), round(1.15 * fs), (0.1, 0.1, 0.1))
+            a.GetTextProperty().SetBold(True)
+            a.GetPositionCoordinate().SetValue(*map(float, corner))
+            a.SetVisibility(True)
+        for a in self._labels[len(shown) :]:
+            a.SetVisibility(False)
+
+    # --- looks: pictures and movies -----------------------------------------------------
+    def set_quality(self, export: bool, tubes: bool = False) -> None:
+        """Exports (off-screen pictures and movies): anti-aliasing, depth peeling for the
+        translucent surfaces, lines as wide as the picture is large (optionally as
+        tubes). The window keeps the cheap defaults (no MSAA: software GL)."""
+        h = self.plotter.window_size[1]
+        self.line_width = max(1.0, h / 600) if export else 1.0
+        self._tubes = bool(export and tubes)
+        if export:
+            self.plotter.enable_depth_peeling(number_of_peels=6, occlusion_ratio=0.0)
+            self.plotter.enable_anti_aliasing("ssaa")
+        for name in ("x_lines", "y_lines"):
+            if name in self.actors:
+                self.actors[name].prop.line_width = self.line_width
+                self.actors[name].prop.render_lines_as_tubes = self._tubes
+
     # --- camera, axes, pictures ----------------------------------------------------
     def _fit_camera_once(self) -> None:
         if not self._camera_set:
             self.reset_camera()
             self._camera_set = True
 
-    def reset_camera(self, points: np.ndarray | None = None) -> None:
-        """The principal-axis view (:func:`principal_view`) of ``points``, by default the
-        net's points."""
-        mesh = self.meshes.get("net")
-        if points is None and mesh is not None:
-            points = np.asarray(mesh.points)
+    def frame_points(self) -> np.ndarray | None:
+        """The points of what is shown (net, smooth surface, ghosted stages, segments),
+        float (N, 3), None before the first frame."""
+        pts = [
+            np.asarray(self.meshes[name].points)
+            for name in self.meshes
+            if self.is_visible(name) and name not in ("x_lines", "y_lines")
+        ]
+        if not pts and "net" in self.meshes:
+            pts = [np.asarray(self.meshes["net"].points)]
+        return np.concatenate(pts) if pts else None
+
+    def aspect(self) -> float:
+        w, h = self.plotter.window_size
+        return w / h if w > 0 and h > 0 else 4 / 3
+
+    def box(self, top: float = 0.0) -> tuple[float, float, float, float]:
+        """The part of the frame the surface is fitted into (normalised device
+        coordinates): above the colour legend, below ``top`` (a fraction of the height
+        kept free at the top, for a movie's caption)."""
+        x0, x1, y0, y1 = BOX
+        bottom = 2.0 * self.legend_fraction()
+        return x0, x1, max(y0, -1.0 + bottom + 0.04), y1 - 2.0 * top
+
+    def reset_camera(self, points: np.ndarray | None = None, aspect: float | None = None) -> None:
+        """A three-quarter view of ``points`` (by default what is shown) that shows it
+        largest (:func:`~kviewer.scene.camera.best_direction`), fitted to a frame of
+        ``aspect`` (by default the view's): see :func:`~kviewer.scene.camera.fit_view`."""
+        points = self.frame_points() if points is None else points
+        aspect = aspect or self.aspect()
         if points is None or len(points) < 3:
             self.plotter.view_isometric()
             self.plotter.reset_camera()
             return
-        principal_view(self.plotter, points)
+        d, up = best_direction(points, aspect)
+        self.set_view(fit_view(points, d, up, aspect, box=self.box()))
+
+    def fit(self, points: np.ndarray | None = None, aspect: float | None = None) -> None:
+        """Keep the direction the camera looks in and fit its focal point and distance
+        so that ``points`` (by default what is shown) fill a frame of ``aspect``."""
+        points = self.frame_points() if points is None else points
+        if points is None or len(points) < 3:
+            return
+        cam = self.plotter.camera
+        d = np.asarray(cam.GetPosition()) - np.asarray(cam.GetFocalPoint())
+        if np.linalg.norm(d) == 0:
+            return self.reset_camera(points, aspect)
+        aspect = aspect or self.aspect()
+        up = np.asarray(cam.GetViewUp())
+        self.set_view(fit_view(points, d, up, aspect, box=self.box()))
+
+    def set_view(self, view: View) -> None:
+        apply_view(self.plotter.camera, view)
+        self.plotter.renderer.ResetCameraClippingRange()
+        self._camera_set = True
 
     def show_axes(self, on: bool) -> None:
         if on and not self._axes:
@@ -240,19 +385,9 @@ class KScene:
         return img
 
 
-def principal_view(plotter: pv.Plotter, points: np.ndarray) -> None:
-    """Look across the smallest principal axis of ``points`` with the longest axis
-    horizontal, tilted a little for depth, and fit their bounds into the view."""
-    P = points[:: max(1, len(points) // 5000)]
-    c = P.mean(axis=0)
-    _, _, Vt = np.linalg.svd(P - c, full_matrices=False)
-    long_, mid, short = Vt
-    view = short + 0.35 * mid + 0.2 * long_  # oblique, not face-on
-    view /= np.linalg.norm(view)
-    up = np.cross(view, long_)
-    cam = plotter.camera
-    cam.focal_point = c
-    cam.position = c + 10 * np.ptp(P, axis=0).max() * view
-    cam.up = up / np.linalg.norm(up)
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    plotter.reset_camera(bounds=(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]))
+def _push_back(mapper, amount: float) -> None:
+    """Resolve coincident topology for this mapper's polygons: push them back in depth
+    (VTK's relative polygon offset, in units of the depth slope and of the depth
+    resolution), so that lines on them and surfaces that nearly coincide win."""
+    mapper.SetResolveCoincidentTopologyToPolygonOffset()
+    mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(amount, 4.0 * amount)
