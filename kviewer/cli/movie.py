@@ -39,6 +39,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--L", type=float, default=3.0, help="family: lambda over [1/L, L]")
     p.add_argument("--mode", choices=("loop", "ping-pong"), help="sweep once or there and back")
     p.add_argument(
+        "--framing",
+        choices=("follow", "fixed"),
+        help="camera: follow each frame (smoothly) or fit all frames at once "
+        "(default: follow for family, fixed for backlund and convergence)",
+    )
+    p.add_argument(
         "--k",
         nargs=2,
         type=int,
@@ -63,6 +69,7 @@ def settings_of(args: argparse.Namespace):
         seconds=args.seconds,
         L=args.L,
         mode=args.mode,
+        framing=args.framing,
         ks=tuple(range(args.k[0], args.k[1] + 1)),
     ).validate()
 

@@ -23,7 +23,9 @@ from .budget import MAX_FRAMES, movie_frames
 
 __all__ = [
     "ANIMATIONS",
+    "DEFAULT_FRAMINGS",
     "DEFAULT_MODES",
+    "FRAMINGS",
     "MODES",
     "AnimationSettings",
     "FrameSpec",
@@ -36,6 +38,12 @@ __all__ = [
 ANIMATIONS = ("family", "backlund", "convergence")
 MODES = ("loop", "ping-pong")
 DEFAULT_MODES = {"family": "ping-pong", "backlund": "loop", "convergence": "loop"}
+# the camera of a movie: "follow" keeps each frame filling the view (smoothly), "fixed"
+# fits all frames at once. The family changes size and shape a lot with lambda (fixed, the
+# lambda = 1 surface is small in a corner); the convergence frames are nearly the same
+# surface; the chain's stages move apart (a fixed camera shows where they go)
+FRAMINGS = ("follow", "fixed")
+DEFAULT_FRAMINGS = {"family": "follow", "backlund": "fixed", "convergence": "fixed"}
 MAX_L = 1e3  # lambda over [1e-3, 1e3] already leaves the surface unreadable
 MAX_K = 16  # eps = 2^-16: a net of r 65536 cells a side; the net's own budget decides
 
@@ -89,7 +97,8 @@ class AnimationSettings:
     kind: one of :data:`ANIMATIONS`; fps and seconds: the sweep takes ``seconds`` at
     ``fps`` frames a second (``count`` frames in all); L: the family's range
     [1/L, L]; mode: "loop" or "ping-pong" (None: the kind's default); ks: the
-    convergence animation's k = log2(1/eps).
+    convergence animation's k = log2(1/eps); framing: the movie's camera, "follow"
+    or "fixed" (None: the kind's default, :data:`DEFAULT_FRAMINGS`).
     """
 
     kind: str = "family"
@@ -98,6 +107,7 @@ class AnimationSettings:
     L: float = 3.0
     mode: str | None = None
     ks: tuple[int, ...] = (3, 4, 5, 6, 7)
+    framing: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "ks", tuple(self.ks))
@@ -110,13 +120,17 @@ class AnimationSettings:
         return self.mode or DEFAULT_MODES.get(self.kind, "loop")
 
     @property
+    def view_framing(self) -> str:
+        return self.framing or DEFAULT_FRAMINGS.get(self.kind, "fixed")
+
+    @property
     def count(self) -> int:
         """The number of frames, round(fps x seconds) (at least 1); checks both."""
         return movie_frames(self.fps, self.seconds)
 
     def validate(self) -> AnimationSettings:
         """Raise a one-line ValueError for anything that cannot be animated: an unknown
-        kind or mode, fps outside [1, 120] or not finite, seconds not positive, more than
+        kind, mode or framing, fps outside [1, 120] or not finite, seconds not positive, more than
         :data:`~kviewer.core.budget.MAX_FRAMES` frames, L outside (1, 1000], ks empty or
         out of range. Returns self."""
         if self.kind not in ANIMATIONS:
@@ -125,6 +139,8 @@ class AnimationSettings:
             )
         if self.mode is not None and self.mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        if self.framing is not None and self.framing not in FRAMINGS:
+            raise ValueError(f"framing must be one of {', '.join(FRAMINGS)}, got {self.framing!r}")
         self.count  # noqa: B018 (checks fps, seconds, frames)
         if isinstance(self.L, bool) or not isinstance(self.L, numbers.Real):
             raise ValueError(f"L must be a number, got {self.L!r}")

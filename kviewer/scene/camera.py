@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.animation import FRAMINGS
+
 __all__ = [
     "FRAMINGS",
     "VIEW_ANGLE",
@@ -37,7 +39,6 @@ __all__ = [
 ]
 
 VIEW_ANGLE = 30.0  # VTK's vertical view angle, degrees
-FRAMINGS = ("follow", "fixed")
 TILT = math.radians(28.0)  # the three-quarter view: this far off the largest view
 # the frame's box the points are fitted into, in normalised device coordinates
 # (x0, x1, y0, y1); callers lift y0 above a legend
@@ -284,6 +285,13 @@ def _rotate(d: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     return d * c + np.cross(k, d) * s + k * (k @ d) * (1 - c)
 
 
+def _orbit(d: np.ndarray, up: np.ndarray, frames: int, orbit: float) -> list[np.ndarray]:
+    """The direction of each of ``frames`` frames turned by up to ``orbit`` degrees
+    about the up axis (a slow turn over the movie)."""
+    angles = np.radians(orbit) * np.arange(frames) / max(frames, 1)
+    return [_rotate(d, up, a) for a in angles]
+
+
 def fixed_views(
     point_sets: list[np.ndarray],
     aspect: float,
@@ -295,13 +303,10 @@ def fixed_views(
     about the up axis over the movie, each turned view far enough for all of them)."""
     pooled = np.concatenate([sample_points(p, 1000) for p in point_sets])
     d, up = best_direction(pooled, aspect)
-    m = len(point_sets)
-    angles = np.radians(orbit) * np.arange(m) / max(m, 1)
-    dirs = [_rotate(d, up, a) for a in angles]
-    base = fit_view(pooled, d, up, aspect, box=box)
-    c = base.focal
+    dirs = _orbit(d, up, len(point_sets), orbit)
+    c = fit_view(pooled, d, up, aspect, box=box).focal
     tx, ty = _tans(aspect, VIEW_ANGLE)
-    probe = dirs[:: max(1, m // 8)] + dirs[-1:]
+    probe = dirs[:: max(1, len(dirs) // 8)] + dirs[-1:]
     D = max(_distance_for(pooled, c, _basis(di, up), box, tx, ty) for di in probe)
     return [View(c, c + D * di, _basis(di, up)[1]) for di in dirs]
 
@@ -313,35 +318,37 @@ def follow_views(
     box: tuple[float, float, float, float] = BOX,
     smooth_frames: float = 6.0,
     periodic: bool = True,
+    orbit: float = 0.0,
 ) -> list[View]:
     """A camera per frame that keeps each frame filling ``box``, without jitter.
 
     The direction and up vector are those of all frames together (the camera does not
-    turn); the focal points of the per-frame fits are smoothed with a Gaussian of
-    ``smooth_frames`` frames (wrapped around for a movie that loops), and the distance
-    is the least that fits each frame from its smoothed focal point, raised to the
-    running maximum over the kernel's reach and smoothed the same way: never closer
-    than the frame needs (so the frame lies inside the box), and without jumps.
+    turn, but for ``orbit``); the focal points of the per-frame fits are smoothed with
+    a Gaussian of ``smooth_frames`` frames (wrapped around for a movie that loops), and
+    the distance is the least that fits each frame from its smoothed focal point,
+    raised to the running maximum over the kernel's reach and smoothed the same way:
+    never closer than the frame needs (so the frame lies inside the box), and without
+    jumps.
     """
     from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
     sets = [sample_points(p, 1000) for p in point_sets]
     d, up = best_direction(np.concatenate(sets), aspect)
-    basis = _basis(d, up)
-    foci = np.array([fit_view(P, d, up, aspect, box=box).focal for P in sets])
+    dirs = _orbit(d, up, len(sets), orbit)
+    bases = [_basis(di, up) for di in dirs]
+    foci = np.array([fit_view(P, di, up, aspect, box=box).focal for P, di in zip(sets, dirs)])
     mode = "wrap" if periodic else "nearest"
     sigma = max(float(smooth_frames), 1e-3)
     truncate = 3.0
     if len(sets) > 1:
         foci = gaussian_filter1d(foci, sigma, axis=0, mode=mode, truncate=truncate)
     tx, ty = _tans(aspect, VIEW_ANGLE)
-    D = np.array([_distance_for(P, c, basis, box, tx, ty) for P, c in zip(sets, foci)])
+    D = np.array([_distance_for(P, c, b, box, tx, ty) for P, c, b in zip(sets, foci, bases)])
     if len(sets) > 1:
         reach = int(truncate * sigma + 0.5)
         D = maximum_filter1d(D, 2 * reach + 1, mode=mode)
         D = gaussian_filter1d(D, sigma, mode=mode, truncate=truncate)
-    w = basis[2]
-    return [View(c, c + Di * w, basis[1]) for c, Di in zip(foci, D)]
+    return [View(c, c + Di * b[2], b[1]) for c, Di, b in zip(foci, D, bases)]
 
 
 def needs_refit(old, new, dragging: bool) -> bool:

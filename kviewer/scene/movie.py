@@ -29,6 +29,8 @@ from ..core.budget import Estimate, movie_estimate, movie_size
 from ..core.files import atomic_path, check_output, write_atomic
 from ..core.pipeline import Pipeline, needs_smooth
 from ..core.session import Session
+from .camera import fixed_views, follow_views
+from .legend import sci
 from .render import check_finite, distance, show_frames
 from .scene import KScene
 
@@ -111,14 +113,16 @@ def write_movie(
         if sink is None:
             sink = _Mp4Sink(tmp, w, h, fps, count)
         plotter = pv.Plotter(off_screen=True, window_size=[w, h])
+        chain = s.display.show_chain
         try:
             scene = KScene(plotter)
-            view = _fixed_view(pipe, s, specs)
+            scene.set_quality(export=True)
+            views = None
             for i, spec in enumerate(specs):
                 if cancelled is not None and cancelled():
                     raise Cancelled
                 si = s if spec.n == s.n else s.replace(n=spec.n)
-                net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph)
+                net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, stages=chain)
                 check_finite(net.F, "the net")
                 smooth = (
                     pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph, net=net)
@@ -128,20 +132,16 @@ def write_movie(
                 if smooth is not None:
                     check_finite(smooth.F, "the smooth surface")
                 show_frames(scene, si, net, smooth)
-                if i == 0:
-                    scene.reset_camera(view)
-                elif settings.kind == "convergence":
-                    # a slow orbit: frames that hold one eps still differ (and GIF encoders
-                    # would merge identical frames, changing the frame count)
-                    plotter.camera.azimuth = plotter.camera.azimuth + 40.0 / count
                 d = distance(net, smooth)
                 if settings.kind == "convergence" and d is not None:
-                    text = f"{spec.label}   distance to the smooth surface {d.max():.2e}"
+                    text = f"{spec.label}   distance to the smooth surface {sci(d.max())}"
                 else:
                     text = spec.label
-                plotter.add_text(
-                    text, position="upper_left", font_size=11, color="#333333", name="label"
-                )
+                scene.set_caption(text)
+                if views is None:  # after the first frame: the legend's height is known
+                    views = movie_views(pipe, s, settings, specs, w / h, scene.box(top=0.08))
+                scene.set_view(views[i])
+                plotter.render()  # pyvista's screenshot reads the window without rendering
                 img = plotter.screenshot(None)
                 if img is None or img.shape[:2] != (h, w):
                     raise RuntimeError(
@@ -270,13 +270,46 @@ class _Mp4Sink:
         self.err.close()
 
 
-def _fixed_view(pipe: Pipeline, s: Session, specs: list[FrameSpec]) -> np.ndarray:
-    """Points of a sample of the frames: one camera fitted to them serves the whole movie
-    (cheap: the frames of a family share one solve)."""
-    pts = []
-    for spec in specs[:: max(1, len(specs) // 24)] + specs[-1:]:
-        si = s if spec.n == s.n else s.replace(n=spec.n)
-        F = pipe.net_frame(si, lam=spec.lam, morph=spec.morph).F
-        check_finite(F, "the net")
-        pts.append(F[:: max(1, F.shape[0] // 32), :: max(1, F.shape[1] // 32)].reshape(-1, 3))
-    return np.concatenate(pts)
+def movie_views(
+    pipe: Pipeline,
+    s: Session,
+    settings: AnimationSettings,
+    specs: list[FrameSpec],
+    aspect: float,
+    box: tuple[float, float, float, float],
+) -> list:
+    """The camera of every frame (:class:`~kviewer.scene.camera.View`), by the
+    settings' framing: "follow" fits each frame (smoothed over a tenth of a second,
+    wrapped around: a movie loops), "fixed" fits all of them at once. The convergence
+    movie turns slowly (40 degrees): frames that hold one eps still differ, and GIF
+    encoders would merge identical frames, changing the frame count."""
+    sets = _frame_points(pipe, s, specs, s.display.show_chain)
+    orbit = 40.0 if settings.kind == "convergence" else 0.0
+    if settings.view_framing == "follow":
+        return follow_views(
+            sets, aspect, box=box, smooth_frames=max(1.0, 0.08 * settings.fps), orbit=orbit
+        )
+    return fixed_views(sets, aspect, box=box, orbit=orbit)
+
+
+def _frame_points(
+    pipe: Pipeline, s: Session, specs: list[FrameSpec], chain: bool
+) -> list[np.ndarray]:
+    """A sample of the points of every frame (with the ghosted stages when the chain is
+    shown), one array (M, 3) per frame; frames of the same (lambda, blend, n) share one
+    (a family's frames share one solve; each n of a convergence movie is solved once
+    if its frames are consecutive)."""
+    seen: dict[tuple, np.ndarray] = {}
+    out = []
+    for spec in specs:
+        key = (spec.lam, spec.morph, spec.n)
+        if key not in seen:
+            si = s if spec.n == s.n else s.replace(n=spec.n)
+            net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, most=32, stages=chain)
+            check_finite(net.F, "the net")
+            shown = [net.F] + (
+                list(net.F_stages[: int(np.ceil(net.key.stage))]) if chain and net.F_stages else []
+            )
+            seen[key] = np.concatenate([F.reshape(-1, 3) for F in shown])
+        out.append(seen[key])
+    return out

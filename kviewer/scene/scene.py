@@ -302,6 +302,23 @@ class KScene:
                 self.actors[name].prop.line_width = self.line_width
                 self.actors[name].prop.render_lines_as_tubes = self._tubes
 
+    def set_caption(self, text: str | None) -> None:
+        """A caption at the top left (a movie's lambda, stage or eps), sized from the
+        view's height; None removes it."""
+        a = getattr(self, "_caption", None)
+        if a is None:
+            if not text:
+                return
+            a = self._caption = vtk.vtkTextActor()
+            self.plotter.renderer.AddViewProp(a)
+        h = self.plotter.window_size[1]
+        fs = ColorLegend.font_size(h)
+        text_property(a.GetTextProperty(), fs)
+        a.GetTextProperty().SetVerticalJustificationToTop()
+        a.SetPosition(0.8 * fs, h - 0.7 * fs)
+        a.SetInput(text or "")
+        a.SetVisibility(bool(text))
+
     # --- camera, axes, pictures ----------------------------------------------------
     def _fit_camera_once(self) -> None:
         if not self._camera_set:
@@ -377,6 +394,7 @@ class KScene:
     def screenshot(self, path: str | None = None, scale: int = 1, transparent: bool = False):
         """The 3D view at window size times ``scale`` as an array; with ``path``, also a
         PNG written atomically (kviewer.core.files: checked, verified, renamed)."""
+        self.plotter.render()  # pyvista's screenshot reads the window without rendering
         img = self.plotter.screenshot(None, transparent_background=transparent, scale=scale)
         if path is not None:
             from .render import save_png
