@@ -34,9 +34,10 @@ from pyvistaqt import QtInteractor
 from ..core.budget import OverBudget
 from ..core.files import atomic_path
 from ..core.net import sample_points
-from ..core.pipeline import estimate_net
+from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
 from ..core.session import Session
+from ..scene.camera import needs_refit
 from ..scene.export import MESH_FORMATS, export_session_mesh
 from ..scene.movie import check_movie
 from ..scene.render import show_frames
@@ -72,7 +73,8 @@ class MainWindow(QMainWindow):
         self.document = Document(self, self.model)  # its file, modified state, recovery
         self.controller = FrameController(self.model, self)
         self.exports: list[jobs.Job] = []  # movies and meshes being written
-        self._shown_once = False
+        self._shown_once = False  # False: the next frame resets the camera (a new document)
+        self._fit_key = None  # the frame key the camera was last fitted to
         self._drag_frames: list[float] = []
 
         self.editor_a = CurveEditor("a0", "x")
@@ -254,7 +256,7 @@ class MainWindow(QMainWindow):
         if not self.document.maybe_save():
             return False
         self.document.start(Session.from_preset(name))
-        self.scene.reset_camera()
+        self._shown_once = False  # the camera is reset on the new surface's first frame
         return True
 
     def show_error(self, message: str) -> None:
@@ -307,9 +309,13 @@ class MainWindow(QMainWindow):
         s = self.model.session
         smooth = self.smooth_frame if self.controller.smooth_ok(net) else None
         show_frames(self.scene, s, net, smooth)
-        if not self._shown_once:
+        if not self._shown_once and net.key.data == FrameKey.of(s).data:  # not a stale frame
             self.scene.reset_camera()
             self._shown_once = True
+        elif needs_refit(self._fit_key, net.key, self.model.dragging):
+            self.scene.fit()
+        if not self.model.dragging:
+            self._fit_key = net.key
         if self.model.dragging:
             self._drag_frames.append(time.perf_counter())
         self.plotter.render()
@@ -413,7 +419,7 @@ class MainWindow(QMainWindow):
             return False
         self.document.start(session, path)
         self._add_recent(path)
-        self.scene.reset_camera()
+        self._shown_once = False  # the camera is reset on the new surface's first frame
         self.statusBar().showMessage(f"Opened {path}", 4000)
         return True
 

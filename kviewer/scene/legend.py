@@ -204,8 +204,9 @@ class ColorLegend:
             (f"label{i}", a) for i, a in enumerate(self.labels[: len(self._ticks)])
         ]:
             b = [0.0] * 4
-            a.GetBoundingBox(self.renderer, b)
-            out[name] = tuple(b)
+            a.GetBoundingBox(self.renderer, b)  # relative to the actor's position
+            x, y = a.GetPosition()
+            out[name] = (b[0] + x, b[1] + x, b[2] + y, b[3] + y)
         g = self.geometry(*self.renderer.GetSize())
         out["bar"] = (g["x0"], g["x1"], g["y0"], g["y1"])
         return out

@@ -1,0 +1,268 @@
+"""Pictures worth projecting: framing, legend layout, crisp asymptotic lines, the chain
+together. Off-screen pyvista (EGL), no Qt.
+
+Framing is measured through VTK's own camera (its composite projection matrix), not
+through kviewer's camera module, so that writing the view into the camera is checked
+too."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from kviewer.core.animation import AnimationSettings
+from kviewer.core.curves import Constant
+from kviewer.core.pipeline import FrameKey, Pipeline
+from kviewer.core.presets import PRESETS
+from kviewer.core.session import Session
+from kviewer.scene.camera import View, apply_view, needs_refit
+from kviewer.scene.legend import sci
+from kviewer.scene.movie import movie_views
+from kviewer.scene.render import show_frames
+from kviewer.scene.scene import COLORS, KScene
+
+
+@pytest.fixture
+def plotters():
+    made = []
+
+    def make(w: int, h: int) -> pv.Plotter:
+        p = pv.Plotter(off_screen=True, window_size=[w, h])
+        made.append(p)
+        return p
+
+    yield make
+    for p in made:
+        p.close()
+
+
+def ndc(camera, points: np.ndarray, aspect: float) -> np.ndarray:
+    """Points (N, 3) projected by a VTK camera to normalised device coordinates (N, 3)."""
+    M = camera.GetCompositeProjectionTransformMatrix(aspect, -1, 1)
+    m = np.array([[M.GetElement(i, j) for j in range(4)] for i in range(4)])
+    P = np.c_[points, np.ones(len(points))] @ m.T
+    return P[:, :3] / P[:, 3:4]
+
+
+def spans(camera, points: np.ndarray, aspect: float) -> tuple[float, bool]:
+    """The larger of the fractions of the frame's width and height the points' projected
+    bounding box spans, and whether it lies inside the frame."""
+    q = ndc(camera, points, aspect)[:, :2]
+    lo, hi = q.min(axis=0), q.max(axis=0)
+    return float(((hi - lo) / 2).max()), bool(np.all(lo >= -1) and np.all(hi <= 1))
+
+
+def shown_scene(plotters, s: Session, w: int = 960, h: int = 540) -> tuple[KScene, object]:
+    """A scene as render_session builds it (without its smooth surface, which does not
+    move the frame: it has the net's shape)."""
+    scene = KScene(plotters(w, h))
+    net = Pipeline().net_frame(s, stages=s.display.show_chain)
+    show_frames(scene, s, net, None)
+    scene.reset_camera()
+    return scene, net
+
+
+# --- when the window refits --------------------------------------------------------------
+def test_needs_refit_on_domain_chain_and_stage_never_during_a_drag():
+    s = Session.from_preset("vacuum")
+    key = FrameKey.of(s)
+    assert needs_refit(None, key, dragging=False)
+    assert needs_refit(key, FrameKey.of(s.replace(r=3.0)), dragging=False)
+    assert needs_refit(key, FrameKey.of(s.replace(stage=0)), dragging=False)
+    longer = s.replace(chain=s.chain + ((1.5, 0.3),))
+    assert needs_refit(key, FrameKey.of(longer), dragging=False)
+    assert not needs_refit(key, FrameKey.of(s.replace(r=3.0)), dragging=True)
+    assert not needs_refit(key, FrameKey.of(s.replace(lam=1.7)), dragging=False)
+    assert not needs_refit(key, FrameKey.of(s.replace(n=64)), dragging=False)
+    assert not needs_refit(key, FrameKey.of(s.replace(b0=Constant(0.1))), dragging=False)
+    # the Baecklund animation's blends do not refit on every frame
+    assert not needs_refit(FrameKey.of(s, morph=0.2), FrameKey.of(s, morph=0.3), False)
+
+
+# --- framing -----------------------------------------------------------------------------
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_each_preset_fills_the_picture(plotters, name):
+    s = Session.from_preset(name)
+    scene, net = shown_scene(plotters, s)
+    span, inside = spans(scene.plotter.camera, net.F.reshape(-1, 3), 960 / 540)
+    assert inside, name
+    assert span >= 0.4, (name, span)
+
+
+@pytest.mark.parametrize("size", [(1920, 1080), (600, 1000)])
+def test_a_picture_is_framed_for_its_own_aspect(plotters, size):
+    w, h = size
+    s = Session.from_preset("breather")
+    scene, net = shown_scene(plotters, s, w, h)
+    span, inside = spans(scene.plotter.camera, net.F.reshape(-1, 3), w / h)
+    assert inside and span >= 0.6, span
+
+
+def test_reset_on_amsler_247_is_not_edge_on(plotters):
+    s = Session.from_preset("amsler").replace(b0=Constant(2.47))
+    scene, net = shown_scene(plotters, s)
+    from scipy.spatial import ConvexHull
+
+    q = ndc(scene.plotter.camera, net.F.reshape(-1, 3), 960 / 540)[:, :2]
+    q[:, 0] *= 960 / 540  # to the frame's proportions
+    frame_area = 4 * 960 / 540
+    # measured: 0.19 of the frame (the principal-axis view it replaces: 0.05)
+    assert ConvexHull(q).volume / frame_area >= 0.15
+
+
+def test_default_family_movie_fills_every_frame():
+    s = Session.from_preset("generic")
+    settings = AnimationSettings(kind="family")  # its defaults: follow, 96 frames
+    assert settings.view_framing == "follow"
+    specs = settings.frames(s)
+    pipe = Pipeline()
+    w, h = 960, 720
+    views = movie_views(pipe, s, settings, specs, w / h, (-0.9, 0.9, -0.75, 0.82))
+    cam = pv.Camera()
+    fractions = []
+    for spec, view in zip(specs, views):
+        apply_view(cam, view)
+        F = pipe.net_frame(s, lam=spec.lam).F
+        span, inside = spans(cam, F.reshape(-1, 3), w / h)
+        assert inside, spec.label
+        fractions.append(span)
+    assert min(fractions) >= 0.4, min(fractions)
+    # no jitter: the distance turns only where the surface's size does (F_lambda is
+    # smallest near lambda = 1, which the ping-pong passes twice, and largest at its two
+    # ends: 3 turns), and moves by at most a few per cent a frame
+    d = np.array([v.distance for v in views])
+    step = np.diff(d)
+    step = step[np.abs(step) > 1e-9 * d.max()]
+    assert np.count_nonzero(np.diff(np.sign(step))) <= 3
+    assert np.max(np.abs(np.diff(d)) / d[1:]) < 0.08
+
+
+def test_fixed_framing_fits_all_frames_with_one_camera():
+    s = Session.from_preset("two-soliton")
+    settings = AnimationSettings(kind="family", framing="fixed", fps=6, seconds=2)
+    specs = settings.frames(s)
+    views = movie_views(Pipeline(), s, settings, specs, 4 / 3, (-0.9, 0.9, -0.9, 0.9))
+    assert all(np.allclose(v.position, views[0].position) for v in views)
+    with pytest.raises(ValueError, match="framing"):
+        settings.replace(framing="zoom").validate()
+
+
+# --- legends -----------------------------------------------------------------------------
+def _overlap(a, b) -> bool:
+    return a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
+
+
+@pytest.mark.parametrize("size", [(480, 270), (960, 540), (1920, 1080)])
+@pytest.mark.parametrize("color_by", ["phi", "distance"])
+def test_legend_title_ticks_and_bar_do_not_overlap(plotters, size, color_by):
+    scene = KScene(plotters(*size))
+    n = 16
+    F = np.random.default_rng(0).normal(size=(n + 1, n + 1, 3))
+    scene.update_net(F, np.linspace(0, 3, (n + 1) ** 2).reshape(n + 1, n + 1), np.abs(F[..., 0]))
+    scene.set_color_by(color_by)
+    scene.render()
+    boxes = scene._legend.text_boxes()
+    names = list(boxes)
+    for i, a in enumerate(names):
+        x0, x1, y0, y1 = boxes[a]
+        assert 0 <= x0 < x1 <= size[0] and 0 <= y0 < y1 <= size[1], (a, boxes[a])
+        for b in names[i + 1 :]:
+            assert not _overlap(boxes[a], boxes[b]), (a, b, boxes[a], boxes[b])
+    texts = [a.GetInput() for a in scene._legend.labels[:3]]
+    if color_by == "phi":
+        assert texts == ["0", "π/2", "π"]
+    else:
+        assert all("×10" in t for t in texts[1:]), texts
+
+
+def test_legends_only_for_what_is_shown(plotters):
+    scene = KScene(plotters(400, 300))
+    F = np.random.default_rng(1).normal(size=(9, 9, 3))
+    scene.update_net(F, np.ones((9, 9)))
+    assert scene._legend.visible
+    scene.set_visible("net", False)
+    assert not scene._legend.visible
+    scene.set_visible("net", True)
+    scene.set_color_by("plain")
+    assert not scene._legend.visible
+
+
+def test_scientific_notation():
+    assert sci(0.00123) == "1.2×10⁻³"
+    assert sci(0.0) == "0"
+    assert sci(9.96e-5) == "1.0×10⁻⁴"
+
+
+# --- crisp asymptotic lines --------------------------------------------------------------
+def test_asymptotic_lines_are_continuous(plotters):
+    """Where a line point is visible (its depth matches the depth buffer), the pixel is
+    the line's colour: the surface does not cut the line into dashes."""
+    s = Session.from_preset("amsler").replace(show_smooth=False, color_by="plain")
+    w, h = 960, 540
+    scene, _ = shown_scene(plotters, s, w, h)
+    scene.render()
+    img = scene.plotter.screenshot(None)[..., :3].astype(int)
+    zbuf = scene.plotter.get_image_depth(fill_value=np.inf)  # flipped: row 0 at the top
+    mesh = scene.meshes["x_lines"]
+    cam = scene.plotter.camera
+    # points along each polyline, between its vertices too
+    t = np.linspace(0, 1, 4, endpoint=False)[None, :, None]
+    P = []
+    for cell in mesh.cell:
+        L = np.asarray(cell.points)
+        P.append((L[:-1, None] * (1 - t) + L[1:, None] * t).reshape(-1, 3))
+    P = np.concatenate(P)
+    q = ndc(cam, P, w / h)
+    px = np.round((q[:, 0] + 1) / 2 * w - 0.5).astype(int)
+    py = np.round((1 - (q[:, 1] + 1) / 2) * h - 0.5).astype(int)
+    ok = (px >= 1) & (px < w - 1) & (py >= 1) & (py < h - 1)
+    # the depth of each point as pyvista's depth image has it (view-space z, negative)
+    M = cam.GetViewTransformMatrix()
+    V = np.array([[M.GetElement(i, j) for j in range(4)] for i in range(4)])
+    z = (np.c_[P, np.ones(len(P))] @ V.T)[:, 2]
+    visible = ok.copy()
+    visible[ok] = np.abs(zbuf[py[ok], px[ok]] - z[ok]) < 1e-3 * np.abs(z[ok])
+    # the x-lines are red (lit, so darker or lighter); the plain surface is nearly grey
+    assert COLORS["x_lines"] == "#9b2226"
+    near = np.zeros(len(P), bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            c = img[np.clip(py + dy, 0, h - 1), np.clip(px + dx, 0, w - 1)]
+            near |= c[:, 0] - np.maximum(c[:, 1], c[:, 2]) > 40
+    assert visible.sum() > 500
+    assert near[visible].mean() > 0.9, near[visible].mean()
+
+
+# --- the chain together, highlights as options --------------------------------------------
+def test_chain_together_ghosts_earlier_stages_with_labels(plotters):
+    s = Session.from_preset("vacuum").replace(show_chain=True)
+    scene, net = shown_scene(plotters, s)
+    assert net.F_stages is not None and len(net.F_stages) == 2
+    assert scene.is_visible("ghost0")
+    assert scene.actors["ghost0"].prop.opacity < 0.5
+    labels = [a.GetInput() for a in scene._labels if a.GetVisibility()]
+    assert labels == ["F0", "F1"]
+    s2 = s.replace(show_chain=False)
+    show_frames(scene, s2, Pipeline().net_frame(s2), None)
+    assert not scene.is_visible("ghost0")
+    assert not any(a.GetVisibility() for a in scene._labels)
+
+
+def test_axes_highlight_is_a_display_option_not_a_preset_name(plotters):
+    s = Session.from_preset("amsler")
+    assert s.display.highlight_axes
+    assert not Session.from_preset("generic").display.highlight_axes
+    scene, _ = shown_scene(plotters, s.replace(preset="my own"))
+    assert scene.is_visible("highlight")
+    scene2, _ = shown_scene(plotters, s.replace(highlight_axes=False))
+    assert not scene2.is_visible("highlight")
+    # a session written before the option existed still loads
+    d = s.to_dict()
+    del d["display"]["highlight_axes"], d["display"]["show_chain"]
+    assert not Session.from_dict(d).display.show_chain
+
+
+def test_view_direction_helpers():
+    v = View(np.zeros(3), np.array([0.0, 0.0, 5.0]), np.array([0.0, 1.0, 0.0]))
+    assert v.distance == 5.0 and np.allclose(v.direction, [0, 0, 1])
