@@ -102,6 +102,16 @@ def _hull_area(Q: np.ndarray) -> float:
         return 0.0
 
 
+def _hull_vertices(P: np.ndarray) -> np.ndarray:
+    """The vertices of the convex hull of P (M, 3), or P itself when it is flat."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return P[ConvexHull(P).vertices]
+    except (QhullError, ValueError):
+        return P
+
+
 def projected_area(points: np.ndarray, direction: np.ndarray) -> float:
     """Area of the convex hull of the orthographic projection of ``points`` along
     ``direction``."""
@@ -130,6 +140,7 @@ def best_direction(
     if len(P) < 3 or np.ptp(P, axis=0).max() <= 0:
         return np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0), np.array([0.0, 0.0, 1.0])
     P = P - P.mean(axis=0)
+    P = _hull_vertices(P)  # a projection's outline is that of the 3D hull's vertices
     cands = _fibonacci(400)
     areas = np.array([projected_area(P, d) for d in cands])
     d0 = cands[int(np.argmax(areas))]
