@@ -265,7 +265,8 @@ class Document(QObject):
     def offer_recovery(self) -> None:
         """Offer the newest recovery file of a crashed window (a box that does not block
         the window); Recover puts it back as an undoable, unsaved edit, Discard removes
-        it, closing the box leaves it for the next start."""
+        it, Not now (or closing the box, or an answer of None) leaves it for the next
+        start."""
         for path in self.orphans():
             lock = _orphan_lock(path)
             if lock is None:
@@ -307,6 +308,10 @@ class Document(QObject):
         box = QMessageBox(QMessageBox.Question, "kviewer", text, parent=self.window)
         recover = box.addButton("Recover", QMessageBox.AcceptRole)
         discard = box.addButton("Discard", QMessageBox.DestructiveRole)
+        # Escape, the close button and a quit of the application close it without an
+        # answer (a box without one would refuse to close and so block app.quit())
+        later = box.addButton("Not now", QMessageBox.RejectRole)
+        box.setEscapeButton(later)
         box.setDefaultButton(recover)
 
         def clicked(button) -> None:

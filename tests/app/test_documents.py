@@ -189,6 +189,7 @@ def check():
 t = QTimer()
 t.timeout.connect(check)
 t.start(50)
+QTimer.singleShot(60000, lambda: (print("not written", flush=True), app.exit(1)))
 app.exec()
 """
 
@@ -236,3 +237,37 @@ def test_a_discarded_recovery_is_removed(make_window, qtbot, tmp_path, answers):
     assert "recover" in answers.kinds()
     assert not left.exists()
     assert w.model.session == Session.from_preset("generic") and not w.isWindowModified()
+
+
+def test_the_recovery_question_never_blocks_the_window_or_a_quit(
+    make_window, qtbot, tmp_path, monkeypatch, answers
+):
+    from kviewer.app import document
+
+    monkeypatch.setattr(document, "answer", None)  # the real box this time
+    folder = tmp_path / "settings" / "kviewer" / "recovery"
+    folder.mkdir(parents=True)
+    left = folder / "recovery-crashed.json"
+    session = Session.from_preset("dini")
+    left.write_text(
+        json.dumps(
+            {
+                "format": "kviewer-recovery",
+                "saved": 0.0,
+                "path": None,
+                "session": session.to_dict(),
+            }
+        )
+    )
+    w = make_window()  # the window works (it became current) with the box open
+    box = w.document.recovery_box
+    assert box.isVisible() and "Recover unsaved work from 1970-01-01" in box.text()
+    assert box.close()  # app.quit() closes every window: the box must let it
+    assert left.exists()  # no answer: offered again at the next start
+    w2 = make_window()
+    assert w2.document.recovery_box.isVisible()
+    recover = next(b for b in w2.document.recovery_box.buttons() if b.text() == "Recover")
+    qtbot.mouseClick(recover, Qt.LeftButton)
+    assert w2.model.session == session and w2.isWindowModified()
+    assert not left.exists()
+    monkeypatch.setattr(document, "answer", answers)  # the closing windows: Discard
