@@ -55,6 +55,7 @@ class KScene:
         self._ghosts = 0  # ghosted earlier chain stages shown
         self._labels: list = []  # F0, F1, ... text actors at the stages' corners
         self.line_width = 1.0
+        self._tubes = False
 
     # --- generic in-place update ---------------------------------------------------
     def _put(self, name: str, make, points: np.ndarray, **style) -> pv.DataSet:
@@ -121,6 +122,7 @@ class KScene:
                 line_width=self.line_width,
             )
             self.actors[name].prop.line_width = self.line_width
+            self.actors[name].prop.render_lines_as_tubes = self._tubes
         self._fit_camera_once()
 
     def set_color_by(self, mode: str) -> None:
