@@ -35,7 +35,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import Constant, Curve, Formula, Spline
+from ..core.curves import Constant, Curve, Formula, Spline, check_curve
 from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
 __all__ = ["CurveEditor", "CurveGraph"]
@@ -419,7 +419,7 @@ class CurveEditor(QWidget):
             curve = Constant(value)
         else:
             curve = Formula(text)
-        check_on_domain(curve, self.graph.r, self.graph.samples)
+        check_curve(curve, 0.0, self.graph.r, "the curve")  # on all of [0, r], as the net does
         return curve
 
     def _on_formula_entered(self) -> None:
@@ -496,15 +496,3 @@ class CurveEditor(QWidget):
         finally:
             self._updating = False
         mark_invalid(item, reason)
-
-
-def check_on_domain(curve: Curve, r: float, samples: np.ndarray | None = None) -> None:
-    """Raise ValueError unless ``curve`` is finite on all of [0, r] (a dense grid, its
-    breakpoints and the net's samples), not only where the net samples it."""
-    x = np.linspace(0.0, r, 4097)
-    extra = [curve.breakpoints, np.asarray(samples if samples is not None else [])]
-    x = np.concatenate([x] + [e[(e >= 0) & (e <= r)] for e in extra if e.size])
-    y = curve(x)
-    bad = ~np.isfinite(y)
-    if bad.any():
-        raise ValueError(f"not finite on [0, {r:g}] (at x = {x[bad][0]:.4g})")
