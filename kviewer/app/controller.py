@@ -39,7 +39,22 @@ PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
 
 
 def _net_job(ctx, pipe: Pipeline, s: Session, key: FrameKey, morph) -> NetFrame:
-    return pipe.net_frame(s, key.n, key.lam, morph, most=DISPLAY_MAX, cancel=ctx.check)
+    return pipe.net_frame(
+        s, key.n, key.lam, morph, most=DISPLAY_MAX, cancel=ctx.check, stages=_chain_shown(s)
+    )
+
+
+def _chain_shown(s: Session) -> bool:
+    """Whether the view shows every stage of the chain (so a net frame needs them all)."""
+    return s.display.show_chain and bool(s.chain)
+
+
+def _net_ok(frame: NetFrame | None, key: FrameKey, s: Session) -> bool:
+    return (
+        frame is not None
+        and frame.key == key
+        and (frame.F_stages is not None or not _chain_shown(s))
+    )
 
 
 def _smooth_job(ctx, pipe: Pipeline, net: NetFrame, morph, preview) -> SmoothFrame:
@@ -91,7 +106,7 @@ class FrameController(QObject):
         """The full net, and the full smooth surface if needed, of what is wanted are
         the frames shown (not during a drag)."""
         key = self.wanted()
-        if self.dragging or self.net_frame is None or self.net_frame.key != key:
+        if self.dragging or not _net_ok(self.net_frame, key, self.model.session):
             return False
         if not self.needs_smooth():
             return True
@@ -158,7 +173,7 @@ class FrameController(QObject):
         if self._held is not None and not self.dragging:
             self._held = None  # the drag ended: its held preview is not wanted any more
         running = self._jobs["net"]
-        if self._held is None and (self.net_frame is None or self.net_frame.key != key):
+        if self._held is None and not _net_ok(self.net_frame, key, s):
             if running is None:
                 if self.failures.get("net", (None,))[0] != key:
                     self._start_net(s, key)
