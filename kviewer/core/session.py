@@ -27,6 +27,7 @@ from .curves import MAX_KNOTS, Curve, Spline, _short, curve_from_dict, real_numb
 from .files import write_atomic
 from .net import SAMPLINGS, check_backlund, check_goursat, check_grid, check_integer, check_lam
 from .presets import Preset, get_preset
+from .provenance import MAX_PNG_BYTES, PNG_SIGNATURE, png_session_text
 
 __all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session"]
 
@@ -293,7 +294,9 @@ class Session:
     def load(cls, path: str | os.PathLike) -> Session:
         """The session in the file ``path``. Only a regular file of at most
         :data:`MAX_SESSION_BYTES` is read (not a FIFO, a device or a folder); ValueError
-        with the reason otherwise, or if it is not a valid session."""
+        with the reason otherwise, or if it is not a valid session. A PNG that kviewer
+        wrote (at most 64 MiB) gives the session it shows, read from its text chunk
+        (:mod:`kviewer.core.provenance`)."""
         try:
             name = os.fspath(path)
         except TypeError:
@@ -315,10 +318,23 @@ class Session:
             if not stat.S_ISREG(info.st_mode):
                 kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
                 raise ValueError(f"cannot read {shown}: {kind}")
-            if info.st_size > MAX_SESSION_BYTES:
+            head = os.read(fd, len(PNG_SIGNATURE))
+            if head == PNG_SIGNATURE:  # a picture kviewer wrote: the session in its chunk
+                if info.st_size > MAX_PNG_BYTES:
+                    raise ValueError(
+                        f"cannot read {shown}: a PNG of {info.st_size} bytes is too large "
+                        f"(at most {MAX_PNG_BYTES})"
+                    )
+                try:
+                    data = png_session_text(fd, MAX_SESSION_BYTES)
+                except ValueError as exc:
+                    raise ValueError(f"cannot read {shown}: {exc}") from None
+                chunks, size = [data], len(data)
+            elif info.st_size > MAX_SESSION_BYTES:
                 raise ValueError(f"cannot read {shown}: {_too_large(info.st_size)}")
-            chunks, size = [], 0
-            while size <= MAX_SESSION_BYTES:
+            else:
+                chunks, size = [head], len(head)
+            while size <= MAX_SESSION_BYTES and head != PNG_SIGNATURE:
                 chunk = os.read(fd, MAX_SESSION_BYTES + 1 - size)
                 if not chunk:
                     break

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 
 import numpy as np
 import pyvista as pv
@@ -10,6 +11,7 @@ import pyvista as pv
 from ..core.budget import picture_estimate
 from ..core.files import check_output, write_atomic
 from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from .scene import KScene
 
@@ -17,7 +19,10 @@ __all__ = [
     "chain_view",
     "check_finite",
     "distance",
+    "PICTURE_FORMATS",
+    "picture_format",
     "png_bytes",
+    "render_frames",
     "render_session",
     "save_png",
     "show_frames",
@@ -75,21 +80,40 @@ def chain_view(net: NetFrame) -> tuple[list[np.ndarray] | None, list[str] | None
     return list(net.F_stages[: k + 1]), [f"F{i}" for i in range(k + 1)] + [f"F{k} → F{k + 1}"]
 
 
-def png_bytes(img: np.ndarray) -> bytes:
-    """An RGB(A) uint8 image as PNG bytes."""
+PICTURE_FORMATS = ("png", "svg", "pdf")
+
+
+def picture_format(path: str) -> str:
+    """The format of a picture's file name (png, svg or pdf, any case), else ValueError."""
+    ext = os.path.splitext(os.fspath(path))[1].lower().lstrip(".")
+    if ext not in PICTURE_FORMATS:
+        raise ValueError("a picture must be a .png, .svg or .pdf file")
+    return ext
+
+
+def png_bytes(img: np.ndarray, session: Session | None = None) -> bytes:
+    """An RGB(A) uint8 image as PNG bytes; with ``session``, its JSON in an iTXt chunk
+    ``kviewer-session`` (:mod:`kviewer.core.provenance`), so that the picture opens as
+    the scene it shows."""
     from PIL import Image
+    from PIL.PngImagePlugin import PngInfo
 
     img = np.asarray(img)
     if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8 or img.size == 0:
         raise RuntimeError(f"the renderer returned no picture (array {img.shape}, {img.dtype})")
+    info = None
+    if session is not None:
+        info = PngInfo()
+        info.add_itxt(SESSION_KEY, session.to_json())
     buf = io.BytesIO()
-    Image.fromarray(img).save(buf, format="PNG")
+    Image.fromarray(img).save(buf, format="PNG", pnginfo=info)
     return buf.getvalue()
 
 
-def save_png(img: np.ndarray, path: str) -> None:
-    """Write an image as PNG atomically (any case of extension: ``x.PNG`` too)."""
-    write_atomic(path, png_bytes(img))
+def save_png(img: np.ndarray, path: str, session: Session | None = None) -> None:
+    """Write an image as PNG atomically (any case of extension: ``x.PNG`` too), with
+    ``session`` in it when given (see :func:`png_bytes`)."""
+    write_atomic(path, png_bytes(img, session))
 
 
 def render_session(
@@ -102,30 +126,77 @@ def render_session(
     pipeline: Pipeline | None = None,
     yes: bool = False,
     tubes: bool = False,
+    background: str | None = None,
 ) -> np.ndarray:
-    """Render the session's 3D view off-screen to a PNG (written atomically); returns the
-    image array. The picture's size and the output folder are checked before any work
-    (ValueError / OSError); a picture over the memory budget needs ``yes``. Framed for
-    its own aspect, anti-aliased, translucency by depth peeling; ``tubes``: the
-    asymptotic lines as shaded tubes."""
+    """Render the session's 3D view off-screen to a PNG, SVG or PDF (written atomically,
+    the PNG with the session in it); returns the image array. The format, the picture's
+    size and the output folder are checked before any work (ValueError / OSError); a
+    picture over the memory budget needs ``yes``. See :func:`render_frames`."""
+    picture_format(path)
     picture_estimate(size, scale).check(yes)
     check_output(path)
     pipe = pipeline or Pipeline()
     net = pipe.net_frame(s, stages=s.display.show_chain)
-    check_finite(net.F, "the net")
     smooth = pipe.smooth_frame(s, net=net) if needs_smooth(s) else None
+    return render_frames(
+        s,
+        net,
+        smooth,
+        path,
+        size=size,
+        scale=scale,
+        transparent=transparent,
+        tubes=tubes,
+        background=background,
+    )
+
+
+def render_frames(
+    s: Session,
+    net: NetFrame,
+    smooth: SmoothFrame | None,
+    path: str,
+    *,
+    size: tuple[int, int] = (1920, 1080),
+    scale: int = 1,
+    transparent: bool = False,
+    tubes: bool = False,
+    background: str | None = None,
+) -> np.ndarray:
+    """Render frames already solved (the window's) off-screen, at ``size`` times ``scale``
+    exactly, framed for that aspect, anti-aliased, translucency by depth peeling;
+    ``tubes``: the asymptotic lines as shaded tubes; ``background``: a colour (name or
+    #rrggbb) instead of the view's. Written atomically to ``path``: a PNG carrying ``s``,
+    or an SVG / PDF (:mod:`kviewer.scene.vector`). Returns the image array (the raster
+    part for SVG / PDF). Safe on a worker thread beside an on-screen view (its own
+    off-screen render window; tried with pyvistaqt's QtInteractor rendering at 50 Hz)."""
+    fmt = picture_format(path)
+    picture_estimate(size, scale).check(True)  # the size's bounds (16384 px a side)
+    check_output(path)
+    check_finite(net.F, "the net")
     if smooth is not None:
         check_finite(smooth.F, "the smooth surface")
+    if background is not None:
+        try:
+            pv.Color(background)
+        except ValueError:
+            raise ValueError(f"unknown background colour {background!r}") from None
     # rendered at its final size (not tiled up by VTK): the legend's fonts and the lines
     # are sized from the picture's height, and the camera is framed for its aspect
     plotter = pv.Plotter(off_screen=True, window_size=[int(v) * int(scale) for v in size])
     try:
         scene = KScene(plotter)
-        scene.set_quality(export=True, tubes=tubes)
+        if background is not None:
+            plotter.set_background(background)
+        scene.set_quality(export=True, tubes=tubes and fmt == "png")
         show_frames(scene, s, net, smooth)
         scene.reset_camera()
+        if fmt != "png":
+            from .vector import write_vector
+
+            return write_vector(scene, path, s, transparent=transparent)
         img = scene.screenshot(None, transparent=transparent)
     finally:
         plotter.close()
-    save_png(img, path)
+    save_png(img, path, s)
     return img
