@@ -1,4 +1,5 @@
-"""``kviewer render``: a PNG of the 3D view, off-screen."""
+"""``kviewer render``: a PNG, SVG or PDF of the 3D view, off-screen (the PNG carries the
+session: ``kviewer render picture.png --out ...`` renders the scene it shows again)."""
 
 from __future__ import annotations
 
@@ -11,15 +12,19 @@ __all__ = ["parser", "run"]
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="kviewer render", description="Render the 3D view to a PNG, off-screen."
+        prog="kviewer render",
+        description="Render the 3D view to a PNG (carrying its session), or to an SVG or "
+        "PDF with the lines as vector paths, off-screen. The session may be a PNG that "
+        "kviewer wrote.",
     )
     session_args(p)
-    p.add_argument("--out", required=True, metavar="PICTURE.png")
+    p.add_argument("--out", required=True, metavar="PICTURE.png|.svg|.pdf")
     p.add_argument("--size", nargs=2, type=int, default=(1200, 900), metavar=("W", "H"))
     p.add_argument(
         "--scale", type=int, default=1, help="multiply the size (print); at most 16384 px a side"
     )
     p.add_argument("--transparent", action="store_true", help="transparent background")
+    p.add_argument("--background", metavar="COLOUR", help="background colour (name or #rrggbb)")
     session_overrides(p)
     yes_option(p)
     return p
@@ -27,8 +32,8 @@ def parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
-    if not args.out.lower().endswith(".png"):
-        raise UserError("--out must be a .png file")
+    if not args.out.lower().endswith((".png", ".svg", ".pdf")):
+        raise UserError("--out must be a .png, .svg or .pdf file")
     from ..core.budget import picture_estimate
     from ..core.files import check_output
 
@@ -44,6 +49,7 @@ def run(argv: list[str]) -> int:
         size=tuple(args.size),
         scale=args.scale,
         transparent=args.transparent,
+        background=args.background,
         yes=args.yes,
     )
     print(f"wrote {args.out}")

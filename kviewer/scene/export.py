@@ -6,12 +6,14 @@ complete and of the right size."""
 from __future__ import annotations
 
 import io
+import json
 import os
 
 import numpy as np
 import pyvista as pv
 
 from ..core.files import check_output, write_atomic
+from ..core.provenance import SESSION_KEY
 from .meshes import grid_mesh, grid_points, polylines
 from .render import check_finite
 
@@ -52,7 +54,7 @@ def lines_polydata(F) -> pv.PolyData:
     return both
 
 
-def save_mesh(mesh, path: str) -> None:
+def save_mesh(mesh, path: str, session=None) -> None:
     """Save a mesh atomically in the format of ``path``'s extension (MESH_FORMATS, any
     case). The file is built in memory first and written through Python's own I/O, so
     that a full disk is an OSError (VTK's file writers crash or stay silent there) and
@@ -60,7 +62,7 @@ def save_mesh(mesh, path: str) -> None:
     ext = check_mesh_path(mesh, path)
     check_output(path)
     check_finite(np.asarray(mesh.points), "the mesh")
-    write_atomic(path, mesh_bytes(mesh, ext))
+    write_atomic(path, mesh_bytes(mesh, ext, session))
 
 
 def check_mesh_path(mesh, path: str) -> str:
@@ -77,21 +79,28 @@ def check_mesh_path(mesh, path: str) -> str:
     return ext
 
 
-def mesh_bytes(mesh, ext: str) -> bytes:
-    """The file contents of ``mesh`` in format ``ext`` (one of MESH_FORMATS)."""
+def mesh_bytes(mesh, ext: str, session=None) -> bytes:
+    """The file contents of ``mesh`` in format ``ext`` (one of MESH_FORMATS); with
+    ``session`` (a Session) its JSON goes with it where the format has room (provenance):
+    VTP / VTS a string field array ``kviewer-session``, PLY and OBJ a comment line,
+    glTF the asset's extras; STL has none."""
+    note = None if session is None else json.dumps(session.to_dict(), separators=(",", ":"))
     if ext in ("vtp", "vts"):
+        if note is not None:
+            mesh = mesh.copy(deep=False)
+            mesh.field_data[SESSION_KEY] = np.array([note])
         return _xml_bytes(mesh, ext)
     if ext == "gltf":
-        return _gltf_bytes(_surface(mesh))
+        return _gltf_bytes(_surface(mesh), note)
     poly = _surface(mesh)
     faces = _cells(poly.faces) if poly.n_faces else []
     lines = _cells(poly.lines) if poly.n_lines else []
     pts = np.asarray(poly.points, dtype=float)
     if ext == "ply":
         phi = poly.point_data.get("phi")
-        return _ply_bytes(pts, faces, lines, None if phi is None else np.asarray(phi))
+        return _ply_bytes(pts, faces, lines, None if phi is None else np.asarray(phi), note)
     if ext == "obj":
-        return _obj_bytes(pts, faces, lines)
+        return _obj_bytes(pts, faces, lines, note)
     if ext == "stl":
         return _stl_bytes(pts, faces)
     raise ValueError(f"unknown mesh format .{ext}")
@@ -141,8 +150,7 @@ def _xml_bytes(mesh, ext: str) -> bytes:
     return text.encode("ascii")
 
 
-def _gltf_bytes(mesh: pv.PolyData) -> bytes:
-    import json
+def _gltf_bytes(mesh: pv.PolyData, note: str | None = None) -> bytes:
 
     import vtk
 
@@ -161,16 +169,21 @@ def _gltf_bytes(mesh: pv.PolyData) -> bytes:
         assert doc["meshes"] and doc["buffers"]
     except (ValueError, KeyError, TypeError, AssertionError):
         raise RuntimeError("VTK's glTF exporter gave no valid document") from None
+    if note is not None:
+        doc.setdefault("asset", {}).setdefault("extras", {})[SESSION_KEY] = json.loads(note)
+        text = json.dumps(doc)
     return text.encode("utf-8")
 
 
-def _ply_bytes(pts, faces, lines, phi=None) -> bytes:
+def _ply_bytes(pts, faces, lines, phi=None, note: str | None = None) -> bytes:
     """Binary little-endian PLY: double x y z (and float phi), faces as lists, the
     polylines as edges (the standard ``edge`` element)."""
     edges = [np.stack([c[:, :-1].ravel(), c[:, 1:].ravel()], axis=-1) for c in lines]
     edges = np.concatenate(edges) if edges else np.zeros((0, 2), np.int64)
     n_faces = sum(len(c) for c in faces)
     head = ["ply", "format binary_little_endian 1.0", "comment written by kviewer"]
+    if note is not None:  # one line of ASCII JSON (json.dumps escapes the rest)
+        head.append(f"comment {SESSION_KEY} {note}")
     head += [f"element vertex {len(pts)}"] + [f"property double {c}" for c in "xyz"]
     vdtype = [("x", "<f8"), ("y", "<f8"), ("z", "<f8")]
     if phi is not None and len(phi) == len(pts):
@@ -193,10 +206,12 @@ def _ply_bytes(pts, faces, lines, phi=None) -> bytes:
     return b"".join(parts)
 
 
-def _obj_bytes(pts, faces, lines) -> bytes:
+def _obj_bytes(pts, faces, lines, note: str | None = None) -> bytes:
     """Wavefront OBJ: vertices, faces (f) and polylines (l), 1-based."""
     buf = io.StringIO()
     buf.write("# written by kviewer\n")
+    if note is not None:
+        buf.write(f"# {SESSION_KEY} {note}\n")
     np.savetxt(buf, pts, fmt="v %.10g %.10g %.10g")
     for tag, cells in (("f", faces), ("l", lines)):
         for c in cells:
@@ -293,5 +308,5 @@ def export_session_mesh(session, path: str, what: str = "net", pipeline=None) ->
         mesh = grid_mesh(frame.F, phi=frame.phi)
     else:
         mesh = net_polydata(frame.F, frame.phi)
-    save_mesh(mesh, path)
+    save_mesh(mesh, path, session)
     return mesh

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import os
 import subprocess
 import tempfile
@@ -84,6 +85,11 @@ def check_movie(
     return specs, est
 
 
+def provenance_text(s: Session) -> str:
+    """The session as one line of JSON: what a movie's or a mesh's comment carries."""
+    return json.dumps(s.to_dict(), separators=(",", ":"))
+
+
 def write_movie(
     s: Session,
     settings: AnimationSettings,
@@ -108,10 +114,11 @@ def write_movie(
     count = len(specs)
     pipe = Pipeline()
     want_smooth = needs_smooth(s)
-    sink = _GifSink(fps) if ext == "gif" else None
+    note = provenance_text(s)  # the session, in the file's comment (provenance)
+    sink = _GifSink(fps, note) if ext == "gif" else None
     with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
         if sink is None:
-            sink = _Mp4Sink(tmp, w, h, fps, count)
+            sink = _Mp4Sink(tmp, w, h, fps, count, note)
         plotter = pv.Plotter(off_screen=True, window_size=[w, h])
         chain = s.display.show_chain
         try:
@@ -164,8 +171,8 @@ class _GifSink:
     """GIF frames quantized as they come (one byte a pixel), encoded in memory at the end
     so that the bytes reach the disk through Python's checked I/O."""
 
-    def __init__(self, fps: float) -> None:
-        self.fps, self.frames, self.data = fps, [], b""
+    def __init__(self, fps: float, comment: str = "") -> None:
+        self.fps, self.frames, self.data, self.comment = fps, [], b"", comment
 
     def add(self, img: np.ndarray) -> None:
         from PIL import Image
@@ -183,6 +190,7 @@ class _GifSink:
             duration=1000.0 / self.fps,
             loop=0,
             optimize=False,
+            comment=self.comment.encode(),
         )
         self.data, self.frames = buf.getvalue(), []
 
@@ -194,7 +202,9 @@ class _Mp4Sink:
     """H.264 through the bundled ffmpeg; its exit status and its stderr are checked, and
     the file is re-read for its frame count before it may be renamed into place."""
 
-    def __init__(self, path: str, w: int, h: int, fps: float, count: int) -> None:
+    def __init__(
+        self, path: str, w: int, h: int, fps: float, count: int, comment: str = ""
+    ) -> None:
         import imageio_ffmpeg
 
         self.path, self.count, self.size = path, count, (w, h)
@@ -223,6 +233,8 @@ class _Mp4Sink:
             "yuv420p",
             "-crf",
             "15",
+            "-metadata",
+            f"comment={comment}",
             "-f",
             "mp4",
             path,

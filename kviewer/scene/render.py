@@ -17,6 +17,7 @@ from .scene import KScene
 
 __all__ = [
     "chain_view",
+    "check_background",
     "check_finite",
     "distance",
     "PICTURE_FORMATS",
@@ -91,6 +92,16 @@ def picture_format(path: str) -> str:
     return ext
 
 
+def check_background(colour: str | None) -> None:
+    """A colour pyvista knows (a name or #rrggbb), or None; else a one-line ValueError."""
+    if colour is None:
+        return
+    try:
+        pv.Color(colour)
+    except (ValueError, TypeError):
+        raise ValueError(f"unknown background colour {colour!r} (a name or #rrggbb)") from None
+
+
 def png_bytes(img: np.ndarray, session: Session | None = None) -> bytes:
     """An RGB(A) uint8 image as PNG bytes; with ``session``, its JSON in an iTXt chunk
     ``kviewer-session`` (:mod:`kviewer.core.provenance`), so that the picture opens as
@@ -133,6 +144,7 @@ def render_session(
     size and the output folder are checked before any work (ValueError / OSError); a
     picture over the memory budget needs ``yes``. See :func:`render_frames`."""
     picture_format(path)
+    check_background(background)
     picture_estimate(size, scale).check(yes)
     check_output(path)
     pipe = pipeline or Pipeline()
@@ -176,11 +188,7 @@ def render_frames(
     check_finite(net.F, "the net")
     if smooth is not None:
         check_finite(smooth.F, "the smooth surface")
-    if background is not None:
-        try:
-            pv.Color(background)
-        except ValueError:
-            raise ValueError(f"unknown background colour {background!r}") from None
+    check_background(background)
     # rendered at its final size (not tiled up by VTK): the legend's fonts and the lines
     # are sized from the picture's height, and the camera is framed for its aspect
     plotter = pv.Plotter(off_screen=True, window_size=[int(v) * int(scale) for v in size])
