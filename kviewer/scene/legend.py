@@ -71,6 +71,7 @@ class ColorLegend:
     def __init__(self, renderer) -> None:
         self.renderer = renderer
         self.visible = True
+        self.scale = 1.0  # text larger by this factor (the window's presentation mode)
         self._size = None
         self._ticks: list[tuple[float, str]] = []
         self._lo, self._hi = 0.0, 1.0
@@ -136,7 +137,7 @@ class ColorLegend:
     def geometry(self, w: int, h: int) -> dict[str, float]:
         """The layout in pixels: the bar's x0, x1, y0, y1, the labels' baseline and the
         title's baseline, and ``top``, the highest pixel the legend uses."""
-        fs = self.font_size(h)
+        fs = round(self.font_size(h) * self.scale)
         x0, x1 = 0.32 * w, 0.68 * w
         label_y = 0.6 * fs
         y0 = label_y + 1.5 * fs

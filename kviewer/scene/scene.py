@@ -56,6 +56,7 @@ class KScene:
         self._labels: list = []  # F0, F1, ... text actors at the stages' corners
         self.line_width = 1.0
         self._tubes = False
+        self.font_scale = 1.0  # see set_font_scale
 
     # --- generic in-place update ---------------------------------------------------
     def _put(self, name: str, make, points: np.ndarray, **style) -> pv.DataSet:
@@ -160,6 +161,7 @@ class KScene:
             return
         if self._legend is None:
             self._legend = ColorLegend(self.plotter.renderer)
+            self._legend.scale = self.font_scale
         lo, hi = mapper.scalar_range
         if mode == "phi":
             ticks = [(0.0, "0"), (np.pi / 2, "π/2"), (np.pi, "π")]
@@ -272,7 +274,7 @@ class KScene:
             self.plotter.renderer.AddViewProp(a)
             self._labels.append(a)
         h = self.plotter.window_size[1]
-        fs = ColorLegend.font_size(h)
+        fs = round(ColorLegend.font_size(h) * self.font_scale)
         for a, text, F in zip(self._labels, shown, corners):
             if F is None:
                 dims = net.dimensions
@@ -314,12 +316,20 @@ class KScene:
             a = self._caption = vtk.vtkTextActor()
             self.plotter.renderer.AddViewProp(a)
         h = self.plotter.window_size[1]
-        fs = ColorLegend.font_size(h)
+        fs = round(ColorLegend.font_size(h) * self.font_scale)
         text_property(a.GetTextProperty(), fs)
         a.GetTextProperty().SetVerticalJustificationToTop()
         a.SetPosition(0.8 * fs, h - 0.7 * fs)
         a.SetInput(text or "")
         a.SetVisibility(bool(text))
+
+    def set_font_scale(self, factor: float) -> None:
+        """Text (legend, captions, chain labels) ``factor`` times its usual size: the
+        window's presentation mode. Applies from the next frame shown."""
+        self.font_scale = float(factor)
+        if self._legend is not None:
+            self._legend.scale = self.font_scale
+            self._legend._size = None  # lay out again at the next render
 
     # --- camera, axes, pictures ----------------------------------------------------
     def _fit_camera_once(self) -> None:
