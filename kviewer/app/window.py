@@ -17,7 +17,6 @@ from PySide6.QtCore import QSettings, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QFileDialog,
-    QInputDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
@@ -31,22 +30,25 @@ from PySide6.QtWidgets import (
 )
 from pyvistaqt import QtInteractor
 
-from ..core.budget import OverBudget
-from ..core.files import atomic_path
+from ..core.animation import AnimationSettings
+from ..core.budget import OverBudget, picture_estimate
+from ..core.files import check_output
 from ..core.net import sample_points
 from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
+from ..core.provenance import SESSION_KEY, is_picture
 from ..core.session import Session
 from ..scene.camera import needs_refit
 from ..scene.export import MESH_FORMATS, export_session_mesh
 from ..scene.movie import check_movie
-from ..scene.render import show_frames
+from ..scene.render import check_background, picture_format, render_frames, save_png, show_frames
 from ..scene.scene import KScene
 from . import jobs
 from .animation import AnimationPanel, Animator, ConvergenceDialog
 from .controller import PREVIEW_N, FrameController
 from .curve_editor import CurveEditor
 from .document import Document, ask
+from .export_dialogs import MovieDialog, PictureDialog
 from .feedback import refused
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
@@ -56,6 +58,7 @@ __all__ = ["MainWindow", "PREVIEW_N"]
 # a solve estimated beyond these (seconds, bytes) is asked for first
 LARGE_SOLVE = (20.0, 3 * 2**30)
 MAX_RECENT = 8
+MOVIE_SIZE = (960, 720)  # the size of `kviewer movie`'s frames unless asked
 
 
 class MainWindow(QMainWindow):
@@ -76,6 +79,7 @@ class MainWindow(QMainWindow):
         self._shown_once = False  # False: the next frame resets the camera (a new document)
         self._fit_key = None  # the frame key the camera was last fitted to
         self._drag_frames: list[float] = []
+        self.presenting = False  # presentation mode (F11)
 
         self.editor_a = CurveEditor("a0", "x")
         self.editor_b = CurveEditor("b0", "y")
@@ -131,6 +135,7 @@ class MainWindow(QMainWindow):
         scroll.setWidgetResizable(True)
         scroll.setMinimumWidth(right.sizeHint().width() + 24)
         scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.editor_panel, self.panel_scroll = left, scroll
         split = QSplitter(Qt.Horizontal)
         split.addWidget(left)
         split.addWidget(self.plotter.interactor)
@@ -159,7 +164,7 @@ class MainWindow(QMainWindow):
         self._action(f, "Save &As...", self._save_as_dialog, QKeySequence.SaveAs)
         f.addSeparator()
         x = f.addMenu("&Export")
-        self._action(x, "Screenshot (PNG)...", self._screenshot_dialog)
+        self._action(x, "Picture (PNG, SVG, PDF)...", self._picture_dialog)
         self._action(x, "Movie (MP4, GIF)...", self._movie_dialog)
         self._action(x, "Mesh of the net...", lambda: self._mesh_dialog("net"))
         self._action(x, "Mesh of the smooth surface...", lambda: self._mesh_dialog("smooth"))
@@ -184,6 +189,17 @@ class MainWindow(QMainWindow):
             self._action(p, preset.title, lambda _=False, k=name: self.load_preset(k))
         v = bar.addMenu("&View")
         self._action(v, "Reset &Camera", self._reset_camera, "R")
+        self.presentation_action = self._action(
+            v, "&Presentation mode", self.toggle_presentation, Qt.Key_F11
+        )
+        self.presentation_action.setCheckable(True)
+        # Esc leaves presentation mode. Outside it Esc is the busy bar's Cancel (the
+        # button's shortcut): Qt gives a key to one enabled, visible shortcut only, so
+        # this one is enabled only in presentation mode, where the bar is hidden
+        self.leave_presentation_action = self._action(
+            self, "Leave presentation mode", lambda: self.toggle_presentation(False), Qt.Key_Escape
+        )
+        self.leave_presentation_action.setEnabled(False)
         a = bar.addMenu("&Animate")
         self.play_action = self._action(
             a, "Play / Pause", lambda: self.animator.toggle(), Qt.Key_Space
@@ -223,6 +239,42 @@ class MainWindow(QMainWindow):
         ):
             sb.addPermanentWidget(w)
         sb.addWidget(self.status_message, 1)
+
+    # --- presentation mode ----------------------------------------------------------------
+    PRESENTATION_FONT_SCALE = 1.8
+
+    def toggle_presentation(self, on: bool | None = None) -> None:
+        """Presentation mode (F11): only the 3D view, full screen, with large text; F11
+        or Esc leaves it and restores the panels, the editors and the window's state."""
+        if on is None:
+            on = not self.presenting
+        if on == self.presenting:
+            self.presentation_action.setChecked(on)
+            return
+        self.presenting = on
+        self.presentation_action.setChecked(on)
+        self.leave_presentation_action.setEnabled(on)
+        if on:
+            self._before_presentation = self.windowState()
+            self._hidden_for_presentation = [
+                w
+                for w in (self.editor_panel, self.panel_scroll, self.menuBar(), self.statusBar())
+                if w.isVisible()
+            ]
+            for w in self._hidden_for_presentation:
+                w.hide()
+            self.addAction(self.presentation_action)  # F11 without the menu bar
+            self.scene.set_font_scale(self.PRESENTATION_FONT_SCALE)
+            self.showFullScreen()
+        else:
+            for w in self._hidden_for_presentation:
+                w.show()
+            self.scene.set_font_scale(1.0)
+            self.setWindowState(self._before_presentation)
+        if self.net_frame is not None:
+            self._show()
+            self.scene.fit()
+            self.plotter.render()
 
     # --- edits ------------------------------------------------------------------------
     def _curve_edited(self, name: str, curve, text: str) -> None:
@@ -417,7 +469,9 @@ class MainWindow(QMainWindow):
             box.open()
             self._last_box = box
             return False
-        self.document.start(session, path)
+        # a picture gives its scene as a new untitled document: Save must not write
+        # JSON over the picture
+        self.document.start(session, None if is_picture(path) else path)
         self._add_recent(path)
         self._shown_once = False  # the camera is reset on the new surface's first frame
         self.statusBar().showMessage(f"Opened {path}", 4000)
@@ -449,47 +503,86 @@ class MainWindow(QMainWindow):
         path = ask(self, "save-path", "Save session", self.path or "session.json")
         return self.save_as(path) if path else False
 
-    def _screenshot_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "kviewer.png", "PNG (*.png)")
-        if not path:
-            return
-        scale, ok = QInputDialog.getInt(self, "Screenshot", "scale (x view size)", 1, 1, 8)
-        if not ok:
-            return
-        bg, ok = QInputDialog.getItem(
-            self, "Screenshot", "background", ["opaque", "transparent"], 0, False
+    def _picture_dialog(self) -> None:
+        try:
+            view = self.scene.screenshot(None)
+        except (RuntimeError, ValueError):
+            view = None
+        name = os.path.splitext(os.path.basename(self.path or "kviewer"))[0]
+        values = PictureDialog(self, view, name).ask()
+        if values:
+            self.export_picture(**values)
+
+    def export_picture(
+        self,
+        path: str,
+        size: tuple[int, int] = (1920, 1080),
+        scale: int = 1,
+        transparent: bool = False,
+        background: str | None = None,
+        tubes: bool = False,
+    ) -> jobs.Job | None:
+        """A PNG (carrying the session shown), SVG or PDF of the frames shown, rendered
+        off-screen at exactly ``size`` times ``scale`` and framed for it, on a worker
+        thread (the window stays usable; an off-screen plotter in a thread beside the
+        on-screen view was tried: it renders correctly while the view renders).
+        Checked first (format, size, colour, folder); returns the job, None if refused."""
+        net = self.net_frame
+        if net is None:
+            self.show_error("nothing to export yet: the surface is being computed")
+            return None
+        s = self.controller.shown_session()
+        smooth = self.smooth_frame if self.controller.smooth_ok(net) else None
+        try:
+            picture_format(path)
+            check_background(background)
+            picture_estimate(tuple(size), scale).check(True)
+            check_output(path)
+        except (OSError, ValueError) as exc:
+            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
+            return None
+        opts = dict(size=tuple(size), scale=scale, transparent=transparent, tubes=tubes)
+        job = jobs.start(
+            lambda _ctx: render_frames(s, net, smooth, path, background=background, **opts),
+            name=f"picture {os.path.basename(path)}",
         )
-        if ok:
-            self.export_screenshot(path, scale=scale, transparent=bg == "transparent")
+        self._track_export(job, "Writing picture", path)
+        return job
 
     def export_screenshot(self, path: str, scale: int = 1, transparent: bool = False) -> bool:
         """PNG of the 3D view at its size times ``scale``, written atomically."""
         try:
-            with atomic_path(path) as tmp:
-                self.scene.screenshot(tmp, scale=scale, transparent=transparent)
-        except (OSError, ValueError) as exc:
+            img = self.scene.screenshot(None, scale=scale, transparent=transparent)
+            save_png(img, path, self.controller.shown_session())  # atomic, with the session
+        except (OSError, ValueError, RuntimeError) as exc:
             self.show_error(f"Cannot save {path}: {exc}")
             return False
         self.plotter.render()
         return True
 
     def _movie_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(
-            self, "Export movie", f"{self.animation.kind.currentText()}.mp4", "Movies (*.mp4 *.gif)"
-        )
-        if path:
-            self.export_movie(path)
+        values = MovieDialog(self, self.animation.settings()).ask()
+        if values:
+            self.export_movie(**values)
 
-    def export_movie(self, path: str) -> jobs.Job | None:
+    def export_movie(
+        self,
+        path: str,
+        settings: AnimationSettings | None = None,
+        size: tuple[int, int] = MOVIE_SIZE,
+    ) -> jobs.Job | None:
         """Render the panel's animation into ``path`` in a separate process (the command
         line's ``kviewer movie``), with a progress dialog that does not block the window;
         Cancel leaves no file. Checked first (format, folder, sizes); a movie over the
-        time or memory budget is asked for. Returns the job, None if refused."""
+        time or memory budget is asked for. ``settings``: the animation panel's by
+        default. Returns the job, None if refused."""
         self.animator.stop()
-        s, settings = self.model.session, self.animation.settings()
+        s = self.model.session
+        settings = settings or self.animation.settings()
+        size = tuple(int(v) for v in size)
         try:
             try:
-                check_movie(s, settings, path)
+                check_movie(s, settings, path, size)
                 yes = False
             except OverBudget as exc:
                 if not ask(self, "confirm", f"{exc} Render it anyway?"):
@@ -505,6 +598,9 @@ class MainWindow(QMainWindow):
         args += ["--fps", repr(settings.fps), "--seconds", repr(settings.seconds)]
         args += ["--L", repr(settings.L), "--mode", settings.sweep_mode]
         args += ["--k", str(min(settings.ks)), str(max(settings.ks))] + ["--yes"] * yes
+        args += ["--size", str(size[0]), str(size[1])]
+        if settings.framing is not None:
+            args += ["--framing", settings.framing]
         job = jobs.start_process(args, name=f"movie {os.path.basename(path)}")
         job.finished.connect(lambda: shutil.rmtree(folder, ignore_errors=True))
         self._track_export(job, "Writing movie", path)
@@ -565,9 +661,12 @@ class MainWindow(QMainWindow):
         self.recent_menu.setEnabled(bool(self._recent()))
 
     def save_window_screenshot(self, path: str) -> bool:
-        """A picture of the whole window (what a person sees)."""
+        """A picture of the whole window (what a person sees), a PNG carrying the session
+        shown (a tEXt chunk ``kviewer-session``)."""
         self.plotter.render()
-        return self.grab().save(path)
+        img = self.grab().toImage()
+        img.setText(SESSION_KEY, self.controller.shown_session().to_json())
+        return img.save(path, "PNG")
 
     def closeEvent(self, event) -> None:  # noqa: N802
         if not self.document.maybe_save():  # Cancel: the window stays, nothing stops

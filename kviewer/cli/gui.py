@@ -59,7 +59,9 @@ def run(argv: list[str]) -> int:
     app.setApplicationName("kviewer")
     app.setOrganizationName("kviewer")
     win = MainWindow(session)
-    if args.session:
+    from ..core.provenance import is_picture
+
+    if args.session and not is_picture(args.session):  # a picture opens untitled
         win.path = os.path.abspath(args.session)
         win._add_recent(win.path)
         win._refresh_widgets(session)

@@ -22,6 +22,7 @@ __all__ = [
     "MAX_PNG_BYTES",
     "PNG_SIGNATURE",
     "SESSION_KEY",
+    "is_picture",
     "png_session_text",
 ]
 
@@ -98,3 +99,13 @@ def png_session_text(fd: int, limit: int) -> bytes:
         if len(text) > limit:
             raise ValueError(f"its kviewer session is too large ({len(text)} bytes)")
         return text
+
+
+def is_picture(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a PNG (by its first bytes; False if it cannot be read): a
+    session opened from a picture is a new untitled document, never saved over it."""
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(len(PNG_SIGNATURE)) == PNG_SIGNATURE
+    except OSError:
+        return False
