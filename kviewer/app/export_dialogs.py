@@ -61,6 +61,11 @@ def _value(settings: QSettings, key: str, default, kind=None):
         return default
 
 
+def _format_of(path: str | None, formats: dict[str, str]) -> str | None:
+    ext = os.path.splitext(path or "")[1].lower().lstrip(".")
+    return next((name for name, e in formats.items() if e == ext), None)
+
+
 def _with_ext(path: str, ext: str) -> str:
     root, old = os.path.splitext(path)
     return path if old.lower() == "." + ext else root + "." + ext
@@ -234,7 +239,9 @@ class PictureDialog(_ExportDialog):
     def set_values(
         self, path=None, size=None, scale=None, transparent=None, background=None, format=None
     ) -> None:
-        """Set the dialog's fields (None: unchanged); ``format``: "PNG", "SVG" or "PDF"."""
+        """Set the dialog's fields (None: unchanged); ``format``: "PNG", "SVG" or "PDF"
+        (by default the path's, if it has one of them)."""
+        format = format or _format_of(path, PICTURE_FORMATS)
         if format is not None:
             self.format_box.setCurrentText(format)
         if path is not None:
@@ -341,7 +348,8 @@ class MovieDialog(_ExportDialog):
         self, path=None, kind=None, size=None, fps=None, seconds=None, framing=None, format=None
     ) -> None:
         """Set the dialog's fields (None: unchanged); ``framing``: "follow", "fixed" or
-        "default for the animation"; ``format``: "MP4" or "GIF"."""
+        "default for the animation"; ``format``: "MP4" or "GIF" (by default the path's)."""
+        format = format or _format_of(path, MOVIE_FORMATS)
         if format is not None:
             self.format_box.setCurrentText(format)
         if path is not None:

@@ -1,0 +1,161 @@
+"""The export dialogs, the pictures they write (size, provenance, vector formats) and
+presentation mode, driven as a person would."""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+
+import numpy as np
+from PIL import Image
+from PySide6.QtCore import Qt
+
+from kviewer.core.session import Session
+from tests.test_provenance import LINE_COLOURS, svg_stroke_paths
+
+
+def _wait(qtbot, job):
+    assert job is not None
+    with qtbot.waitSignal(job.finished, timeout=120000):
+        pass
+    assert job.state == "done", job.error
+
+
+def press(qtbot, window, key):
+    """A key as a person presses it: into the active window (shortcuts need one)."""
+    window.activateWindow()
+    qtbot.waitUntil(window.isActiveWindow, timeout=5000)
+    qtbot.keyClick(window, key)
+
+
+def _menu_action(window, text):
+    for menu in window.menuBar().findChildren(type(window.menuBar().actions()[0].menu())):
+        for a in menu.actions():
+            if a.text().startswith(text):
+                return a
+    raise AssertionError(f"no menu action {text!r}")
+
+
+def test_picture_dialog_remembers_its_values_and_writes_the_size_asked(
+    window, qtbot, tmp_path, answers
+):
+    from kviewer.app.export_dialogs import PictureDialog
+
+    first = PictureDialog(window)
+    assert first.values()["size"] == (1920, 1080)  # the default
+    out = tmp_path / "pic.png"
+    answers.queue(
+        "export-picture",
+        {"path": str(out), "size": (800, 450), "background": "#ffffff", "scale": 1},
+    )
+    _menu_action(window, "Picture").trigger()
+    job = window.exports[0]
+    assert job.running  # on a worker: the window goes on answering
+    _wait(qtbot, job)
+    img = Image.open(out)
+    assert img.size == (800, 450)  # exactly the size asked, not the view's
+    assert np.asarray(img)[2, 2, :3].tolist() == [255, 255, 255]  # the background asked
+    assert Session.load(out) == window.controller.shown_session()
+    again = PictureDialog(window)  # the next opening starts where the last one ended
+    v = again.values()
+    assert v["size"] == (800, 450) and v["background"] == "#ffffff"
+    assert os.path.dirname(v["path"]) == str(tmp_path)
+
+
+def test_a_picture_opens_as_the_scene_it_shows(window, qtbot, tmp_path, answers):
+    window.load_preset("amsler")
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    window.model.apply("n", n=40)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    shown = window.model.session
+    out = tmp_path / "amsler.png"
+    _wait(qtbot, window.export_picture(str(out), size=(640, 360)))
+    window.load_preset("generic")
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    answers.queue("open-path", str(out))
+    _menu_action(window, "&Open").trigger()  # File > Open
+    qtbot.waitUntil(lambda: window.model.session == shown, timeout=30000)
+    assert window.path is None  # untitled: Save never writes JSON over the picture
+    qtbot.waitUntil(window.is_current, timeout=60000)
+
+
+def test_vector_pictures_from_the_window(window, qtbot, tmp_path):
+    window.model.apply("n", n=32)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    svg, pdf = tmp_path / "v.svg", tmp_path / "v.pdf"
+    _wait(qtbot, window.export_picture(str(svg), size=(640, 360)))
+    root = ET.parse(svg).getroot()
+    assert root.get("width").startswith("640") and root.get("height").startswith("360")
+    counts = svg_stroke_paths(svg)
+    assert all(counts.get(c, 0) >= 10 for c in LINE_COLOURS), counts
+    _wait(qtbot, window.export_picture(str(pdf), size=(640, 360)))
+    assert pdf.read_bytes().startswith(b"%PDF") and pdf.stat().st_size > 10000
+
+
+def test_a_refused_picture_says_why_and_writes_nothing(window, tmp_path):
+    assert window.export_picture(str(tmp_path / "x.jpg")) is None
+    assert ".png, .svg or .pdf" in window.status_message.text()
+    assert window.export_picture(str(tmp_path / "x.png"), background="nocolour") is None
+    assert "background" in window.status_message.text()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_movie_dialog_remembers_and_the_movie_carries_its_session(window, qtbot, tmp_path, answers):
+    from kviewer.app.export_dialogs import MovieDialog
+
+    window.model.apply("n", n=16)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    out = tmp_path / "fam.gif"
+    answers.queue(
+        "export-movie",
+        {"path": str(out), "size": (160, 120), "fps": 4, "seconds": 1.0, "framing": "fixed"},
+    )
+    _menu_action(window, "Movie").trigger()
+    _wait(qtbot, window.exports[0])
+    img = Image.open(out)
+    assert img.size == (160, 120) and img.n_frames == 4
+    assert Session.from_json(img.info["comment"]) == window.model.session
+    v = MovieDialog(window, window.animation.settings()).values()
+    assert v["size"] == (160, 120) and v["settings"].fps == 4
+    assert v["settings"].framing == "fixed" and v["path"].endswith(".gif")
+
+
+def test_presentation_mode_shows_only_the_view_and_f11_or_escape_leave_it(window, qtbot):
+    panels = (window.editor_panel, window.panel_scroll, window.menuBar(), window.statusBar())
+    assert all(w.isVisible() for w in panels)
+    legend = window.scene._legend
+    fs = legend.geometry(100, 800)["fs"]
+    press(qtbot, window, Qt.Key_F11)
+    assert window.presenting
+    qtbot.waitUntil(window.isFullScreen, timeout=5000)
+    assert not any(w.isVisible() for w in panels)
+    assert window.plotter.interactor.isVisible()
+    assert legend.geometry(100, 800)["fs"] > 1.5 * fs  # large text
+    press(qtbot, window, Qt.Key_F11)  # F11 works without the (hidden) menu bar
+    assert not window.presenting
+    qtbot.waitUntil(lambda: not window.isFullScreen(), timeout=5000)
+    assert all(w.isVisible() for w in panels)
+    assert legend.geometry(100, 800)["fs"] == fs
+    press(qtbot, window, Qt.Key_F11)
+    assert window.presenting
+    press(qtbot, window, Qt.Key_Escape)
+    assert not window.presenting and all(w.isVisible() for w in panels)
+
+
+def test_escape_is_still_the_busy_bars_cancel_outside_presentation_mode(window, qtbot):
+    """Qt gives a key to one enabled shortcut: outside presentation mode Esc belongs to
+    the busy bar's Cancel; the action that leaves presentation mode is enabled only in
+    it (where the status bar, and the button, are hidden)."""
+    assert window.cancel_button.shortcut().toString() == "Esc"
+    assert not window.leave_presentation_action.isEnabled()
+    window.toggle_presentation(True)
+    assert window.leave_presentation_action.isEnabled()
+    assert not window.cancel_button.isVisible()
+    window.toggle_presentation(False)
+    assert not window.leave_presentation_action.isEnabled()
+    window.controls.n.setValue(4096)
+    window.controls.n.editingFinished.emit()
+    qtbot.waitUntil(lambda: window.cancel_button.isVisible(), timeout=5000)
+    window.cancel_button.animateClick()  # what its shortcut does
+    qtbot.waitUntil(lambda: window.model.session.n == 128, timeout=5000)
+    qtbot.waitUntil(window.is_current, timeout=60000)
