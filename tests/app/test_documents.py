@@ -77,6 +77,7 @@ def test_quit_asks_before_losing_edits(make_window, qtbot, tmp_path, answers):
     answers.queue("save-changes", QMessageBox.Cancel)
     key(qtbot, w, Qt.Key_Q)
     assert w.isVisible() and w.isWindowModified()  # Cancel: nothing happened
+    wait_current(qtbot, w)  # (closing with a frame in flight is the controller's test)
     path = tmp_path / "q.json"
     answers.queue("save-changes", QMessageBox.Save)
     answers.queue("save-path", str(path))
