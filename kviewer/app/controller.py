@@ -221,6 +221,8 @@ class FrameController(QObject):
         self._jobs["smooth"] = job
 
     def _net_done(self, frame: NetFrame) -> None:
+        if self._closed:
+            return  # a frame that comes after the window closed is never shown
         if frame.key != self.wanted() and not self.dragging:
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
@@ -234,6 +236,8 @@ class FrameController(QObject):
         self.frameReady.emit()
 
     def _smooth_arrived(self, frame: SmoothFrame) -> None:
+        if self._closed:
+            return
         self.failures.pop("smooth", None)
         if self._held is not None and frame.key == self._held.key:
             self.net_frame, self._held = self._held, None
@@ -243,6 +247,8 @@ class FrameController(QObject):
         self.frameReady.emit()
 
     def _failed(self, kind: str, key: FrameKey, message: str) -> None:
+        if self._closed:
+            return
         self.failures[kind] = (key, message)
         self.failed.emit(message)
         if kind == "smooth":

@@ -167,6 +167,7 @@ def start(fn: Callable, *args, name: str = "job", key: Any = None, **kwargs) -> 
     return job
 
 
+KILL_AFTER_MS = 30000
 _FRACTION = re.compile(r"(\d+)\s*/\s*(\d+)")
 _PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
 
@@ -186,8 +187,11 @@ class _ProcessJob(Job):
     def cancel(self) -> None:
         super().cancel()
         if self.proc.state() != QProcess.NotRunning:
-            self.proc.terminate()  # SIGTERM: the command removes its partial file
-            QTimer.singleShot(3000, self._kill)
+            # SIGTERM: the command removes its partial file as soon as its main thread is
+            # back from the frame it renders (a frame with the smooth surface can take
+            # seconds); SIGKILL only if it is still there long after
+            self.proc.terminate()
+            QTimer.singleShot(KILL_AFTER_MS, self._kill)
 
     def _kill(self) -> None:
         if self.proc.state() != QProcess.NotRunning:

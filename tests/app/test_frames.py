@@ -127,3 +127,15 @@ def test_a_very_large_n_is_asked_for_first(window, qtbot, monkeypatch):
     assert questions and "n = 8192" in questions[0] and "GiB" in questions[0]
     assert window.model.session.n == 128 and window.controls.n.value() == 128  # declined
     assert not window.controller.running_jobs()
+
+
+def test_a_frame_that_arrives_after_closing_is_not_drawn(make_window, qtbot):
+    """An edit and Ctrl+Q at once: the late frame was drawn on the closed plotter."""
+    w = make_window()
+    w.model.apply("n", n=256)
+    job = w.controller.running_jobs()[0]
+    w.close()
+    with qtbot.waitSignal(job.finished, timeout=60000):
+        pass
+    qtbot.wait(100)
+    assert w.net_frame.n == 128  # nothing new was shown, and nothing raised

@@ -1,5 +1,6 @@
 """Run a call under a time and a memory bound, so that a blow-up fails a test instead of
-the machine.
+the machine. The bound is ``memory`` bytes of address space beyond what the process maps
+when the call starts.
 
 :func:`bounded` forks: the child sets ``RLIMIT_AS`` (address space) and runs the call, the
 parent waits at most ``seconds`` and kills it otherwise. numpy, scipy and numba need
@@ -22,6 +23,15 @@ from collections.abc import Callable
 from typing import Any
 
 MEMORY_LIMIT = 3 * 2**30
+
+
+def _address_space() -> int:
+    """Bytes of address space this process maps now (VmSize)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmSize:"):
+                return int(line.split()[1]) * 1024
+    return 0
 
 
 class Outcome:
@@ -58,7 +68,10 @@ def bounded(
         status = 0
         try:
             os.close(r)
-            resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+            # on top of what the process already maps: after the GUI tests a pytest process
+            # holds Qt, VTK and thread arenas that have nothing to do with the call
+            limit = _address_space() + memory
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
             try:
                 result = ("ok", fn(*args, **kwargs))
             except ValueError as exc:
