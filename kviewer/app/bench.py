@@ -29,13 +29,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--edits", type=int, default=40)
     ap.add_argument("--size", nargs=2, type=int, default=(1600, 1000))
     ap.add_argument("--large", type=int, default=4096, help="n of the large-net run")
+    ap.add_argument(
+        "--movie-only", action="store_true", help="only the GUI against headless movie cost"
+    )
     args = ap.parse_args(argv)
 
-    from PySide6.QtWidgets import QApplication
+    from PySide6.QtWidgets import QApplication, QMessageBox
 
     from ..core.pipeline import FrameKey
+    from . import document
     from .controller import PREVIEW_N
     from .window import MainWindow
+
+    # the bench's edits are not work to keep: closing discards them without a question
+    document.answer = lambda kind, text: QMessageBox.Discard if kind == "save-changes" else None
 
     app = QApplication.instance() or QApplication([])
     w = MainWindow()
@@ -54,6 +61,10 @@ def main(argv: list[str] | None = None) -> None:
             time.sleep(0.0002)
 
     wait(w.is_current)
+    if args.movie_only:
+        movie_cost(w, wait)
+        w.close()
+        return
     base = w.model.session.a0
     c = w.controller
 
@@ -137,7 +148,44 @@ def main(argv: list[str] | None = None) -> None:
         f"after {t_all:.1f} s; longest GUI-thread stall {big_stall:.0f} ms; back to n = 128 "
         f"in {t_back:.2f} s; peak resident memory of the process {peak:.0f} MiB"
     )
+    movie_cost(w, wait)
     w.close()
+
+
+def movie_cost(w, wait, fps: float = 12.0, seconds: float = 4.0, size=(960, 720)) -> None:
+    """Cost per frame of the same movie (the default family of the window's session, MP4)
+    written by the headless ``kviewer movie`` and by the window's File > Export > Movie
+    (a background job, the event loop running), each from start to the file in place;
+    printed with their ratio."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    from ..core.animation import AnimationSettings
+
+    settings = AnimationSettings(kind="family", fps=fps, seconds=seconds)
+    frames = settings.count
+    with tempfile.TemporaryDirectory() as folder:
+        session = os.path.join(folder, "s.json")
+        w.model.session.save(session)
+        cmd = [sys.executable, "-m", "kviewer", "movie", session, "--animate", "family"]
+        cmd += ["--fps", repr(fps), "--seconds", repr(seconds), "--yes"]
+        cmd += ["--size", str(size[0]), str(size[1]), "--out", os.path.join(folder, "h.mp4")]
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        headless = (time.perf_counter() - t) / frames
+        t = time.perf_counter()
+        job = w.export_movie(os.path.join(folder, "g.mp4"), settings, size)
+        wait(lambda: job.state != "running", timeout=600.0)
+        gui = (time.perf_counter() - t) / frames
+        if job.state != "done":
+            raise RuntimeError(f"the GUI movie export failed: {job.error}")
+    print(
+        f"movie, {frames} frames {size[0]} x {size[1]} (family, MP4): headless kviewer movie "
+        f"{1000 * headless:.0f} ms a frame, GUI export {1000 * gui:.0f} ms a frame "
+        f"(ratio {gui / headless:.2f}, budget 1.2)"
+    )
 
 
 if __name__ == "__main__":
