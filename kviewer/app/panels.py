@@ -155,6 +155,10 @@ class ControlsPanel(QWidget):
         self.color_by = QComboBox()
         self.color_by.addItems(COLOR_MODES)
         self.show_axes = QCheckBox("axes")
+        self.highlight_axes = QCheckBox("curves x = 0, y = 0")
+        self.highlight_axes.setToolTip(
+            "the images of the two coordinate axes, drawn thick (Amsler's straight lines)"
+        )
         self.reset = QPushButton("Reset camera")
         disp = QGroupBox("Display")
         g = QFormLayout(disp)
@@ -165,6 +169,7 @@ class ControlsPanel(QWidget):
         g.addRow(self.show_smooth)
         g.addRow("opacity", self.opacity)
         g.addRow("colour by", self.color_by)
+        g.addRow(self.highlight_axes)
         r2 = QHBoxLayout()
         r2.addWidget(self.show_axes)
         r2.addWidget(self.reset)
@@ -200,6 +205,7 @@ class ControlsPanel(QWidget):
             lambda: e("Colour", None, {"color_by": self.color_by.currentText()})
         )
         self.show_axes.toggled.connect(lambda v: e("Axes", None, {"show_axes": v}))
+        self.highlight_axes.toggled.connect(lambda v: e("Axis curves", None, {"highlight_axes": v}))
         self.reset.clicked.connect(self.resetCamera)
 
     def _amsler(self, v: int) -> None:
@@ -226,6 +232,7 @@ class ControlsPanel(QWidget):
             self.opacity,
             self.color_by,
             self.show_axes,
+            self.highlight_axes,
         ]
         for w in widgets:
             w.blockSignals(True)
@@ -251,6 +258,7 @@ class ControlsPanel(QWidget):
             self.opacity.setValue(round(d.smooth_opacity * 100))
             self.color_by.setCurrentText(d.color_by)
             self.show_axes.setChecked(d.show_axes)
+            self.highlight_axes.setChecked(d.highlight_axes)
         finally:
             for w in widgets:
                 w.blockSignals(False)
@@ -278,6 +286,8 @@ class BacklundPanel(QGroupBox):
         self.stage = QSpinBox(minimum=0, maximum=0)
         self.stage.setToolTip("0 = the seed surface, k = after k steps")
         self.segments = QCheckBox("segments F -> F~")
+        self.together = QCheckBox("all stages together")
+        self.together.setToolTip("earlier stages ghosted and labelled F0, F1, ...")
         buttons = QHBoxLayout()
         for b in (self.add, self.remove, self.up, self.down):
             buttons.addWidget(b)
@@ -289,7 +299,10 @@ class BacklundPanel(QGroupBox):
         lay.addWidget(self.table)
         lay.addLayout(buttons)
         lay.addLayout(row)
-        lay.addWidget(self.segments)
+        extras = QHBoxLayout()
+        extras.addWidget(self.segments)
+        extras.addWidget(self.together)
+        lay.addLayout(extras)
         self._chain: tuple = ()
         self._updating = False
         self.add.clicked.connect(self._add)
@@ -300,6 +313,9 @@ class BacklundPanel(QGroupBox):
         self.stage.valueChanged.connect(lambda v: self.edited.emit("Stage", None, {"stage": v}))
         self.segments.toggled.connect(
             lambda v: self.edited.emit("Segments", None, {"show_segments": v})
+        )
+        self.together.toggled.connect(
+            lambda v: self.edited.emit("Stages together", None, {"show_chain": v})
         )
 
     def _row(self) -> int:
@@ -378,6 +394,10 @@ class BacklundPanel(QGroupBox):
 
     def show(self, s: Session) -> None:  # noqa: A003
         self.show_chain(s.chain, s.shown_stage)
-        self.segments.blockSignals(True)
-        self.segments.setChecked(s.display.show_segments)
-        self.segments.blockSignals(False)
+        for box, on in (
+            (self.segments, s.display.show_segments),
+            (self.together, s.display.show_chain),
+        ):
+            box.blockSignals(True)
+            box.setChecked(on)
+            box.blockSignals(False)

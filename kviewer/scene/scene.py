@@ -165,10 +165,10 @@ class KScene:
         lo, hi = mapper.scalar_range
         if mode == "phi":
             ticks = [(0.0, "0"), (np.pi / 2, "π/2"), (np.pi, "π")]
-            title = "φ, the angle of the asymptotic lines (folded into [0, π])"
+            title = "φ, angle of the asymptotic lines"
             if self._legend_ascii():
                 ticks = [(0.0, "0"), (np.pi / 2, "pi/2"), (np.pi, "pi")]
-                title = "phi, the angle of the asymptotic lines (folded into [0, pi])"
+                title = "phi, angle of the asymptotic lines"
         else:
             ticks = [(lo + (hi - lo) * t, sci(lo + (hi - lo) * t)) for t in (0.0, 0.5, 1.0)]
             ticks[0] = (lo, sci(lo))

@@ -139,3 +139,15 @@ def test_a_frame_that_arrives_after_closing_is_not_drawn(make_window, qtbot):
         pass
     qtbot.wait(100)
     assert w.net_frame.n == 128  # nothing new was shown, and nothing raised
+
+
+def test_the_chain_together_from_the_panel(make_window, qtbot):
+    from kviewer.core.session import Session
+
+    w = make_window(Session.from_preset("vacuum").replace(chain=((1.0, 0.5), (1.5, 1.0))))
+    qtbot.mouseClick(w.backlund.together, Qt.LeftButton)
+    qtbot.waitUntil(w.is_current, timeout=60000)
+    assert w.model.session.display.show_chain and w.model.undo_stack.count() == 1
+    assert w.net_frame.F_stages is not None and len(w.net_frame.F_stages) == 3
+    ghosts = [name for name in w.scene.actors if name.startswith("ghost")]
+    assert ghosts and any(w.scene.is_visible(g) for g in ghosts)
