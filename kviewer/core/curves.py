@@ -3,7 +3,9 @@
 A curve is a small, serialisable object that maps an array of abscissae to an array of
 values. Three kinds cover what a user draws or types:
 
-* :class:`Spline`: an interpolating cubic spline through knots (scipy's ``CubicSpline``),
+* :class:`Spline`: an interpolating spline through knots: the cubic (scipy's
+  ``CubicSpline``) or a shape-preserving one (``PchipInterpolator``: monotone between
+  monotone knots, no overshoot; ``Akima1DInterpolator``: little overshoot, local),
 * :class:`Constant`: one value everywhere,
 * :class:`Formula`: an expression in ``x`` with numpy functions, parsed safely with
   :mod:`ast` (no ``eval`` of arbitrary code).
@@ -33,7 +35,7 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
 
 __all__ = [
     "CURVE_BOUND",
@@ -46,6 +48,7 @@ __all__ = [
     "CurveLike",
     "Formula",
     "Function",
+    "SPLINE_METHODS",
     "Spline",
     "as_curve",
     "check_curve",
@@ -80,6 +83,12 @@ value is almost surely a pole: :func:`check_curve` samples densely enough (spaci
 for every |c| >= 1."""
 
 _CHECK_POINTS_MIN, _CHECK_POINTS_MAX = 1025, 16385
+
+SPLINE_METHODS = ("cubic", "pchip", "akima")
+"""The interpolants a :class:`Spline` may be: ``"cubic"`` (C2, not-a-knot ends; it may
+overshoot between knots), ``"pchip"`` (C1, monotone wherever the knots are, never beyond
+the range of neighbouring knots) and ``"akima"`` (C1, local: a knot moves the curve only
+nearby, little overshoot)."""
 
 
 def real_number(value: Any, what: str) -> float:
@@ -145,15 +154,19 @@ class Constant(Curve):
 
 @dataclass(frozen=True, eq=False)
 class Spline(Curve):
-    """Cubic spline through knots ``(x[k], y[k])`` (not-a-knot ends, linear for 2 knots).
+    """Spline through knots ``(x[k], y[k])``; linear for 2 knots, extrapolated beyond.
 
     Parameters
     ----------
     x, y : sequences of float of the same length m >= 2; ``x`` strictly increasing.
+    method : one of :data:`SPLINE_METHODS`: ``"cubic"`` (scipy's ``CubicSpline``,
+        not-a-knot ends), ``"pchip"`` (``PchipInterpolator``) or ``"akima"``
+        (``Akima1DInterpolator``). The breakpoints are the knots for all three.
     """
 
     x: tuple[float, ...]
     y: tuple[float, ...]
+    method: str = "cubic"
     kind: str = field(default="spline", init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -170,11 +183,20 @@ class Spline(Curve):
             raise ValueError("spline knots must be finite")
         if np.any(np.diff(x) <= 0):
             raise ValueError("spline knot abscissae must be strictly increasing")
+        if not isinstance(self.method, str) or self.method not in SPLINE_METHODS:
+            raise ValueError(
+                f"unknown spline method {_short(self.method)} (use {', '.join(SPLINE_METHODS)})"
+            )
         object.__setattr__(self, "x", tuple(map(float, x)))
         object.__setattr__(self, "y", tuple(map(float, y)))
         try:
             with np.errstate(all="ignore"):
-                spline = CubicSpline(x, y, bc_type="not-a-knot")
+                if self.method == "pchip":
+                    spline = PchipInterpolator(x, y, extrapolate=True)
+                elif self.method == "akima":
+                    spline = Akima1DInterpolator(x, y, extrapolate=True)
+                else:
+                    spline = CubicSpline(x, y, bc_type="not-a-knot")
             finite = np.all(np.isfinite(spline.c))
         except ValueError:
             finite = False
@@ -186,10 +208,15 @@ class Spline(Curve):
         return self._spline(np.asarray(x, dtype=float))
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Spline) and self.x == other.x and self.y == other.y
+        return (
+            isinstance(other, Spline)
+            and self.x == other.x
+            and self.y == other.y
+            and self.method == other.method
+        )
 
     def __hash__(self) -> int:
-        return hash((self.x, self.y))
+        return hash((self.x, self.y, self.method))
 
     @property
     def breakpoints(self) -> np.ndarray:
@@ -199,10 +226,17 @@ class Spline(Curve):
         """A copy with knot ``k`` moved to ``(x, y)``."""
         xs, ys = list(self.x), list(self.y)
         xs[k], ys[k] = x, y
-        return Spline(tuple(xs), tuple(ys))
+        return Spline(tuple(xs), tuple(ys), self.method)
+
+    def with_knots(self, x: tuple[float, ...], y: tuple[float, ...]) -> Spline:
+        """A spline of the same method through other knots."""
+        return Spline(tuple(x), tuple(y), self.method)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": "spline", "x": list(self.x), "y": list(self.y)}
+        d: dict[str, Any] = {"kind": "spline", "x": list(self.x), "y": list(self.y)}
+        if self.method != "cubic":  # files of cubic splines stay as they always were
+            d["method"] = self.method
+        return d
 
 
 # --- safe formulas -------------------------------------------------------------------
@@ -448,12 +482,13 @@ def curve_from_dict(data: Any) -> Curve:
         raise ValueError("a curve must be a JSON object")
     kind = data.get("kind")
     fields_of = {"constant": {"value"}, "spline": {"x", "y"}, "formula": {"expression"}}
+    optional = {"spline": {"method"}}
     if not isinstance(kind, str) or kind not in fields_of:
         raise ValueError(f"unknown curve kind {_short(kind)}")
     missing = fields_of[kind] - set(data)
     if missing:
         raise ValueError(f"malformed {kind} curve: no {', '.join(sorted(missing))}")
-    extra = set(data) - fields_of[kind] - {"kind"}
+    extra = set(data) - fields_of[kind] - optional.get(kind, set()) - {"kind"}
     if extra:
         raise ValueError(f"malformed {kind} curve: unknown field {_short(sorted(extra)[0])}")
     if kind == "constant":
@@ -469,9 +504,15 @@ def curve_from_dict(data: Any) -> Curve:
         raise ValueError(
             f"a spline may have at most {MAX_KNOTS} knots, got {max(len(xs), len(ys))}"
         )
+    method = data.get("method", "cubic")
+    if not isinstance(method, str) or method not in SPLINE_METHODS:
+        raise ValueError(
+            f"unknown spline method {_short(method)} (use {', '.join(SPLINE_METHODS)})"
+        )
     return Spline(
         tuple(real_number(v, "a knot's x") for v in xs),
         tuple(real_number(v, "a knot's value") for v in ys),
+        method,
     )
 
 
