@@ -21,6 +21,8 @@ from math import sqrt
 import numpy as np
 
 from .curves import Constant, Curve, Formula, Spline
+from .text import formula_number as num
+from .text import linear, signed, times
 
 __all__ = ["PRESETS", "Preset", "get_preset"]
 
@@ -41,14 +43,10 @@ class Preset:
     display: dict = field(default_factory=dict)  # Display options the preset sets
 
 
-def _f(v: float) -> str:
-    return repr(float(v))
-
-
 def one_soliton_data(alpha: float, c: float) -> tuple[Formula, Formula]:
     """Goursat data of phi = 4 arctan exp(alpha x + y/alpha + c)."""
-    a0 = Formula(f"2*{_f(alpha)}/cosh({_f(alpha)}*x + {_f(c)})")
-    b0 = Formula(f"4*arctan(exp(x/{_f(alpha)} + {_f(c)}))")
+    a0 = Formula(f"{num(2 * alpha)}/cosh({linear(alpha, c)})")
+    b0 = Formula(f"4*arctan(exp({linear(1 / alpha, c)}))")
     return a0, b0
 
 
@@ -56,14 +54,14 @@ def two_soliton_data(a1: float, a2: float, c1: float, c2: float) -> tuple[Formul
     """Goursat data of the 2-soliton superposing parameters a1 != a2."""
     K = (a1 + a2) / (a2 - a1)
     pd, qd = (a1 - a2) / 2, (a1 + a2) / 2
-    p = f"({_f(pd)}*x + {_f((c1 - c2) / 2)})"
-    q = f"({_f(qd)}*x + {_f((c1 + c2) / 2)})"
-    G = f"({_f(K)}*sinh({p})/cosh({q}))"
-    Gx = f"({_f(K)}*({_f(pd)}*cosh({p})*cosh({q}) - {_f(qd)}*sinh({p})*sinh({q}))/cosh({q})**2)"
-    a0 = Formula(f"4*{Gx}/(1 + {G}**2)")
-    py = f"({_f((1 / a1 - 1 / a2) / 2)}*x + {_f((c1 - c2) / 2)})"
-    qy = f"({_f((1 / a1 + 1 / a2) / 2)}*x + {_f((c1 + c2) / 2)})"
-    b0 = Formula(f"4*arctan({_f(K)}*sinh({py})/cosh({qy}))")
+    p = linear(pd, (c1 - c2) / 2)
+    q = linear(qd, (c1 + c2) / 2)
+    G = times(K, f"sinh({p})") + f"/cosh({q})"  # phi = 4 arctan G on y = 0
+    dG = times(pd, f"cosh({p})") + f"*cosh({q})" + signed(-qd) + f"*sinh({p})*sinh({q})"
+    a0 = Formula(times(4 * K, f"({dG})") + f"/cosh({q})**2/(1 + ({G})**2)")  # 4 G_x/(1+G^2)
+    py = linear((1 / a1 - 1 / a2) / 2, (c1 - c2) / 2)
+    qy = linear((1 / a1 + 1 / a2) / 2, (c1 + c2) / 2)
+    b0 = Formula(f"4*arctan({times(K, f'sinh({py})')}/cosh({qy}))")
     return a0, b0
 
 
@@ -71,13 +69,11 @@ def breather_data(w: float, r: float) -> tuple[Formula, Formula]:
     """Goursat data of the breather of frequency w (0 < w < 1) centred on [0, r]^2."""
     v = sqrt(1 - w * w)
     k = v / w
-    G = f"({_f(k)}*sin({_f(w)}*x)/cosh({_f(v)}*(x - {_f(r)})))"
-    Gx = (
-        f"({_f(k)}*({_f(w)}*cos({_f(w)}*x)*cosh({_f(v)}*(x - {_f(r)})) - "
-        f"{_f(v)}*sin({_f(w)}*x)*sinh({_f(v)}*(x - {_f(r)})))/cosh({_f(v)}*(x - {_f(r)}))**2)"
-    )
-    a0 = Formula(f"4*{Gx}/(1 + {G}**2)")
-    b0 = Formula(f"-4*arctan({_f(k)}*sin({_f(w)}*x)/cosh({_f(v)}*(x - {_f(r)})))")
+    wx, X = times(w, "x"), linear(v, -v * r)  # X = v (x - r)
+    G = times(k, f"sin({wx})") + f"/cosh({X})"  # phi = 4 arctan G on y = 0
+    dG = times(w, f"cos({wx})") + f"*cosh({X})" + signed(-v) + f"*sin({wx})*sinh({X})"
+    a0 = Formula(times(4 * k, f"({dG})") + f"/cosh({X})**2/(1 + ({G})**2)")  # 4 G_x/(1+G^2)
+    b0 = Formula(f"-4*arctan({G})")
     return a0, b0
 
 
