@@ -230,9 +230,12 @@ def test_a_signal_mid_movie_leaves_no_part_file(tmp_path, sig, ext):
         stdout=subprocess.DEVNULL,
     )
     try:
-        _wait_for(proc, b"frame 3 of")
+        _wait_for(proc, b"frame ")  # the progress line is printed at most every 0.2 s
         if ext == "mp4":
-            assert any(p.startswith(".kviewer-") for p in leftovers(tmp_path))
+            t0 = time.monotonic()  # the part file is there while the movie is written
+            while not any(p.startswith(".kviewer-") for p in leftovers(tmp_path)):
+                assert time.monotonic() - t0 < 30, "no part file while the movie is written"
+                time.sleep(0.05)
         proc.send_signal(sig)
         status = proc.wait(timeout=60)
     finally:
