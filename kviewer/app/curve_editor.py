@@ -16,6 +16,7 @@ from PySide6.QtGui import (
     QAction,
     QColor,
     QFont,
+    QFontMetricsF,
     QPainter,
     QPainterPath,
     QPen,
@@ -36,25 +37,63 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.curves import Constant, Curve, Formula, Spline, check_curve
+from ..core.text import format_number
 from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
 __all__ = ["CurveEditor", "CurveGraph"]
 
+# the kind box: indices 0..2 as before, the shape-preserving splines after them
+KINDS = (
+    ("Cubic spline", "Cubic spline through the knots (smoothest; may overshoot them)"),
+    ("Formula", "An expression in x, e.g. 0.5 + 0.3*sin(2*x)"),
+    ("Constant", "One value everywhere"),
+    ("PCHIP spline", "Shape-preserving spline: monotone between monotone knots, no overshoot"),
+    ("Akima spline", "Akima spline: little overshoot; a knot moves the curve only nearby"),
+)
+SPLINE_KIND = {"cubic": 0, "pchip": 3, "akima": 4}
+
 KNOT_RADIUS = 5.0
 HIT_RADIUS = 9.0
+DRAG_START = 2  # pixels (Manhattan) a press must move before it is a drag, not a click
+ZOOM_STEP = 0.85  # view span factor per wheel notch
+
+GRAPH_HELP = (
+    "Drag a knot to move it; hold Shift to move it only along the axis it mostly moves "
+    "along. Double-click to add a knot, Delete removes the selected one, arrow keys nudge "
+    "it (Shift: 10 times more). Mouse wheel zooms, dragging the empty plot pans; "
+    "right-click > Reset view fits the curve again."
+)
 
 
 def nice_ticks(lo: float, hi: float, count: int = 6) -> np.ndarray:
-    """Round tick positions covering [lo, hi] with about ``count`` steps."""
+    """Round tick positions inside [lo, hi] with about ``count`` steps."""
+    return _ticks(lo, hi, count)[0]
+
+
+def _ticks(lo: float, hi: float, count: int) -> tuple[np.ndarray, float]:
     span = max(hi - lo, 1e-12)
     raw = span / count
     mag = 10 ** math.floor(math.log10(raw))
     step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=10 * mag)
-    return np.arange(math.ceil(lo / step) * step, hi + 0.5 * step, step)
+    t = np.arange(math.ceil(lo / step - 1e-9) * step, hi + 1e-9 * step, step)
+    return t[(t >= lo - 1e-9 * step) & (t <= hi + 1e-9 * step)], step
+
+
+def _tick_text(t: float, step: float) -> str:
+    """A tick label with as many decimals as the step needs (0.25 steps: two)."""
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    if abs(round(step * 10**decimals) - step * 10**decimals) > 1e-6:
+        decimals += 1  # 2.5, 0.25, ...
+    text = f"{t:.{decimals}f}"
+    return "0" if float(text) == 0 else text
 
 
 class CurveGraph(QWidget):
-    """The plot: axes, grid, the curve, the samples the net uses, and knots."""
+    """The plot: axes, grid, the curve, the samples the net uses, and knots.
+
+    The view (x and y ranges) fits the curve after each edit, and only then: during a
+    drag it stays still, so the knot stays under the cursor. Once the user zooms (wheel)
+    or pans (drag of the empty plot), the view is theirs until "Reset view"."""
 
     dragStarted = Signal()
     curveChanging = Signal(object)
@@ -67,69 +106,153 @@ class CurveGraph(QWidget):
         self.r = 1.0
         self.samples = np.empty(0)
         self.selected: int | None = None
-        self._drag: int | None = None
+        self._drag: int | None = None  # the knot pressed
+        self._dragging = False  # the press has moved: a drag, not a click
+        self._press = QPointF()
+        self._origin = (0.0, 0.0)  # the pressed knot's data coordinates at the press
+        self._pan: tuple[QPointF, tuple, tuple] | None = None
+        self._xrange = (0.0, 1.0)
         self._yrange = (-1.0, 1.0)
+        self.auto_view = True  # fit the view to the curve after edits
+        self._layout_key = None
+        self._left = 0.0  # left margin (the y labels' width)
         self.setFocusPolicy(Qt.StrongFocus)
         self.setMinimumSize(260, 150)
         self.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
         self.setMouseTracking(True)
+        self.setToolTip(GRAPH_HELP)
 
     # --- data ---------------------------------------------------------------------
+    @property
+    def yrange(self) -> tuple[float, float]:
+        return self._yrange
+
+    @property
+    def xrange(self) -> tuple[float, float]:
+        return self._xrange
+
     def set_curve(self, curve: Curve, r: float, samples: np.ndarray) -> None:
+        # a new domain or another kind of curve (a preset, an opened file) is a new view
+        new_r = r != self.r or curve.kind != self.curve.kind
         self.curve, self.r, self.samples = curve, r, samples
         if not isinstance(curve, Spline) or (self.selected or 0) >= len(curve.x):
             self.selected = None
-        if self._drag is None:
-            self._fit_y()
+        if self._drag is None and (self.auto_view or new_r):
+            self._fit(force=new_r)
         self.update()
 
-    def _fit_y(self) -> None:
+    def _content(self) -> tuple[float, float]:
         x = np.linspace(0, self.r, 200)
         y = self.curve(x)
         if isinstance(self.curve, Spline):
             y = np.concatenate([y, self.curve.y])
         y = y[np.isfinite(y)]
-        lo, hi = (float(y.min()), float(y.max())) if y.size else (-1.0, 1.0)
+        return (float(y.min()), float(y.max())) if y.size else (-1.0, 1.0)
+
+    def _fit(self, force: bool = False) -> None:
+        """Fit the view to the curve on [0, r]; keep the y-range if the curve still lies
+        well inside it and fills much of it (a small edit does not rescale the plot)."""
+        self._xrange = (0.0, self.r)
+        self._left = 0.0
+        lo, hi = self._content()
         pad = max(0.15 * (hi - lo), 0.25)
-        self._yrange = (lo - pad, hi + pad)
+        want = (lo - pad, hi + pad)
+        old_lo, old_hi = self._yrange
+        inside = old_lo <= lo - 0.02 * (old_hi - old_lo) and hi + 0.02 * (old_hi - old_lo) <= old_hi
+        fills = (want[1] - want[0]) >= 0.6 * (old_hi - old_lo)
+        if force or not (inside and fills):
+            self._yrange = want
+
+    def reset_view(self) -> None:
+        """Fit the view to the curve again and follow edits (context menu)."""
+        self.auto_view = True
+        self._fit(force=True)
+        self.update()
 
     # --- geometry -----------------------------------------------------------------
+    def _small_font(self) -> QFont:
+        small = QFont(self.font())
+        small.setPointSizeF(max(7.0, small.pointSizeF() * 0.85))
+        return small
+
+    def _layout(self) -> tuple[QRectF, list[tuple[QRectF, str, float]], list]:
+        """The plot rectangle and the tick labels: (rect, text, value) for x and y.
+
+        Margins are measured from the labels' text, so no label is clipped: the top tick
+        label fits above the plot, the widest y label to its left, the last x label
+        inside the right edge."""
+        key = (self.width(), self.height(), self._xrange, self._yrange, self.font().key())
+        if key == self._layout_key:
+            return self._layout_cache
+        fm = QFontMetricsF(self._small_font())
+        h = fm.height()
+        (x0, x1), (y0, y1) = self._xrange, self._yrange
+        yt, ystep = _ticks(y0, y1, 5)
+        xt, xstep = _ticks(x0, x1, 6)
+        ytext = [_tick_text(t, ystep) for t in yt]
+        xtext = [_tick_text(t, xstep) for t in xt]
+        left = max([fm.horizontalAdvance(t) for t in ytext] + [20.0]) + 8
+        # the margin only grows while the user zooms and pans (the plot does not jitter
+        # under the cursor as labels get wider and narrower); a fit starts it afresh
+        left = self._left = max(left, self._left)
+        right = max([fm.horizontalAdvance(t) for t in xtext[-1:]] + [0.0]) / 2 + 4
+        top, bottom = h / 2 + 3, h + 8
+        R = QRectF(left, top, max(10.0, self.width() - left - right), 0)
+        R.setHeight(max(10.0, self.height() - top - bottom))
+        ylabels, xlabels = [], []
+        for t, text in zip(yt, ytext):
+            py = R.bottom() - (t - y0) / (y1 - y0) * R.height()
+            w = fm.horizontalAdvance(text)
+            ylabels.append((QRectF(R.left() - 5 - w, py - h / 2, w, h), text, float(t)))
+        for t, text in zip(xt, xtext):
+            px = R.left() + (t - x0) / (x1 - x0) * R.width()
+            w = fm.horizontalAdvance(text)
+            px = min(max(px - w / 2, 0.0), self.width() - w)
+            xlabels.append((QRectF(px, R.bottom() + 3, w, h), text, float(t)))
+        self._layout_key, self._layout_cache = key, (R, xlabels, ylabels)
+        return self._layout_cache
+
     def _plot_rect(self) -> QRectF:
-        return QRectF(46, 10, max(10, self.width() - 58), max(10, self.height() - 36))
+        return self._layout()[0]
+
+    def tick_labels(self) -> list[tuple[QRectF, str]]:
+        """Where each tick label is drawn (x labels, then y labels), and its text."""
+        _, xl, yl = self._layout()
+        return [(rect, text) for rect, text, _ in xl + yl]
 
     def to_px(self, x: float, y: float) -> QPointF:
-        R = self._plot_rect()
-        lo, hi = self._yrange
-        return QPointF(
-            R.left() + x / self.r * R.width(), R.bottom() - (y - lo) / (hi - lo) * R.height()
-        )
+        px, py = self._px(x, y)
+        return QPointF(float(px), float(py))
 
     def _px(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised to_px: pixel coordinates of arrays of data points."""
         R = self._plot_rect()
-        lo, hi = self._yrange
-        px = R.left() + np.asarray(x) / self.r * R.width()
-        py = R.bottom() - (np.asarray(y) - lo) / (hi - lo) * R.height()
-        return px, np.clip(py, -1e4, 1e4)
+        (x0, x1), (y0, y1) = self._xrange, self._yrange
+        px = R.left() + (np.asarray(x) - x0) / (x1 - x0) * R.width()
+        py = R.bottom() - (np.asarray(y) - y0) / (y1 - y0) * R.height()
+        return np.clip(px, -1e4, 1e4), np.clip(py, -1e4, 1e4)
+
+    def _per_px(self) -> tuple[float, float]:
+        """Data units per pixel along x and y."""
+        R = self._plot_rect()
+        (x0, x1), (y0, y1) = self._xrange, self._yrange
+        return (x1 - x0) / R.width(), (y1 - y0) / R.height()
 
     def to_data(self, p: QPointF) -> tuple[float, float]:
         R = self._plot_rect()
-        lo, hi = self._yrange
+        (x0, x1), (y0, y1) = self._xrange, self._yrange
         return (
-            (p.x() - R.left()) / R.width() * self.r,
-            lo + (R.bottom() - p.y()) / R.height() * (hi - lo),
+            x0 + (p.x() - R.left()) / R.width() * (x1 - x0),
+            y0 + (R.bottom() - p.y()) / R.height() * (y1 - y0),
         )
 
     def knot_at(self, p: QPointF) -> int | None:
         if not isinstance(self.curve, Spline):
             return None
-        best, best_d = None, HIT_RADIUS
-        for k, (x, y) in enumerate(zip(self.curve.x, self.curve.y)):
-            q = self.to_px(x, y)
-            d = math.hypot(q.x() - p.x(), q.y() - p.y())
-            if d <= best_d:
-                best, best_d = k, d
-        return best
+        px, py = self._px(self.curve.x, self.curve.y)
+        d = np.hypot(px - p.x(), py - p.y())
+        k = int(np.argmin(d))
+        return k if d[k] <= HIT_RADIUS else None
 
     def knot_pos(self, k: int) -> QPointF:
         return self.to_px(self.curve.x[k], self.curve.y[k])
@@ -138,28 +261,24 @@ class CurveGraph(QWidget):
     def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
         p = QPainter(self)
         p.setRenderHint(QPainter.Antialiasing)
-        R = self._plot_rect()
+        R, xlabels, ylabels = self._layout()
         p.fillRect(self.rect(), self.palette().window())
         p.fillRect(R, QColor("#ffffff"))
-        small = QFont(self.font())
-        small.setPointSizeF(max(7.0, small.pointSizeF() * 0.85))
-        p.setFont(small)
-        lo, hi = self._yrange
+        p.setFont(self._small_font())
         grid = QPen(QColor("#e3e3e3"))
-        for t in nice_ticks(0, self.r):
-            q = self.to_px(t, lo)
+        for rect, text, t in xlabels:
+            q = self.to_px(t, 0.0)
             p.setPen(grid)
             p.drawLine(QPointF(q.x(), R.top()), QPointF(q.x(), R.bottom()))
             p.setPen(QColor("#555555"))
-            p.drawText(QRectF(q.x() - 20, R.bottom() + 2, 40, 14), Qt.AlignCenter, f"{t:g}")
-        for t in nice_ticks(lo, hi, 5):
-            q = self.to_px(0, t)
+            p.drawText(rect, Qt.AlignCenter, text)
+        for rect, text, t in ylabels:
+            q = self.to_px(0.0, t)
             p.setPen(grid)
             p.drawLine(QPointF(R.left(), q.y()), QPointF(R.right(), q.y()))
             p.setPen(QColor("#555555"))
-            p.drawText(
-                QRectF(0, q.y() - 7, R.left() - 4, 14), Qt.AlignRight | Qt.AlignVCenter, f"{t:.3g}"
-            )
+            p.drawText(rect, Qt.AlignRight | Qt.AlignVCenter, text)
+        lo, hi = self._yrange
         if lo < 0 < hi:
             p.setPen(QPen(QColor("#9a9a9a"), 1))
             q = self.to_px(0, 0)
@@ -168,12 +287,14 @@ class CurveGraph(QWidget):
         p.drawRect(R)
         p.drawText(QRectF(R.left() + 6, R.top() + 2, 120, 16), Qt.AlignLeft, self.label)
         p.setClipRect(R)
-        x = np.linspace(0, self.r, max(200, int(R.width())))
-        px, py = self._px(x, self.curve(x))
-        path = QPainterPath()
-        path.addPolygon(QPolygonF([QPointF(a, b) for a, b in zip(px, py) if np.isfinite(b)]))
-        p.setPen(QPen(QColor("#1d3557"), 1.6))
-        p.drawPath(path)
+        x0, x1 = max(self._xrange[0], 0.0), min(self._xrange[1], self.r)
+        if x1 > x0:
+            x = np.linspace(x0, x1, max(200, int(R.width())))
+            px, py = self._px(x, self.curve(x))
+            path = QPainterPath()
+            path.addPolygon(QPolygonF([QPointF(a, b) for a, b in zip(px, py) if np.isfinite(b)]))
+            p.setPen(QPen(QColor("#1d3557"), 1.6))
+            p.drawPath(path)
         if self.samples.size:
             p.setPen(Qt.NoPen)
             # the samples the net uses at the current eps, drawn over the curve
@@ -208,18 +329,53 @@ class CurveGraph(QWidget):
         self.setFocus()
         k = self.knot_at(e.position())
         self.selected = k
-        if e.button() == Qt.LeftButton and k is not None:
-            self._drag = k
-            self.dragStarted.emit()
+        if e.button() == Qt.LeftButton:
+            self._press = QPointF(e.position())
+            self._dragging = False
+            if k is not None:
+                # the drag starts once the press moves (a click is no edit)
+                self._drag = k
+                self._origin = (self.curve.x[k], self.curve.y[k])
+            else:
+                self._pan = (QPointF(e.position()), self._xrange, self._yrange)
         self.update()
 
     def mouseMoveEvent(self, e) -> None:  # noqa: N802
+        pos = e.position()
+        if self._pan is not None and e.buttons() & Qt.LeftButton:
+            start, (x0, x1), (y0, y1) = self._pan
+            d = pos - start
+            if self._dragging or d.manhattanLength() >= DRAG_START:
+                self._dragging = True
+                self.auto_view = False
+                sx, sy = (
+                    (x1 - x0) / self._plot_rect().width(),
+                    (y1 - y0) / self._plot_rect().height(),
+                )
+                self._xrange = (x0 - d.x() * sx, x1 - d.x() * sx)
+                self._yrange = (y0 + d.y() * sy, y1 + d.y() * sy)
+                self.update()
+            return
         if self._drag is None:
             self.setCursor(
-                Qt.PointingHandCursor if self.knot_at(e.position()) is not None else Qt.ArrowCursor
+                Qt.PointingHandCursor if self.knot_at(pos) is not None else Qt.ArrowCursor
             )
             return
-        x, y = self.to_data(e.position())
+        d = pos - self._press
+        if not self._dragging:
+            if d.manhattanLength() < DRAG_START:
+                return
+            self._dragging = True
+            self.dragStarted.emit()
+        dx, dy = d.x(), d.y()
+        if e.modifiers() & Qt.ShiftModifier:  # lock to the axis it mostly moved along
+            dx, dy = (dx, 0.0) if abs(dx) > abs(dy) else (0.0, dy)
+        # the knot keeps its offset to the cursor: it moves by the cursor's motion, and
+        # a coordinate the cursor did not move along stays exactly what it was
+        ux, uy = self._per_px()
+        x0, y0 = self._origin
+        x = x0 + dx * ux if dx else x0
+        y = y0 - dy * uy if dy else y0
         new = self._moved(self._drag, x, y)
         if new != self.curve:
             self.curve = new
@@ -227,11 +383,36 @@ class CurveGraph(QWidget):
             self.curveChanging.emit(new)
 
     def mouseReleaseEvent(self, e) -> None:  # noqa: N802
-        if self._drag is not None and e.button() == Qt.LeftButton:
-            self._drag = None
-            self._fit_y()
-            self.curveEdited.emit(self.curve, "Move knot")
+        if e.button() != Qt.LeftButton:
+            return
+        self._pan = None
+        if self._drag is not None:
+            dragged, self._drag, self._dragging = self._dragging, None, False
+            if dragged:
+                if self.auto_view:
+                    self._fit()
+                self.curveEdited.emit(self.curve, "Move knot")
             self.update()
+        self._dragging = False
+
+    def wheelEvent(self, e) -> None:  # noqa: N802
+        notches = e.angleDelta().y() / 120.0
+        if not notches or self._drag is not None:
+            return
+        f = ZOOM_STEP**notches
+        cx, cy = self.to_data(e.position())
+        (x0, x1), (y0, y1) = self._xrange, self._yrange
+        if (x1 - x0) * f < 1e-6 * max(self.r, 1.0) or (x1 - x0) * f > 1e3 * max(self.r, 1.0):
+            return
+        self._xrange = (cx + (x0 - cx) * f, cx + (x1 - cx) * f)
+        self._yrange = (cy + (y0 - cy) * f, cy + (y1 - cy) * f)
+        for _ in range(2):  # the new labels may move the plot: keep (cx, cy) under the cursor
+            ex, ey = self.to_data(e.position())
+            (x0, x1), (y0, y1) = self._xrange, self._yrange
+            self._xrange, self._yrange = (x0 + cx - ex, x1 + cx - ex), (y0 + cy - ey, y1 + cy - ey)
+        self.auto_view = False
+        self.update()
+        e.accept()
 
     def mouseDoubleClickEvent(self, e) -> None:  # noqa: N802
         if not isinstance(self.curve, Spline) or self.knot_at(e.position()) is not None:
@@ -241,7 +422,7 @@ class CurveGraph(QWidget):
         if not 0 <= x <= self.r or np.any(np.isclose(s.x, x, atol=1e-3 * self.r)):
             return
         k = int(np.searchsorted(s.x, x))
-        new = Spline(s.x[:k] + (float(x),) + s.x[k:], s.y[:k] + (float(y),) + s.y[k:])
+        new = s.with_knots(s.x[:k] + (float(x),) + s.x[k:], s.y[:k] + (float(y),) + s.y[k:])
         self.selected = k
         self.curveEdited.emit(new, "Add knot")
 
@@ -251,19 +432,21 @@ class CurveGraph(QWidget):
             k = self.selected
             self.selected = None
             self.curveEdited.emit(
-                Spline(s.x[:k] + s.x[k + 1 :], s.y[:k] + s.y[k + 1 :]), "Delete knot"
+                s.with_knots(s.x[:k] + s.x[k + 1 :], s.y[:k] + s.y[k + 1 :]), "Delete knot"
             )
 
     def contextMenuEvent(self, e) -> None:  # noqa: N802
         k = self.knot_at(QPointF(e.pos()))
-        if k is None:
-            return
-        self.selected = k
         menu = QMenu(self)
-        act = QAction("Delete knot", menu)
-        act.setEnabled(len(self.curve.x) > 2)
-        act.triggered.connect(self.delete_selected)
-        menu.addAction(act)
+        if k is not None:
+            self.selected = k
+            act = QAction("Delete knot", menu)
+            act.setEnabled(len(self.curve.x) > 2)
+            act.triggered.connect(self.delete_selected)
+            menu.addAction(act)
+        reset = QAction("Reset view", menu)
+        reset.triggered.connect(self.reset_view)
+        menu.addAction(reset)
         menu.exec(e.globalPos())
 
     def keyPressEvent(self, e) -> None:  # noqa: N802
@@ -322,7 +505,9 @@ class CurveEditor(QWidget):
         self.name, self.var = name, var
         self.graph = CurveGraph(f"{name}({var})")
         self.kind = QComboBox()
-        self.kind.addItems(["Spline", "Formula", "Constant"])
+        for k, (text, tip) in enumerate(KINDS):
+            self.kind.addItem(text)
+            self.kind.setItemData(k, tip, Qt.ToolTipRole)
         self.formula = FormulaField()
         self.formula.setPlaceholderText("expression in x, e.g. 0.5 + 0.3*sin(2*x)")
         self.table = QTableWidget(0, 2)
@@ -365,9 +550,11 @@ class CurveEditor(QWidget):
             self._curve = curve
             self.graph.set_curve(curve, r, samples)
             kind = {"spline": 0, "formula": 1, "constant": 2}.get(curve.kind, 1)
+            if isinstance(curve, Spline):
+                kind = SPLINE_KIND[curve.method]
             self.kind.setCurrentIndex(kind)
-            self.formula.setEnabled(kind != 0)
-            self.formula.setText(self._formula_text(curve))
+            self.formula.setEnabled(curve.kind != "spline")
+            self._show_formula(self._formula_text(curve))
             self._fill_table(curve)
         finally:
             self._updating = False
@@ -377,7 +564,7 @@ class CurveEditor(QWidget):
         self.table.setRowCount(len(knots))
         for k, (x, y) in enumerate(knots):
             for c, v in enumerate((x, y)):
-                self.table.setItem(k, c, QTableWidgetItem(f"{v:.6g}"))
+                self.table.setItem(k, c, QTableWidgetItem(format_number(v)))
         self.table.setVisible(bool(knots))
 
     def _on_graph_changing(self, curve: Curve) -> None:
@@ -387,16 +574,26 @@ class CurveEditor(QWidget):
         self._updating = False
         self.curveChanging.emit(curve)
 
+    def _show_formula(self, text: str) -> None:
+        """Show a formula from its start (a long one is read from the left)."""
+        self.formula.setText(text)
+        self.formula.setCursorPosition(0)
+
     def _on_kind_chosen(self, index: int) -> None:
         r = self.graph.r
-        if index == 0 and not isinstance(self._curve, Spline):
+        method = {v: k for k, v in SPLINE_KIND.items()}.get(index)
+        if method is not None and isinstance(self._curve, Spline):
+            if self._curve.method != method:
+                new = Spline(self._curve.x, self._curve.y, method)
+                self.curveEdited.emit(new, KINDS[index][0])
+        elif method is not None:
             x = np.linspace(0, r, 9)
             y = self._curve(x)
             self.curveEdited.emit(
-                Spline(tuple(np.round(x, 6)), tuple(np.round(y, 6))), "Knots from curve"
+                Spline(tuple(np.round(x, 6)), tuple(np.round(y, 6)), method), "Knots from curve"
             )
         elif index == 1 and not isinstance(self._curve, Formula):
-            text = f"{self._curve(np.array([0.0]))[0]:g}"
+            text = format_number(self._curve(np.array([0.0]))[0], 12)
             self.curveEdited.emit(Formula(text), "Formula")
         elif index == 2 and not isinstance(self._curve, Constant):
             self.curveEdited.emit(Constant(float(self._curve(np.array([0.0]))[0])), "Constant")
@@ -406,7 +603,7 @@ class CurveEditor(QWidget):
         if isinstance(curve, Formula):
             return curve.expression
         if isinstance(curve, Constant):
-            return f"{curve.value:g}"
+            return format_number(curve.value, 12)
         return ""
 
     def _parse(self, text: str) -> Curve:
@@ -452,7 +649,7 @@ class CurveEditor(QWidget):
     def _revert_formula(self) -> None:
         self._updating = True
         try:
-            self.formula.setText(self._formula_text(self._curve))
+            self._show_formula(self._formula_text(self._curve))
         finally:
             self._updating = False
         clear_invalid(self.formula)
@@ -492,7 +689,7 @@ class CurveEditor(QWidget):
                     return  # otherwise set_curve has refilled the table, unmarked
         self._updating = True
         try:
-            item.setText(f"{(before.x[k], before.y[k])[c]:.6g}")  # the last good value
+            item.setText(format_number((before.x[k], before.y[k])[c]))  # the last good value
         finally:
             self._updating = False
         mark_invalid(item, reason)
