@@ -30,6 +30,7 @@ from PySide6.QtWidgets import (
 
 from ..core.curves import Constant
 from ..core.session import COLOR_MODES, Session
+from ..core.text import format_number
 from .feedback import clear_invalid, mark_invalid, submit
 
 __all__ = ["BacklundPanel", "ControlsPanel", "LogSlider", "k_of"]
@@ -370,7 +371,7 @@ class BacklundPanel(QGroupBox):
                 return  # otherwise show() has rebuilt the rows, unmarked
         self._updating = True
         try:
-            item.setText(f"{self._chain[k][c]:.6g}")  # the last good value
+            item.setText(format_number(self._chain[k][c]))  # the last good value
         finally:
             self._updating = False
         mark_invalid(item, reason)
@@ -382,8 +383,8 @@ class BacklundPanel(QGroupBox):
             self._chain = chain
             self.table.setRowCount(len(chain))
             for k, (alpha, theta0) in enumerate(chain):
-                self.table.setItem(k, 0, QTableWidgetItem(f"{alpha:.6g}"))
-                self.table.setItem(k, 1, QTableWidgetItem(f"{theta0:.6g}"))
+                self.table.setItem(k, 0, QTableWidgetItem(format_number(alpha)))
+                self.table.setItem(k, 1, QTableWidgetItem(format_number(theta0)))
             self.stage.blockSignals(True)
             self.stage.setMaximum(len(chain))
             self.stage.setValue(stage)

@@ -216,3 +216,13 @@ def test_the_formula_field_shows_the_start_and_the_table_reads_cleanly(editor):
     )
     cells = [editor.table.item(k, c).text() for k in range(3) for c in range(2)]
     assert cells == ["0", "0.333333", "0.3", "0", "4", "4.55556"]
+
+
+def test_the_baecklund_table_uses_the_same_number_format(qtbot):
+    from kviewer.app.panels import BacklundPanel
+
+    panel = BacklundPanel()
+    qtbot.addWidget(panel)
+    panel.show_chain(((1.0, 2 * np.arctan(np.exp(-4.0))), (0.1 + 0.2, -0.0)), 1)
+    cells = [panel.table.item(k, c).text() for k in range(2) for c in range(2)]
+    assert cells == ["1", "0.0366272", "0.3", "0"]
