@@ -137,7 +137,12 @@ class CurveGraph(QWidget):
         self.curve, self.r, self.samples = curve, r, samples
         if not isinstance(curve, Spline) or (self.selected or 0) >= len(curve.x):
             self.selected = None
+        if self._drag is None and not self.auto_view and not new_r:
+            lo, hi = self._content()
+            if hi < self._yrange[0] or lo > self._yrange[1]:  # a zoomed view shows nothing
+                self.auto_view = True
         if self._drag is None and (self.auto_view or new_r):
+            self.auto_view = True
             self._fit(force=new_r)
         self.update()
 

@@ -226,3 +226,20 @@ def test_the_baecklund_table_uses_the_same_number_format(qtbot):
     panel.show_chain(((1.0, 2 * np.arctan(np.exp(-4.0))), (0.1 + 0.2, -0.0)), 1)
     cells = [panel.table.item(k, c).text() for k in range(2) for c in range(2)]
     assert cells == ["1", "0.0366272", "0.3", "0"]
+
+
+def test_a_zoomed_view_is_kept_over_edits_until_it_shows_nothing(editor):
+    g = editor.graph
+    c = g.to_px(2.0, 0.5)
+    e = QWheelEvent(
+        c, g.mapToGlobal(c), QPoint(), QPoint(0, 240), Qt.NoButton, Qt.NoModifier,
+        Qt.NoScrollPhase, False,
+    )  # fmt: skip
+    QApplication.sendEvent(g, e)
+    view = (g.xrange, g.yrange)
+    a0 = editor.curve
+    editor.set_curve(a0.with_knot(4, a0.x[4], a0.y[4] + 0.01), R, g.samples)
+    assert (g.xrange, g.yrange) == view and not g.auto_view
+    far = Spline(a0.x, tuple(y + 50 for y in a0.y))
+    editor.set_curve(far, R, g.samples)
+    assert g.auto_view and g.yrange[0] < min(far.y) and max(far.y) < g.yrange[1]
