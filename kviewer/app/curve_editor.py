@@ -54,6 +54,7 @@ SPLINE_KIND = {"cubic": 0, "pchip": 3, "akima": 4}
 
 KNOT_RADIUS = 5.0
 HIT_RADIUS = 9.0
+LABEL_GAP = KNOT_RADIUS + 4  # y labels clear of a knot drawn on the left edge
 DRAG_START = 2  # pixels (Manhattan) a press must move before it is a drag, not a click
 ZOOM_STEP = 0.85  # view span factor per wheel notch
 
@@ -196,7 +197,7 @@ class CurveGraph(QWidget):
         xt, xstep = _ticks(x0, x1, 6)
         ytext = [_tick_text(t, ystep) for t in yt]
         xtext = [_tick_text(t, xstep) for t in xt]
-        left = max([fm.horizontalAdvance(t) for t in ytext] + [20.0]) + 8
+        left = max([fm.horizontalAdvance(t) for t in ytext] + [20.0]) + LABEL_GAP + 3
         # the margin only grows while the user zooms and pans (the plot does not jitter
         # under the cursor as labels get wider and narrower); a fit starts it afresh
         left = self._left = max(left, self._left)
@@ -208,7 +209,7 @@ class CurveGraph(QWidget):
         for t, text in zip(yt, ytext):
             py = R.bottom() - (t - y0) / (y1 - y0) * R.height()
             w = fm.horizontalAdvance(text)
-            ylabels.append((QRectF(R.left() - 5 - w, py - h / 2, w, h), text, float(t)))
+            ylabels.append((QRectF(R.left() - LABEL_GAP - w, py - h / 2, w, h), text, float(t)))
         for t, text in zip(xt, xtext):
             px = R.left() + (t - x0) / (x1 - x0) * R.width()
             w = fm.horizontalAdvance(text)
@@ -310,6 +311,8 @@ class CurveGraph(QWidget):
                 if np.isfinite(b):
                     p.drawEllipse(QPointF(a, b), rad, rad)
         if isinstance(self.curve, Spline):
+            m = KNOT_RADIUS + 2  # knots at the ends of [0, r] are drawn whole
+            p.setClipRect(R.adjusted(-m, -m, m, m))
             for k, (xx, yy) in enumerate(zip(self.curve.x, self.curve.y)):
                 sel = k == self.selected
                 p.setPen(QPen(QColor("#1d3557"), 1.5))
