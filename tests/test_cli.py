@@ -34,8 +34,12 @@ def test_render_gives_a_picture_whose_3d_area_is_not_blank(tmp_path):
 
 
 def test_render_with_lambda_and_transparent_background(tmp_path):
+    # in a process of its own, as a user runs it: inside the pytest process, after a GUI
+    # test had put a window full screen, VTK's off-screen alpha came out opaque
     out = tmp_path / "t.png"
-    assert run("render --preset pseudosphere --lam 1.6 --transparent --size 200 160", out) == 0
+    cmd = "render --preset pseudosphere --lam 1.6 --transparent --size 200 160"
+    args = [sys.executable, "-m", "kviewer", *cmd.split(), "--out", str(out)]
+    assert subprocess.run(args, capture_output=True, timeout=120).returncode == 0
     img = iio.imread(out)
     assert img.shape[2] == 4 and img[0, 0, 3] == 0  # corner transparent
 

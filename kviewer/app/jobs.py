@@ -21,14 +21,29 @@ relay signals, which Qt queues to the Job (it lives on the GUI thread).
 
 from __future__ import annotations
 
+import contextlib
+import glob
+import os
 import re
 import sys
 import threading
 import traceback
+import uuid
 from collections.abc import Callable
 from typing import Any
 
-from PySide6.QtCore import QObject, QProcess, QRunnable, QThreadPool, QTimer, Signal, Slot
+from PySide6.QtCore import (
+    QObject,
+    QProcess,
+    QProcessEnvironment,
+    QRunnable,
+    QThreadPool,
+    QTimer,
+    Signal,
+    Slot,
+)
+
+from ..core.files import PART_PREFIX, PART_TAG_ENV
 
 __all__ = ["Cancelled", "Job", "JobContext", "start", "start_process"]
 
@@ -173,9 +188,13 @@ _PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
 
 
 class _ProcessJob(Job):
-    def __init__(self, argv: list[str], name: str) -> None:
+    def __init__(self, argv: list[str], name: str, folder: str | None) -> None:
         super().__init__(name)
+        self.folder, self.tag = folder, uuid.uuid4().hex
         self.proc = QProcess(self)
+        env = QProcessEnvironment.systemEnvironment()
+        env.insert(PART_TAG_ENV, self.tag)
+        self.proc.setProcessEnvironment(env)
         self.proc.setProcessChannelMode(QProcess.MergedChannels)
         self.proc.readyReadStandardOutput.connect(self._read)
         self.proc.finished.connect(self._exited)
@@ -208,8 +227,18 @@ class _ProcessJob(Job):
             elif (p := _PERCENT.search(line)) is not None:
                 self._on_progress(float(p.group(1)) / 100, line)
 
+    def _remove_partials(self) -> None:
+        """Remove the temporary files this process left in ``folder`` (it removes them
+        itself on SIGTERM, but not if it crashed or was killed)."""
+        if self.folder:
+            for p in glob.glob(os.path.join(self.folder, f"{PART_PREFIX}{self.tag}-*")):
+                with contextlib.suppress(OSError):
+                    os.unlink(p)
+
     def _exited(self, code: int, status) -> None:
         self._read()
+        if not (status == QProcess.NormalExit and code == 0):
+            self._remove_partials()
         if self._buffer.strip():
             self._last = self._buffer.strip()
         if self.cancel_requested:
@@ -224,6 +253,7 @@ class _ProcessJob(Job):
             self._on_end("failed", f"{self.name}: could not start {self.proc.program()}")
 
 
-def start_process(args: list[str], name: str = "process") -> Job:
-    """Run ``python -m kviewer <args>`` as a Job (see the module docstring)."""
-    return _ProcessJob([sys.executable, "-m", "kviewer", *args], name)
+def start_process(args: list[str], name: str = "process", folder: str | None = None) -> Job:
+    """Run ``python -m kviewer <args>`` as a Job (see the module docstring); ``folder``:
+    where it writes, cleaned of its temporary files if it ends any other way than well."""
+    return _ProcessJob([sys.executable, "-m", "kviewer", *args], name, folder)

@@ -601,7 +601,8 @@ class MainWindow(QMainWindow):
         args += ["--size", str(size[0]), str(size[1])]
         if settings.framing is not None:
             args += ["--framing", settings.framing]
-        job = jobs.start_process(args, name=f"movie {os.path.basename(path)}")
+        out_dir = os.path.dirname(os.path.abspath(path))
+        job = jobs.start_process(args, name=f"movie {os.path.basename(path)}", folder=out_dir)
         job.finished.connect(lambda: shutil.rmtree(folder, ignore_errors=True))
         self._track_export(job, "Writing movie", path)
         return job

@@ -38,6 +38,7 @@ __all__ = [
 ]
 
 PART_PREFIX = ".kviewer-"
+PART_TAG_ENV = "KVIEWER_PART_TAG"
 
 _live: set[str] = set()
 _lock = threading.Lock()
@@ -54,6 +55,14 @@ def live_partials() -> list[str]:
     """The temporary files being written right now."""
     with _lock:
         return sorted(_live)
+
+
+def part_prefix() -> str:
+    """The prefix of this process's temporary files: ``.kviewer-``, plus the tag in
+    KVIEWER_PART_TAG when a parent set one (the window does for the movies it runs in a
+    separate process, so that it can remove what a crashed or killed one left)."""
+    tag = os.environ.get(PART_TAG_ENV, "")
+    return f"{PART_PREFIX}{tag}-" if tag.isalnum() else PART_PREFIX
 
 
 def cleanup_partials() -> None:
@@ -175,7 +184,7 @@ def atomic_path(
     folder = os.path.dirname(os.path.abspath(path))
     ext = os.path.splitext(path)[1].lower()
     try:
-        fd, tmp = tempfile.mkstemp(prefix=PART_PREFIX, suffix=".part" + ext, dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=part_prefix(), suffix=".part" + ext, dir=folder)
     except OSError as exc:
         raise OSError(f"cannot write in {folder}: {_describe(exc)}") from None
     os.close(fd)

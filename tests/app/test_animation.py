@@ -4,7 +4,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from PySide6.QtCore import Qt, QTimer
-from PySide6.QtWidgets import QFileDialog, QPushButton
+from PySide6.QtWidgets import QPushButton
 
 from kviewer.core.net import solve_net
 from kviewer.core.session import Session
@@ -108,11 +108,9 @@ def test_pausing_the_chain_animation_shows_no_stale_smooth_surface(make_window, 
     assert not w.controller.running_jobs()
 
 
-def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, monkeypatch):
+def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, answers):
     out = tmp_path / "family.gif"
-    monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(out), ""))
-    window.animation.fps.setValue(5)
-    window.animation.seconds.setValue(1.0)
+    answers.queue("export-movie", {"path": str(out), "size": (240, 180), "fps": 5, "seconds": 1.0})
     window.model.apply("n", n=32)
     action = next(
         a
