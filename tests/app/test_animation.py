@@ -92,7 +92,9 @@ def test_pausing_the_chain_animation_shows_no_stale_smooth_surface(make_window, 
     w.animation.kind.setCurrentText("backlund")
     w.animation.seconds.setValue(2.0)
     w.animator.start()
-    qtbot.wait(3000)
+    qtbot.wait(1000)
+    # pause inside the chain (each tick moves the blend by 2 / (fps x seconds) = 0.05)
+    qtbot.waitUntil(lambda: 0.2 < w.net_frame.stage < 1.6, timeout=20000)
     w.animator.stop()
     # the smooth frame of exactly the paused blend comes, and the readout says its distance
     qtbot.waitUntil(w.is_current, timeout=60000)
