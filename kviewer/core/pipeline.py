@@ -114,8 +114,26 @@ def estimate_net(n: int, stages: int = 1) -> tuple[float, float]:
     return NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1)), (40 + 40 * stages) * v
 
 
+class _Keyed:
+    """n, lambda and stage of a frame, read from its key."""
+
+    key: FrameKey
+
+    @property
+    def n(self) -> int:
+        return self.key.n
+
+    @property
+    def lam(self) -> float:
+        return self.key.lam
+
+    @property
+    def stage(self) -> float:
+        return self.key.stage
+
+
 @dataclass
-class NetFrame:
+class NetFrame(_Keyed):
     """What a view shows of the discrete net.
 
     F : float (m + 1, m + 1, 3), the shown stage at the shown vertices (m = n unless the
@@ -135,25 +153,13 @@ class NetFrame:
     # every stage 0..R of the chain at the shown vertices, when asked for (``stages``)
     F_stages: tuple[np.ndarray, ...] | None = None
 
-    @property
-    def n(self) -> int:
-        return self.key.n
-
-    @property
-    def lam(self) -> float:
-        return self.key.lam
-
-    @property
-    def stage(self) -> float:
-        return self.key.stage
-
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
         """Whether ``other`` is a frame of the same key."""
         return other is not None and other.key == self.key
 
 
 @dataclass
-class SmoothFrame:
+class SmoothFrame(_Keyed):
     """The smooth surface of a frame key at the shown vertices of its net.
 
     distance : float (m + 1, m + 1), |F^eps - F| at the shown vertices, and
@@ -169,18 +175,6 @@ class SmoothFrame:
     max_distance: float | None = None
     preview: bool = False
     nbytes: int = field(default=0, repr=False)
-
-    @property
-    def n(self) -> int:
-        return self.key.n
-
-    @property
-    def lam(self) -> float:
-        return self.key.lam
-
-    @property
-    def stage(self) -> float:
-        return self.key.stage
 
 
 class Pipeline:
