@@ -20,6 +20,8 @@ import numbers
 import os
 from dataclasses import dataclass
 
+from .text import format_bytes, format_duration
+
 __all__ = [
     "MAX_FPS",
     "MAX_FRAMES",
@@ -70,14 +72,15 @@ class Estimate:
         return self.seconds > self.time_budget or self.memory > self.memory_budget
 
     def __str__(self) -> str:
-        return f"{self.what}: about {_duration(self.seconds)} and {_bytes(self.memory)} of memory"
+        time, memory = format_duration(self.seconds), format_bytes(self.memory)
+        return f"{self.what}: about {time} and {memory} of memory"
 
     def check(self, yes: bool = False) -> Estimate:
         """Raise OverBudget when over the budget and not confirmed; memory beyond the
         machine's physical memory is refused even when confirmed."""
         total = physical_memory()
         if total and self.memory > total:
-            raise ValueError(f"{self}, more than this machine's {_bytes(total)}: refused")
+            raise ValueError(f"{self}, more than this machine's {format_bytes(total)}: refused")
         if self.over and not yes:
             raise OverBudget(self)
         return self
@@ -89,8 +92,8 @@ class OverBudget(ValueError):
     def __init__(self, estimate: Estimate) -> None:
         self.estimate = estimate
         super().__init__(
-            f"{estimate} (budget {_duration(estimate.time_budget)}, "
-            f"{_bytes(estimate.memory_budget)}); run it anyway with --yes"
+            f"{estimate} (budget {format_duration(estimate.time_budget)}, "
+            f"{format_bytes(estimate.memory_budget)}); run it anyway with --yes"
         )
 
 
@@ -99,28 +102,6 @@ def physical_memory() -> int:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
         return 0
-
-
-def _duration(s: float) -> str:
-    if not math.isfinite(s):
-        return "for ever"
-    if s < 90:
-        return f"{s:.0f} s"
-    if s < 5400:
-        return f"{s / 60:.0f} min"
-    if s < 86400 * 3:
-        return f"{s / 3600:.1f} h"
-    if s < 86400 * 365 * 3:
-        return f"{s / 86400:.0f} days"
-    return f"{s / (86400 * 365):.2g} years"
-
-
-def _bytes(b: float) -> str:
-    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if b < 1024 or unit == "PiB":
-            return f"{b:.0f} {unit}" if unit == "bytes" else f"{b:.3g} {unit}"
-        b /= 1024
-    return f"{b:.3g} PiB"
 
 
 def _number(name: str, v, lo: float, hi: float) -> float:

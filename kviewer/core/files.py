@@ -25,6 +25,8 @@ import tempfile
 import threading
 from collections.abc import Callable, Iterator
 
+from .text import format_bytes
+
 __all__ = [
     "PART_PREFIX",
     "atomic_path",
@@ -147,18 +149,10 @@ def check_output(path: str | os.PathLike, need_bytes: int = 0) -> str:
         free = free_bytes(folder)
         if free < need_bytes:
             raise OSError(
-                f"cannot write {path}: it needs {_size(need_bytes)}, "
-                f"only {_size(free)} free in {folder}"
+                f"cannot write {path}: it needs {format_bytes(need_bytes)}, "
+                f"only {format_bytes(free)} free in {folder}"
             )
     return full
-
-
-def _size(b: float) -> str:
-    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB"):
-        if b < 1024 or unit == "TiB":
-            return f"{b:.0f} {unit}" if unit == "bytes" else f"{b:.1f} {unit}"
-        b /= 1024
-    return f"{b:.1f} TiB"
 
 
 def _fsync(path: str) -> None:

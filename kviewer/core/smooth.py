@@ -42,6 +42,7 @@ from .net import (
     check_integer,
     check_lam,
 )
+from .text import format_bytes
 
 __all__ = [
     "MAX_DEGREE",
@@ -400,25 +401,18 @@ class SmoothEstimate:
         limit = min(SMOOTH_MAX_BYTES, NET_MEMORY_FRACTION * _available_bytes())
         size = (
             f"{self.elements_x:.3g} x {self.elements_y:.3g} elements of size {self.h:.3g}, "
-            f"{self.nodes:.3g} nodes, about {_bytes(self.bytes)}"
+            f"{self.nodes:.3g} nodes, about {format_bytes(self.bytes)}"
         )
         if self.nodes > SMOOTH_MAX_NODES or self.bytes > limit:
             raise ValueError(
                 f"the smooth reference needs {size}; the limit is {SMOOTH_MAX_NODES:.3g} nodes "
-                f"and {_bytes(limit)} (the elements are small because of {self.cause})"
+                f"and {format_bytes(limit)} (the elements are small because of {self.cause})"
             )
         if self.picard > SMOOTH_MAX_PICARD:
             raise ValueError(
                 f"the smooth reference needs about {self.picard:.3g} node-iterations "
                 f"({size}); the limit is {SMOOTH_MAX_PICARD:.3g} (r is large)"
             )
-
-
-def _bytes(n: float) -> str:
-    for unit, size in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30)):
-        if n >= size:
-            return f"{n / size:.3g} {unit}"
-    return f"{n / 2**20:.3g} MiB"
 
 
 def estimate_smooth(

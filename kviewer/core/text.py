@@ -11,7 +11,39 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-__all__ = ["format_number", "formula_number", "linear", "signed", "times"]
+__all__ = [
+    "format_bytes",
+    "format_duration",
+    "format_number",
+    "formula_number",
+    "linear",
+    "signed",
+    "times",
+]
+
+
+def format_bytes(b: float) -> str:
+    """A size for a message: ``format_bytes(1.5 * 2**30) == "1.5 GiB"``."""
+    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if b < 1024 or unit == "PiB":
+            return f"{b:.0f} {unit}" if unit == "bytes" else f"{b:.3g} {unit}"
+        b /= 1024
+    return f"{b:.3g} PiB"  # pragma: no cover - the loop returns at PiB
+
+
+def format_duration(s: float) -> str:
+    """A time for a message: seconds, minutes, hours, days or years."""
+    if not math.isfinite(s):
+        return "for ever"
+    if s < 90:
+        return f"{s:.0f} s"
+    if s < 5400:
+        return f"{s / 60:.0f} min"
+    if s < 86400 * 3:
+        return f"{s / 3600:.1f} h"
+    if s < 86400 * 365 * 3:
+        return f"{s / 86400:.0f} days"
+    return f"{s / (86400 * 365):.2g} years"
 
 
 def format_number(v: float, digits: int = 6) -> str:
