@@ -385,6 +385,12 @@ def _solve_band(A_row, B_left, T_rows, eps, chain):
     return A, B, T
 
 
+def net_bytes_per_vertex(R: int) -> int:
+    """Bytes a solved net of a chain of R steps holds per vertex: A, B, T (16 B each) and
+    F for every stage (24 B), transients included."""
+    return 32 + 16 * R + 24 * (R + 1)
+
+
 def _prepare(a0, b0, r, n, backlund, sampling, bytes_per_vertex=None):
     """Every check before a solve, cheapest first, nothing allocated before the budget.
     ``bytes_per_vertex(R)`` sizes the arrays of a chain of R steps (None: streamed)."""
@@ -417,9 +423,8 @@ def solve_net(
         theta_k(0, 0) = theta0_k, applied to the surface of step k - 1.
     sampling : ``"midpoint"`` (default, second order) or ``"vertex"`` (Theorem Kapprox).
     """
-    # A, B, T (16 B each) and F for every stage (24 B) plus transients
     eps, chain, a_row, b_col = _prepare(
-        a0, b0, r, n, backlund, sampling, bytes_per_vertex=lambda R: 32 + 16 * R + 24 * (R + 1)
+        a0, b0, r, n, backlund, sampling, bytes_per_vertex=net_bytes_per_vertex
     )
     A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
     A, B, T = _solve_band(A_row, B_left, T_rows, eps, chain)

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .net import KNet, solve_net
+from .net import KNet, net_bytes_per_vertex, solve_net
 from .session import Session
 from .smooth import SmoothSolution, solve_smooth
 
@@ -111,7 +111,8 @@ def estimate_net(n: int, stages: int = 1) -> tuple[float, float]:
     """Rough (seconds, bytes) of a net frame with n cells a side and ``stages`` surfaces,
     for asking before a very large solve."""
     v = (n + 1) ** 2
-    return NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1)), (40 + 40 * stages) * v
+    seconds = NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1))
+    return seconds, (net_bytes_per_vertex(stages - 1) + 32) * v  # + F_full and phi
 
 
 class _Keyed:
