@@ -39,11 +39,7 @@ def check_finite(F: np.ndarray, what: str) -> None:
 def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
     """|F^eps - F| at the shown vertices when the smooth frame matches the net, else None
     (measured over the full net by ``Pipeline.smooth_frame(net=...)``)."""
-    if not net.matches(smooth):
-        return None
-    if smooth.distance is not None:
-        return smooth.distance
-    return np.linalg.norm(net.F - smooth.F, axis=-1)
+    return smooth.distance if net.matches(smooth) else None
 
 
 def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | None) -> None:
