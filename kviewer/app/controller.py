@@ -84,6 +84,7 @@ class FrameController(QObject):
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
+        self._shown = 0  # frameReady signals so far
         self._closed = False
         model.changed.connect(self._on_session_change)
 
@@ -163,7 +164,14 @@ class FrameController(QObject):
             self.override = {}  # an edit while paused: show the session again
         elif self.override.get("morph") is not None and new.chain != old.chain:
             self.override.pop("morph")  # a blend of another chain means nothing
+        shown = self._shown
         self.update()
+        if old.display != new.display and self.net_frame is not None and shown == self._shown:
+            self._ready()  # display options: show at once what is there (once)
+
+    def _ready(self) -> None:
+        self._shown += 1
+        self.frameReady.emit()
 
     def update(self) -> None:
         """Start what is missing for the wanted key (see the module docstring)."""
@@ -233,7 +241,7 @@ class FrameController(QObject):
 
     def _show_net(self, frame: NetFrame) -> None:
         self.net_frame = frame
-        self.frameReady.emit()
+        self._ready()
 
     def _smooth_arrived(self, frame: SmoothFrame) -> None:
         if self._closed:
@@ -244,7 +252,7 @@ class FrameController(QObject):
         elif self.net_frame is None or frame.key != self.net_frame.key:
             return
         self.smooth_frame = frame
-        self.frameReady.emit()
+        self._ready()
 
     def _failed(self, kind: str, key: FrameKey, message: str) -> None:
         if self._closed:
@@ -252,7 +260,7 @@ class FrameController(QObject):
         self.failures[kind] = (key, message)
         self.failed.emit(message)
         if kind == "smooth":
-            self.frameReady.emit()  # the readouts say why there is no smooth surface
+            self._ready()  # the readouts say why there is no smooth surface
 
     def _finished(self, kind: str) -> None:
         self._jobs[kind] = None
@@ -281,11 +289,6 @@ class FrameController(QObject):
         """Stop what is being computed."""
         for job in self.running_jobs():
             job.cancel()
-
-    def retry(self) -> None:
-        """Forget failures (something outside the session changed) and update."""
-        self.failures.clear()
-        self.update()
 
     def shutdown(self) -> None:
         """Cancel every job and stop starting new ones; returns at once (a job in a numba

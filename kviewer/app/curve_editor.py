@@ -506,7 +506,6 @@ class CurveEditor(QWidget):
     dragStarted = Signal()
     curveChanging = Signal(object)
     curveEdited = Signal(object, str)
-    error = Signal(str)
 
     def __init__(self, name: str, var: str, parent: QWidget | None = None) -> None:
         super().__init__(parent)

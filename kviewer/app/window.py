@@ -103,7 +103,6 @@ class MainWindow(QMainWindow):
             editor.dragStarted.connect(self.model.begin_drag)
             editor.curveChanging.connect(lambda c, k=name: self.model.preview(**{k: c}))
             editor.curveEdited.connect(lambda c, text, k=name: self._curve_edited(k, c, text))
-            editor.error.connect(self.show_error)
         self.controls.edited.connect(self._panel_edited)
         self.backlund.edited.connect(self._panel_edited)
         self.controls.resetCamera.connect(self._reset_camera)
@@ -330,8 +329,6 @@ class MainWindow(QMainWindow):
         self._refresh_widgets(new)
         if not self.model.dragging:
             self._drag_frames.clear()
-        if old.display != new.display and self.net_frame is not None:
-            self._show()  # display options: at once (the controller adds what is missing)
 
     # the frames shown are the controller's
     @property
@@ -341,14 +338,6 @@ class MainWindow(QMainWindow):
     @property
     def smooth_frame(self):
         return self.controller.smooth_frame
-
-    @property
-    def morph(self) -> float | None:
-        return self.controller.override.get("morph")
-
-    def set_morph(self, u: float | None) -> None:
-        """Show the blend of the chain's stages at u in [0, R] (None: the session's stage)."""
-        self.controller.set_override(morph=u)
 
     def is_current(self) -> bool:
         """The full net, and the smooth surface if needed, of what is wanted are shown."""
