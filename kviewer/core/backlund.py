@@ -53,16 +53,14 @@ def bianchi_fourth(net1: KNet, net2: KNet) -> KNet:
     with the same seed (net1: step (alpha1, theta1), net2: step (alpha2, theta2))."""
     if len(net1.chain) != 1 or len(net2.chain) != 1:
         raise ValueError("bianchi_fourth takes two nets with one Baecklund step each")
-    if net1.n != net2.n or net1.r != net2.r or not np.array_equal(net1.B, net2.B):
+    if net1.grid != net2.grid or not np.array_equal(net1.B, net2.B):
         raise ValueError("bianchi_fourth needs two transforms of the same seed net")
     (alpha1, th1), (alpha2, th2) = net1.chain[0], net2.chain[0]
     T1, T2 = net1.T[0], net2.T[0]
     T12 = permutability_phase(alpha1, T1, alpha2, T2) * T1.conj()
     th12, _ = bianchi_theta0(alpha1, th1, alpha2, th2)
     return KNet(
-        r=net1.r,
-        n=net1.n,
-        eps=net1.eps,
+        grid=net1.grid,
         A=net1.A,
         B=net1.B,
         T=np.stack([T1, T12]),

@@ -260,6 +260,8 @@ def check_grid(r, n, *, bytes_per_vertex: float = 0.0) -> Grid:
     for ax, lo, width, m in (("x", box.x0, box.width, nx), ("y", box.y0, box.height, ny)):
         eps = width / m
         if not eps < 2.0:
+            if box.is_quadrant and box.width == box.height and nx == ny:
+                raise ValueError(f"eps = r/n = {eps:g} must be below 2 (Hirota needs eps^2/4 < 1)")
             raise ValueError(
                 f"eps_{ax} = {eps:g} must be below 2 (Hirota needs eps_x eps_y / 4 < 1): "
                 f"use more cells along {ax}"

@@ -1,10 +1,27 @@
 """The discrete K-net: Hirota's equation, its Lax frame, Sym formula and Baecklund chains.
 
-Layout on the grid of (n + 1) x (n + 1) vertices (x, y) = (i eps, j eps), eps = r / n:
+The lattice (:class:`~kviewer.core.grid.Grid`) covers a box [x0, x1] x [y0, y1] around
+the origin with steps eps_x, eps_y; vertex (i, j) is the point ((i - i0) eps_x,
+(j - j0) eps_y), the origin is vertex (i0, j0) (on the old square [0, r]^2, i0 = j0 = 0).
 
-* ``a[i, j]`` lives on the horizontal edge (i, j) -> (i + 1, j): array (n, n + 1);
-* ``b[i, j]`` lives on the vertical edge (i, j) -> (i, j + 1): array (n + 1, n);
+* ``a[i, j]`` lives on the horizontal edge (i, j) -> (i + 1, j): array (nx, ny + 1);
+* ``b[i, j]`` lives on the vertical edge (i, j) -> (i, j + 1): array (nx + 1, ny);
 * ``theta[k, i, j]`` (Baecklund angle of step k) and ``phi[i, j]`` live on vertices.
+
+The Goursat data give a on the edges of the x-axis and b on the edges of the y-axis; the
+net is solved outward from the two axes into the four quadrants. Every elementary square
+satisfies the same equations (dABeqnHirota, with the coupling eps_x eps_y / 4); in a
+quadrant with x < 0 or y < 0 they are solved for the corner away from the origin. That
+solve is the forward one after a symmetry of sine-Gordon, exactly (a negation or
+conjugation of unit complex numbers): with B = exp(i b),
+
+* x < 0: the square mirrored in x, B -> -conj(B)   (phi(x, y) -> pi - phi(-x, y)),
+* y < 0: the square mirrored in y, B -> -B         (phi(x, y) -> pi + phi(x, -y)),
+* both:  B -> conj(B)                              (phi(x, y) -> -phi(-x, -y)),
+
+and the Baecklund recurrences dBTx, dBTy and the frame steps run backward by their exact
+inverses (``A -> conj(A), p -> -p``; ``s -> -s``; ``U^-1``, ``V^-1``), see
+:mod:`kviewer.core._kernels`.
 
 :func:`solve_net` solves the lambda-independent part (Hirota + Baecklund angles) once;
 :meth:`KNet.surfaces` then evaluates the frame (discrU, discrV, discFrame) with its exact
@@ -17,8 +34,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import numbers
-import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
@@ -26,6 +41,17 @@ import numpy as np
 
 from . import _kernels as K
 from .curves import Curve, CurveLike, _short, as_curve, check_curve, real_number
+from .grid import (
+    MAX_N,
+    NET_MEMORY_FRACTION,
+    Box,
+    Grid,
+    _available_bytes,
+    check_box,
+    check_grid,
+    check_integer,
+    check_memory,
+)
 
 __all__ = [
     "LAMBDA_RANGE",
@@ -41,22 +67,16 @@ __all__ = [
     "check_lam",
     "check_memory",
     "iter_surface_rows",
+    "net_bytes_per_vertex",
     "sample_goursat",
     "sample_points",
     "solve_net",
 ]
 
+_ = _available_bytes  # re-exported for the smooth solver's budget
+
 SAMPLINGS = ("vertex", "midpoint")
 BacklundChain = Sequence[tuple[float, float]]
-
-MAX_N = 2**16
-"""Most cells a side. A net of 65536^2 vertices takes about two minutes even streamed
-(:func:`iter_surface_rows`, some 25 ns a vertex); beyond it a request is a typo, and
-``n = 10**400`` must be refused before any float conversion overflows."""
-
-NET_MEMORY_FRACTION = 0.8
-"""A net held in memory may take at most this fraction of the memory free now: the arrays
-are allocated at once, and a request beyond it would swap or be killed."""
 
 MAX_CHAIN = 20
 """Most Baecklund steps. Each step costs as much as the seed net and moves the surface by
@@ -67,68 +87,6 @@ LAMBDA_RANGE = (1e-6, 1e6)
 """The spectral parameter lambda must lie in this range. F_lambda shrinks like lambda
 (or 1 / lambda): at 1e-6 the surface is 1e-6 across, and near 1e-154 the frame's
 entries overflow and the net turns NaN. (The family animation uses [1e-3, 1e3].)"""
-
-
-def _available_bytes() -> int:
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
-
-
-def check_memory(need: float, what: str, hint: str) -> None:
-    """ValueError if ``need`` bytes exceed :data:`NET_MEMORY_FRACTION` of the free memory."""
-    free = _available_bytes()
-    if need > NET_MEMORY_FRACTION * free:
-        raise ValueError(
-            f"{what} needs about {need / 2**30:.3g} GiB, more than the "
-            f"{NET_MEMORY_FRACTION * free / 2**30:.3g} GiB allowed "
-            f"({NET_MEMORY_FRACTION:.0%} of the {free / 2**30:.1f} GiB free); {hint}"
-        )
-
-
-def check_integer(value, what: str) -> int:
-    """``value`` as an int if it is an integer (an int, or a float with an integer value;
-    not a bool); ValueError otherwise."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{what} must be an integer, got {_short(value)}")
-    if isinstance(value, numbers.Integral):
-        return int(value)
-    v = float(value)
-    if not (math.isfinite(v) and v.is_integer()):
-        raise ValueError(f"{what} must be an integer, got {_short(value)}")
-    return int(v)
-
-
-def check_grid(r: float, n: int, *, bytes_per_vertex: float = 0.0) -> float:
-    """Validate the domain [0, r]^2 with n cells a side and return eps = r / n.
-
-    Raises ValueError for n < 1 or n > :data:`MAX_N`, r <= 0, eps >= 2 (Hirota's equation
-    needs eps^2/4 < 1), and for a grid whose arrays (``bytes_per_vertex`` each vertex)
-    exceed :data:`NET_MEMORY_FRACTION` of the free memory.
-    """
-    n = check_integer(n, "n")
-    if n < 1:
-        raise ValueError(f"n must be at least 1, got {n}")
-    if n > MAX_N:
-        raise ValueError(f"n = {_short(n)} is too large (at most {MAX_N})")
-    r = real_number(r, "r")
-    if not (math.isfinite(r) and r > 0):
-        raise ValueError(f"r must be positive and finite, got {r!r}")
-    eps = r / n
-    if eps >= 2.0:
-        raise ValueError(f"eps = r/n = {eps:g} must be below 2 (Hirota needs eps^2/4 < 1)")
-    if bytes_per_vertex * (n + 1) ** 2 > 2**26:  # below 64 MiB, not worth reading meminfo
-        check_memory(
-            bytes_per_vertex * (n + 1) ** 2,
-            f"a grid of {n + 1} x {n + 1} vertices",
-            "use a smaller n (the convergence study streams large grids)",
-        )
-    return eps
 
 
 def check_lam(lam: float) -> float:
@@ -142,17 +100,22 @@ def check_lam(lam: float) -> float:
     return lam
 
 
-def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[float, float]]:
+def check_backlund(
+    backlund: BacklundChain, eps: float | tuple[float, float] | None
+) -> list[tuple[float, float]]:
     """Validate a chain of Baecklund steps (alpha, theta0); return it as a list of floats.
 
     Any iterable is read once (a generator works), and at most :data:`MAX_CHAIN` steps.
-    The discrete steps dBTx, dBTy need eps alpha / 2 < 1 and eps / (2 alpha) < 1.
+    ``eps`` is one step or the pair (eps_x, eps_y): dBTx needs eps_x alpha / 2 < 1 and
+    dBTy needs eps_y / (2 alpha) < 1 (None: the steps are not checked against a lattice).
     """
     if isinstance(backlund, (str, bytes, dict)) or not isinstance(backlund, Iterable):
         raise ValueError("the Baecklund chain must be a sequence of pairs (alpha, theta0)")
     steps = list(itertools.islice(backlund, MAX_CHAIN + 1))
     if len(steps) > MAX_CHAIN:
         raise ValueError(f"a Baecklund chain may have at most {MAX_CHAIN} steps")
+    eps_x, eps_y = (eps, eps) if eps is None or np.isscalar(eps) else eps
+    x, y = ("", "") if eps_x == eps_y else ("_x", "_y")
     chain = []
     for k, step in enumerate(steps):
         if isinstance(step, (str, bytes, dict)) or not isinstance(step, Iterable):
@@ -166,62 +129,83 @@ def check_backlund(backlund: BacklundChain, eps: float | None) -> list[tuple[flo
             raise ValueError(f"Baecklund step {k + 1}: alpha and theta0 must be finite")
         if alpha <= 0:
             raise ValueError(f"Baecklund step {k + 1}: alpha = {alpha:g} must be positive")
-        if eps is not None:
-            if eps * alpha / 2 >= 1:
-                raise ValueError(
-                    f"Baecklund step {k + 1}: eps*alpha/2 = {eps * alpha / 2:.3g} must be "
-                    f"below 1 (alpha < {2 / eps:.3g} at eps = {eps:.3g})"
-                )
-            if eps / (2 * alpha) >= 1:
-                raise ValueError(
-                    f"Baecklund step {k + 1}: eps/(2 alpha) = {eps / (2 * alpha):.3g} must be "
-                    f"below 1 (alpha > {eps / 2:.3g} at eps = {eps:.3g})"
-                )
+        if eps_x is not None and eps_x * alpha / 2 >= 1:
+            raise ValueError(
+                f"Baecklund step {k + 1}: eps{x}*alpha/2 = {eps_x * alpha / 2:.3g} must be "
+                f"below 1 (alpha < {2 / eps_x:.3g} at eps{x} = {eps_x:.3g})"
+            )
+        if eps_y is not None and eps_y / (2 * alpha) >= 1:
+            raise ValueError(
+                f"Baecklund step {k + 1}: eps{y}/(2 alpha) = {eps_y / (2 * alpha):.3g} must "
+                f"be below 1 (alpha > {eps_y / 2:.3g} at eps{y} = {eps_y:.3g})"
+            )
         chain.append((alpha, theta0))
     return chain
 
 
-def check_goursat(a0: CurveLike, b0: CurveLike, r: float) -> tuple[Curve, Curve, float, float]:
-    """The Goursat data as curves, judged on all of [0, r] (:func:`check_curve`): the one
-    check that the net, the smooth reference, the session and the API go through.
+def check_goursat(a0: CurveLike, b0: CurveLike, r) -> tuple[Curve, Curve, float, float]:
+    """The Goursat data as curves, judged on all of the box's sides (:func:`check_curve`):
+    a0 on [x0, x1], b0 on [y0, y1]. The one check that the net, the smooth reference, the
+    session and the API go through; ``r`` is any domain form or a Box.
 
     Returns (a0, b0, max |a0|, max |b0|); ValueError names the curve and where it fails.
     """
+    box = r if isinstance(r, Box) else check_box(r)
     a0, b0 = as_curve(a0), as_curve(b0)
-    amax = check_curve(a0, 0.0, r, "a0")
-    bmax = check_curve(b0, 0.0, r, "b0")
+    amax = check_curve(a0, box.x0, box.x1, "a0")
+    bmax = check_curve(b0, box.y0, box.y1, "b0")
     return a0, b0, amax, bmax
 
 
-def sample_points(r: float, n: int, sampling: str = "midpoint") -> np.ndarray:
-    """Where the net samples a0 and b0: (i + 1/2) eps (midpoint) or i eps (vertex), i < n."""
+def _edge_points(count: int, k: int, eps: float, sampling: str) -> np.ndarray:
+    """Sample points of the ``count`` edges of one axis, the origin at vertex k."""
+    i = np.arange(count)
+    if sampling == "midpoint":
+        return (i - k + 0.5) * eps
+    return (i - k + (i < k)) * eps  # the end nearer the origin
+
+
+def sample_points(grid: Grid, sampling: str = "midpoint") -> tuple[np.ndarray, np.ndarray]:
+    """Where the net samples a0 (on the x-axis edges) and b0 (on the y-axis edges):
+    each edge's midpoint, or its end nearer the origin (``"vertex"``; on [0, r] the left
+    end, as in Theorem Kapprox). Returns (x (nx,), y (ny,))."""
     if sampling not in SAMPLINGS:
-        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
-    return (np.arange(n) + (0.5 if sampling == "midpoint" else 0.0)) * (r / n)
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {_short(sampling)}")
+    return (
+        _edge_points(grid.nx, grid.i0, grid.eps_x, sampling),
+        _edge_points(grid.ny, grid.j0, grid.eps_y, sampling),
+    )
 
 
 def sample_goursat(
-    a0: CurveLike, b0: CurveLike, r: float, n: int, sampling: str = "midpoint"
+    a0: CurveLike, b0: CurveLike, grid: Grid, sampling: str = "midpoint"
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Discrete Goursat data: a on the bottom edges and b on the left edges.
-
-    ``"vertex"`` takes a0(i eps), b0(j eps), the left/bottom vertex of each edge, as in
-    Theorem Kapprox; ``"midpoint"`` takes a0((i + 1/2) eps), b0((j + 1/2) eps).
-
-    Returns
-    -------
-    a_row, b_col : float arrays of shape (n,).
-    """
-    t = sample_points(r, n, sampling)
-    a_row = np.asarray(as_curve(a0)(t), dtype=float)
-    b_col = np.asarray(as_curve(b0)(t), dtype=float)
-    for name, v in (("a0", a_row), ("b0", b_col)):
-        if v.shape != (n,):
+    """Discrete Goursat data: a on the x-axis edges and b on the y-axis edges at the
+    points of :func:`sample_points`. Returns a_row (nx,), b_col (ny,)."""
+    tx, ty = sample_points(grid, sampling)
+    out = []
+    for name, c, t in (("a0", a0, tx), ("b0", b0, ty)):
+        v = np.asarray(as_curve(c)(t), dtype=float)
+        if v.shape != t.shape:
             raise ValueError(f"{name} must give one value per sample point")
         if not np.all(np.isfinite(v)):
-            bad = t[~np.isfinite(v)][0]
-            raise ValueError(f"{name} is not finite at {bad:g}")
-    return a_row, b_col
+            raise ValueError(f"{name} is not finite at {t[~np.isfinite(v)][0]:g}")
+        out.append(v)
+    return out[0], out[1]
+
+
+def _outward(start, steps: np.ndarray, k: int, axis: int) -> np.ndarray:
+    """Values v along ``axis`` with v[k] = start and v[l + 1] - v[l] = steps[l], summed
+    outward from k (so rounding grows away from the axis, not from a corner). ``start``
+    has the shape of ``steps`` without ``axis`` (or broadcasts to it)."""
+    steps = np.moveaxis(steps, axis, 0)
+    start = np.asarray(start)
+    v = np.empty((steps.shape[0] + 1,) + np.broadcast_shapes(start.shape, steps.shape[1:]))
+    v[k] = start
+    v[k + 1 :] = start + np.cumsum(steps[k:], axis=0)
+    if k:
+        v[k - 1 :: -1] = start - np.cumsum(steps[k - 1 :: -1], axis=0)
+    return np.moveaxis(v, 0, axis)
 
 
 def _stage_fields(A_row: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -235,17 +219,15 @@ class KNet:
 
     Attributes
     ----------
-    r, n, eps : domain [0, r]^2, cells a side, mesh size.
-    A : complex array (n, n + 1), exp(i eps a / 2) on horizontal edges (seed).
-    B : complex array (n + 1, n), exp(i b) on vertical edges (seed).
-    T : complex array (R, n + 1, n + 1), exp(i theta_k) on vertices, step k = 1..R.
+    grid : the lattice (box, nx, ny, the origin's vertex (i0, j0), eps_x, eps_y).
+    A : complex array (nx, ny + 1), exp(i eps_x a / 2) on horizontal edges (seed).
+    B : complex array (nx + 1, ny), exp(i b) on vertical edges (seed).
+    T : complex array (R, nx + 1, ny + 1), exp(i theta_k) on vertices, step k = 1..R.
     chain : the R steps (alpha, theta0).
-    a_row, b_col : the real Goursat samples of the seed, arrays (n,).
+    a_row, b_col : the real Goursat samples of the seed, arrays (nx,) and (ny,).
     """
 
-    r: float
-    n: int
-    eps: float
+    grid: Grid
     A: np.ndarray
     B: np.ndarray
     T: np.ndarray
@@ -253,6 +235,23 @@ class KNet:
     a_row: np.ndarray
     b_col: np.ndarray
     _phi: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def box(self) -> Box:
+        return self.grid.box
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Vertices along x and y, (nx + 1, ny + 1)."""
+        return self.grid.shape
+
+    @property
+    def eps_x(self) -> float:
+        return self.grid.eps_x
+
+    @property
+    def eps_y(self) -> float:
+        return self.grid.eps_y
 
     @property
     def stages(self) -> int:
@@ -265,124 +264,179 @@ class KNet:
             raise IndexError(f"stage {stage} out of range 0..{self.stages - 1}")
         return stage
 
+    def axis_frame(self, lam: float) -> np.ndarray:
+        """The frame along the x-axis row j0 (discrU from Psi(0, 0) = 1, both ways):
+        complex (nx + 1, 4), first column and lambda-derivative."""
+        return _axis_frame(self.A[:, self.grid.j0], self.grid, lam)
+
     def surfaces(self, lam: float = 1.0, stages: Sequence[int] | None = None) -> np.ndarray:
         """Immersions F_lambda of the requested stages (default: all).
 
         Returns
         -------
-        float array of shape (S, n + 1, n + 1, 3); F[s, i, j] is the point at (i eps, j eps)
-        of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
+        float array of shape (S, nx + 1, ny + 1, 3); F[s, i, j] is the point at vertex
+        (i, j) of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
         """
         lam = check_lam(lam)
         st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
         order = np.argsort(st, kind="stable")
-        F = np.empty((len(st), self.n + 1, self.n + 1, 3))
-        psi = np.empty((self.n + 1, 4), dtype=np.complex128)
-        K.frame_row0(self.A[:, 0], self.eps, lam, psi)
+        g = self.grid
+        F = np.empty((len(st),) + g.shape + (3,))
         alpha = np.array([s[0] for s in self.chain], dtype=float)
         st_sorted = np.asarray(st, dtype=np.int64)[order]
-        K.frame_band(psi, self.B, self.eps, lam, self.T, alpha, st_sorted, F)
+        psi = self.axis_frame(lam)
+        j0 = g.j0
+        if j0:  # downward first: the upward sweep may then advance psi itself
+            K.frame_band(
+                psi.copy(), self.B[:, j0 - 1 :: -1], -g.eps_y, lam, self.T[:, :, j0::-1],
+                alpha, st_sorted, F[:, :, j0::-1],
+            )  # fmt: skip
+        K.frame_band(
+            psi, self.B[:, j0:], g.eps_y, lam, self.T[:, :, j0:], alpha, st_sorted, F[:, :, j0:]
+        )
         if np.any(order != np.arange(len(st))):
             F[order] = F.copy()
         if not math.isfinite(float(np.sum(F))):  # one pass: NaN and inf survive a sum
             raise ValueError(
-                f"the discrete surface is not finite at lambda = {lam:g} (eps = {self.eps:g}"
+                f"the discrete surface is not finite at lambda = {lam:g} "
+                f"(eps = {g.eps_x:g}, {g.eps_y:g}"
                 + (f", alphas {', '.join(f'{a:g}' for a, _ in self.chain)}" if self.chain else "")
                 + "): try a lambda nearer 1"
             )
         return F
 
     def surface(self, lam: float = 1.0, stage: int = -1) -> np.ndarray:
-        """F_lambda of one stage (default: the last): float array (n + 1, n + 1, 3)."""
+        """F_lambda of one stage (default: the last): float array (nx + 1, ny + 1, 3)."""
         return self.surfaces(lam, [stage])[0]
 
     # --- real fields -------------------------------------------------------------------
     def a(self, stage: int = 0) -> np.ndarray:
-        """a = delta_x phi on horizontal edges of a stage: float array (n, n + 1)."""
+        """a = delta_x phi on horizontal edges of a stage: float array (nx, ny + 1)."""
         stage = self._stage(stage)
-        # column j + 1 from column j: the increments are O(eps) angles, so no unwrapping
-        # ambiguity; start from the real samples.
-        A = self.A
-        steps = np.angle(A[:, 1:] * A[:, :-1].conj()) * (2.0 / self.eps)
-        a = np.concatenate([self.a_row[:, None], steps], axis=1).cumsum(axis=1)
+        g = self.grid
+        # up and down the columns from the real samples on the x-axis: the increments are
+        # O(eps^2) angles, so no unwrapping ambiguity
+        steps = np.angle(self.A[:, 1:] * self.A[:, :-1].conj()) * (2.0 / g.eps_x)
+        a = _outward(self.a_row, steps, g.j0, axis=1)
         for k in range(stage):
-            dtheta = np.angle(self.T[k, 1:, :] * self.T[k, :-1, :].conj())
-            a = a + 2.0 * dtheta / self.eps
+            a = a + 2.0 * np.angle(self.T[k, 1:, :] * self.T[k, :-1, :].conj()) / g.eps_x
         return a
 
     def b(self, stage: int = 0) -> np.ndarray:
-        """b = (phi(x, y) + phi(x, y + eps)) / 2 on vertical edges: float (n + 1, n)."""
+        """b = (phi(x, y) + phi(x, y + eps_y)) / 2 on vertical edges: float (nx + 1, ny)."""
         stage = self._stage(stage)
         a0 = self.a(0)
-        b = np.empty((self.n + 1, self.n))
-        b[0] = self.b_col
-        b[1:] = self.b_col + np.cumsum(0.5 * self.eps * (a0[:, :-1] + a0[:, 1:]), axis=0)
+        b = _outward(self.b_col, 0.5 * self.grid.eps_x * (a0[:, :-1] + a0[:, 1:]), self.grid.i0, 0)
         for k in range(stage):
             th = self.theta(k + 1)
             b = b + th[:, :-1] + th[:, 1:]
         return b
 
     def theta(self, step: int) -> np.ndarray:
-        """Real Baecklund angle of step ``step`` (1..R) on vertices: float (n + 1, n + 1)."""
+        """Real Baecklund angle of step ``step`` (1..R) on vertices: float (nx + 1, ny + 1)."""
         if not 1 <= step <= len(self.chain):
             raise IndexError(f"Baecklund step {step} out of range 1..{len(self.chain)}")
         T = self.T[step - 1]
-        theta0 = self.chain[step - 1][1]
-        col0 = theta0 + np.concatenate([[0.0], np.angle(T[1:, 0] * T[:-1, 0].conj()).cumsum()])
-        inc = np.angle(T[:, 1:] * T[:, :-1].conj()).cumsum(axis=1)
-        return np.concatenate([col0[:, None], col0[:, None] + inc], axis=1)
+        g = self.grid
+        axis = T[:, g.j0]
+        row = _outward(self.chain[step - 1][1], np.angle(axis[1:] * axis[:-1].conj()), g.i0, 0)
+        return _outward(row, np.angle(T[:, 1:] * T[:, :-1].conj()), g.j0, axis=1)
 
     def phi(self, stage: int = 0) -> np.ndarray:
-        """The angle phi on vertices, float array (n + 1, n + 1).
+        """The angle phi on vertices, float array (nx + 1, ny + 1).
 
-        phi is defined from (a, b) by dAB up to a mode c (-1)^j; the choice made here,
-        phi(0, 0) = (3 b[0, 0] - b[0, 1]) / 2, removes that mode to second order so that
-        phi is a smooth function of y. The edge angles of the net do not depend on it.
+        phi is defined from (a, b) by dAB up to a mode c (-1)^j; the choice made here
+        removes that mode to second order so that phi is a smooth function of y: at the
+        origin phi = (b_below + b_above) / 2 of the two y-axis edges there, or
+        (3 b_0 - b_1) / 2 from the two edges on the one side the box has. The edge angles
+        of the net do not depend on it.
         """
         stage = self._stage(stage)
         if stage in self._phi:  # lambda-independent: an animation asks again and again
             return self._phi[stage]
+        g = self.grid
         if stage > 0:
             phi = self.phi(stage - 1) + 2 * self.theta(stage)
         else:
-            b0 = self.b_col
-            phi00 = (3 * b0[0] - b0[1]) / 2 if self.n > 1 else b0[0]
-            # phi(0, j + 1) = 2 b(0, j) - phi(0, j): (-1)^j phi(0, j) is a running sum
-            sign = (-1.0) ** np.arange(self.n + 1)
-            psi = np.concatenate([[phi00], phi00 + np.cumsum(2 * sign[1:] * b0)])
-            phi_y = sign * psi
-            phi = np.empty((self.n + 1, self.n + 1))
-            phi[0] = phi_y
-            phi[1:] = phi_y + self.eps * np.cumsum(self.a(0), axis=0)
+            b0, j0, ny = self.b_col, g.j0, g.ny
+            if ny == 1:
+                phi00 = b0[0]
+            elif j0 == 0:
+                phi00 = (3 * b0[0] - b0[1]) / 2
+            elif j0 == ny:
+                phi00 = (3 * b0[-1] - b0[-2]) / 2
+            else:
+                phi00 = (b0[j0 - 1] + b0[j0]) / 2
+            # phi(0, j + 1) = 2 b(0, j) - phi(0, j): (-1)^(j - j0) phi(0, j) is a running sum
+            sign = (-1.0) ** (np.arange(ny + 1) - j0)
+            phi_y = sign * _outward(phi00, 2 * sign[1:] * b0, j0, 0)
+            phi = _outward(phi_y, g.eps_x * self.a(0), g.i0, 0)
         self._phi[stage] = phi
         return phi
 
 
-def _start(a_row: np.ndarray, b_col: np.ndarray, eps: float, chain):
-    """Bottom-row state: edge fields of every stage and the angles T of every step."""
-    A_row = np.exp(0.5j * eps * a_row)
-    B_left = np.exp(1j * b_col)
-    T_rows = np.empty((len(chain), len(a_row) + 1), dtype=np.complex128)
+# --- solving ---------------------------------------------------------------------------
+def _mirror(B: np.ndarray, sx: int, sy: int) -> np.ndarray:
+    """The symmetry that turns the squares of quadrant (sx, sy) into forward squares,
+    applied in place to vertical edge fields B (an involution)."""
+    if sx < 0 and sy < 0:
+        np.conjugate(B, out=B)
+    elif sx < 0:
+        np.conjugate(B, out=B)
+        np.negative(B, out=B)
+    elif sy < 0:
+        np.negative(B, out=B)
+    return B
+
+
+def _x_halves(i0: int):
+    """(direction, slice of horizontal edges, slice of vertex columns) for x >= 0 and,
+    if the box has them, x <= 0, each ordered outward from the y-axis."""
+    yield 1, slice(i0, None), slice(i0, None)
+    if i0:
+        yield -1, slice(i0 - 1, None, -1), slice(i0, None, -1)
+
+
+def _start(a_row: np.ndarray, b_col: np.ndarray, grid: Grid, chain):
+    """The x-axis row: edge fields A, the y-axis edges B, and the angles T of every step
+    along the row from theta(0, 0) (dBTx, backward by its inverse for x < 0)."""
+    A_row = np.exp(0.5j * grid.eps_x * a_row)
+    B_col = np.exp(1j * b_col)
+    T_rows = np.empty((len(chain), grid.nx + 1), dtype=np.complex128)
     A_stage = A_row
     for k, (alpha, theta0) in enumerate(chain):
-        K.backlund_row0(A_stage, np.exp(1j * theta0), eps * alpha / 2, T_rows[k])
+        p, T0 = grid.eps_x * alpha / 2, np.exp(1j * theta0)
+        for sx, edges, verts in _x_halves(grid.i0):
+            A_half = A_stage[edges] if sx > 0 else A_stage[edges].conj()
+            K.backlund_row0(A_half, T0, sx * p, T_rows[k, verts])
         A_stage = _stage_fields(A_stage, T_rows[k])
-    return A_row, B_left, T_rows
+    return A_row, B_col, T_rows
 
 
-def _solve_band(A_row, B_left, T_rows, eps, chain):
-    """m rows of Hirota and the Baecklund angles above the rows given."""
-    n, m = len(A_row), len(B_left)
-    A = np.empty((n, m + 1), dtype=np.complex128)
-    B = np.empty((n + 1, m), dtype=np.complex128)
-    K.hirota_band(A_row, B_left, eps * eps / 4, A, B)
-    T = np.empty((len(chain), n + 1, m + 1), dtype=np.complex128)
+def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> None:
+    """Hirota and the Baecklund angles on rows outward (up for sy = 1, down for -1) from
+    one row, into the outward-ordered arrays (views) A (nx, m + 1), B (nx + 1, m),
+    T (R, nx + 1, m + 1); column 0 of A and T is the row given, B_edges (m,) the edges
+    on the y-axis (column i0)."""
+    q = grid.eps_x * grid.eps_y / 4
+    for sx, edges, verts in _x_halves(grid.i0):
+        B_half = B[verts]
+        K.hirota_band(A_row[edges], _mirror(B_edges.copy(), sx, sy), q, A[edges], B_half)
+        _mirror(B_half, sx, sy)
     B_stage = B
     for k, (alpha, _) in enumerate(chain):
-        K.backlund_band(T_rows[k], B_stage, eps / (2 * alpha), T[k])
+        K.backlund_band(T_rows[k], B_stage, sy * grid.eps_y / (2 * alpha), T[k])
         if k + 1 < len(chain):
             B_stage = B_stage * T[k, :, :-1] * T[k, :, 1:]
-    return A, B, T
+
+
+def _axis_frame(A_row: np.ndarray, grid: Grid, lam: float) -> np.ndarray:
+    """Frame along the x-axis row from Psi(0, 0) = 1: U to the right, U^-1 to the left."""
+    psi = np.empty((grid.nx + 1, 4), dtype=np.complex128)
+    for sx, edges, verts in _x_halves(grid.i0):
+        A_half = A_row[edges] if sx > 0 else A_row[edges].conj()
+        K.frame_row0(A_half, sx * grid.eps_x, lam, psi[verts])
+    return psi
 
 
 def net_bytes_per_vertex(R: int) -> int:
@@ -396,75 +450,106 @@ def _prepare(a0, b0, r, n, backlund, sampling, bytes_per_vertex=None):
     ``bytes_per_vertex(R)`` sizes the arrays of a chain of R steps (None: streamed)."""
     chain = check_backlund(backlund, None)
     bpv = 0.0 if bytes_per_vertex is None else bytes_per_vertex(len(chain))
-    eps = check_grid(r, n, bytes_per_vertex=bpv)
-    chain = check_backlund(chain, eps)
+    grid = check_grid(r, n, bytes_per_vertex=bpv)
+    chain = check_backlund(chain, grid.eps)
     if sampling not in SAMPLINGS:
         raise ValueError(f"sampling must be one of {SAMPLINGS}, got {_short(sampling)}")
-    a0, b0, _, _ = check_goursat(a0, b0, float(r))
-    a_row, b_col = sample_goursat(a0, b0, r, n, sampling)
-    return eps, chain, a_row, b_col
+    a0, b0, _, _ = check_goursat(a0, b0, grid.box)
+    a_row, b_col = sample_goursat(a0, b0, grid, sampling)
+    return grid, chain, a_row, b_col
 
 
 def solve_net(
     a0: CurveLike,
     b0: CurveLike,
-    r: float,
-    n: int,
+    r,
+    n,
     *,
     backlund: BacklundChain = (),
     sampling: str = "midpoint",
 ) -> KNet:
-    """Solve Hirota's equation and a Baecklund chain on [0, r]^2 with n cells a side.
+    """Solve Hirota's equation and a Baecklund chain on a lattice around the origin.
 
     Parameters
     ----------
-    a0, b0 : curves (or numbers, formula strings, vectorised callables) on [0, r].
+    a0, b0 : curves (or numbers, formula strings, vectorised callables) on the box's
+        x- and y-interval.
+    r : the domain: a number R ([0, R]^2), a pair (Rx, Ry) or a box ((x0, x1), (y0, y1)).
+    n : cells a side, or a pair (nx, ny); the origin must be a vertex.
     backlund : sequence of (alpha, theta0): step k has parameter alpha_k > 0 and
         theta_k(0, 0) = theta0_k, applied to the surface of step k - 1.
     sampling : ``"midpoint"`` (default, second order) or ``"vertex"`` (Theorem Kapprox).
     """
-    eps, chain, a_row, b_col = _prepare(
+    grid, chain, a_row, b_col = _prepare(
         a0, b0, r, n, backlund, sampling, bytes_per_vertex=net_bytes_per_vertex
     )
-    A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
-    A, B, T = _solve_band(A_row, B_left, T_rows, eps, chain)
-    return KNet(r=float(r), n=int(n), eps=eps, A=A, B=B, T=T, chain=chain, a_row=a_row, b_col=b_col)
+    A_row, B_col, T_rows = _start(a_row, b_col, grid, chain)
+    nx, ny, j0 = grid.nx, grid.ny, grid.j0
+    A = np.empty((nx, ny + 1), dtype=np.complex128)
+    B = np.empty((nx + 1, ny), dtype=np.complex128)
+    T = np.empty((len(chain), nx + 1, ny + 1), dtype=np.complex128)
+    _solve_rows(A_row, B_col[j0:], T_rows, grid, chain, 1, A[:, j0:], B[:, j0:], T[:, :, j0:])
+    if j0:
+        _solve_rows(
+            A_row, B_col[j0 - 1 :: -1], T_rows, grid, chain, -1,
+            A[:, j0::-1], B[:, j0 - 1 :: -1], T[:, :, j0::-1],
+        )  # fmt: skip
+    return KNet(grid=grid, A=A, B=B, T=T, chain=chain, a_row=a_row, b_col=b_col)
 
 
 def iter_surface_rows(
     a0: CurveLike,
     b0: CurveLike,
-    r: float,
-    n: int,
+    r,
+    n,
     *,
     lam: float = 1.0,
     backlund: BacklundChain = (),
     sampling: str = "midpoint",
     band: int = 64,
 ) -> Iterator[tuple[int, np.ndarray]]:
-    """The last surface of the chain, in bands of rows, in O(n * band) memory.
+    """The last surface of the chain, in bands of rows, in O(nx * band) memory.
 
     Yields
     ------
-    (j0, F) with F float (n + 1, m, 3): the points (i eps, (j0 + l) eps), l < m. The bands
-    cover j = 0..n exactly once, in order.
+    (j, F) with F float (nx + 1, m, 3): the vertices (i, j + l), l < m. The bands cover
+    the rows 0..ny exactly once: first upward from the x-axis row j0, then downward
+    below it; within a band the rows ascend.
     """
     lam = check_lam(lam)
-    eps, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling)
-    A_row, B_left, T_rows = _start(a_row, b_col, eps, chain)
-    psi = np.empty((n + 1, 4), dtype=np.complex128)
-    K.frame_row0(A_row, eps, lam, psi)
+    grid, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling)
+    A_row, B_col, T_rows = _start(a_row, b_col, grid, chain)
+    psi = _axis_frame(A_row, grid, lam)
+    j0 = grid.j0
+    up = _bands(A_row, B_col[j0:], T_rows, psi.copy(), grid, chain, lam, 1, band)
+    for start, F in up:  # rows start..start + m - 1 and, in the last band, the top row
+        m = F.shape[1] - 1
+        yield j0 + start, F if j0 + start + m == grid.ny else F[:, :m]
+    down = _bands(A_row, B_col[j0 - 1 :: -1], T_rows, psi, grid, chain, lam, -1, band)
+    for start, F in down if j0 else ():
+        m = F.shape[1] - 1
+        yield j0 - start - m, np.ascontiguousarray(F[:, :0:-1])
+
+
+def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band):
+    """Bands of rows outward from a row: yields (start, F (nx + 1, m + 1, 3)), F's row 0
+    the band's first row, ``start`` rows from the first band's row 0."""
     alpha = np.array([s[0] for s in chain], dtype=float)
     stage = np.array([len(chain)], dtype=np.int64)
-    j0 = 0
-    while j0 < n:
-        m = min(band, n - j0)
-        A, B, T = _solve_band(A_row, B_left[j0 : j0 + m], T_rows, eps, chain)
-        F = np.empty((1, n + 1, m + 1, 3))
-        K.frame_band(psi, B, eps, lam, T, alpha, stage, F)
-        last = j0 + m == n
-        yield j0, F[0] if last else F[0, :, :m]
+    nx = grid.nx
+    start = 0
+    while True:
+        m = min(band, len(edges) - start)
+        A = np.empty((nx, m + 1), dtype=np.complex128)
+        B = np.empty((nx + 1, m), dtype=np.complex128)
+        T = np.empty((len(chain), nx + 1, m + 1), dtype=np.complex128)
+        _solve_rows(A_row, edges[start : start + m], T_rows, grid, chain, sy, A, B, T)
+        F = np.empty((1, nx + 1, m + 1, 3))
+        # psi advances to the band's last row; the next band recomputes that row through
+        # frame_band's j = 0 branch, which does not advance psi
+        K.frame_band(psi, B, sy * grid.eps_y, lam, T, alpha, stage, F)
+        yield start, F[0]
+        start += m
+        if start >= len(edges):
+            return
         A_row, T_rows = A[:, -1].copy(), T[:, :, -1].copy()
-        # psi now holds row j0 + m; the next band starts there and recomputes that row
-        # through frame_band's j = 0 branch, which does not advance psi.
-        j0 += m

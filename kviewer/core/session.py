@@ -25,6 +25,7 @@ from typing import Any
 
 from .curves import MAX_KNOTS, Curve, Spline, _short, curve_from_dict, real_number
 from .files import write_atomic
+from .grid import Box, Grid, check_box, check_cells
 from .net import SAMPLINGS, check_backlund, check_goursat, check_grid, check_integer, check_lam
 from .presets import Preset, get_preset
 from .provenance import MAX_PNG_BYTES, PNG_SIGNATURE, png_session_text
@@ -32,7 +33,10 @@ from .provenance import MAX_PNG_BYTES, PNG_SIGNATURE, png_session_text
 __all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session"]
 
 FORMAT = "kviewer-session"
-VERSION = 1
+VERSION = 2
+"""Version 2 (issue 10) lets ``r`` be a domain (a number R, [Rx, Ry] or [[x0, x1], [y0, y1]])
+and ``n`` a pair [nx, ny], the forms of the API; every version-1 file (a number r and an
+integer n) opens unchanged."""
 COLOR_MODES = ("phi", "distance", "plain")
 
 MAX_SESSION_BYTES = 2**20
@@ -100,18 +104,32 @@ class Display:
 @dataclass(frozen=True)
 class Session:
     """The whole editable state. ``chain`` is a tuple of (alpha, theta0) steps; ``stage``
-    is the surface of the chain shown (0 = seed, -1 = last)."""
+    is the surface of the chain shown (0 = seed, -1 = last).
+
+    ``r`` is the domain and ``n`` the cells, in the forms of the API (a number R or a pair
+    (Rx, Ry) or a box ((x0, x1), (y0, y1)); an int or a pair (nx, ny)), kept in their
+    shortest form (:func:`domain_spec`, :func:`cells_spec`) so that equal domains compare
+    equal; :attr:`box` and :attr:`grid` read them."""
 
     a0: Curve
     b0: Curve
-    r: float = 4.0
-    n: int = 128
+    r: float | tuple = 4.0
+    n: int | tuple[int, int] = 128
     sampling: str = "midpoint"
     lam: float = 1.0
     chain: tuple[tuple[float, float], ...] = ()
     stage: int = -1
     preset: str = ""
     display: Display = field(default_factory=Display)
+
+    def __post_init__(self) -> None:
+        # the shortest form, so that equal domains and lattices compare (and key) equal;
+        # what is not a domain is left for validate() to refuse with its reason
+        for name, spec in (("r", domain_spec), ("n", cells_spec)):
+            try:
+                object.__setattr__(self, name, spec(getattr(self, name)))
+            except ValueError:
+                pass
 
     @classmethod
     def from_preset(cls, name: str | Preset) -> Session:
@@ -127,8 +145,19 @@ class Session:
         )
 
     @property
-    def eps(self) -> float:
-        return self.r / self.n
+    def box(self) -> Box:
+        """The domain [x0, x1] x [y0, y1]."""
+        return check_box(self.r)
+
+    @property
+    def grid(self) -> Grid:
+        """The lattice (n cells on the box)."""
+        return check_grid(self.r, self.n)
+
+    @property
+    def cells(self) -> tuple[int, int]:
+        """(nx, ny)."""
+        return check_cells(self.n)
 
     @property
     def shown_stage(self) -> int:
@@ -150,16 +179,16 @@ class Session:
     def validate(self) -> None:
         """Raise ValueError with the reason if this state cannot be solved or shown.
 
-        The curves are judged on all of [0, r] (a pole between the net's samples is
-        refused too), through the check the solvers themselves make.
+        The curves are judged on all of the box's sides (a pole between the net's samples
+        is refused too), through the check the solvers themselves make.
         """
-        eps = check_grid(self.r, self.n)
+        grid = check_grid(self.r, self.n)
         if not isinstance(self.sampling, str) or self.sampling not in SAMPLINGS:
             raise ValueError(f"sampling must be one of {SAMPLINGS}, got {_short(self.sampling)}")
         check_lam(self.lam)
         if not isinstance(self.chain, tuple):
             raise ValueError("the Baecklund chain must be a tuple of (alpha, theta0)")
-        check_backlund(self.chain, eps)
+        check_backlund(self.chain, grid.eps)
         stage = check_integer(self.stage, "stage")
         if not -1 <= stage <= len(self.chain):
             raise ValueError(f"stage {stage} out of range -1..{len(self.chain)}")
@@ -173,7 +202,7 @@ class Session:
                 raise ValueError(f"{name} must be a curve, got {_short(c)}")
             if isinstance(c, Spline) and len(c.x) > MAX_KNOTS:
                 raise ValueError(f"{name} has {len(c.x)} knots; at most {MAX_KNOTS}")
-        check_goursat(self.a0, self.b0, float(self.r))
+        check_goursat(self.a0, self.b0, grid.box)
 
     # --- files ---------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -182,8 +211,8 @@ class Session:
             "version": VERSION,
             "a0": self.a0.to_dict(),
             "b0": self.b0.to_dict(),
-            "r": self.r,
-            "n": self.n,
+            "r": _json_form(self.r),
+            "n": _json_form(self.n),
             "sampling": self.sampling,
             "lam": self.lam,
             "chain": [list(s) for s in self.chain],
@@ -215,7 +244,7 @@ class Session:
         if not isinstance(d, dict) or d.get("format") != FORMAT:
             raise ValueError('not a kviewer session (no "format": "kviewer-session")')
         version = d.get("version")
-        if isinstance(version, bool) or version != VERSION:
+        if isinstance(version, bool) or version not in (1, VERSION):
             raise ValueError(f"unsupported session version {_short(version)}")
         known = {"format", "version", *(f.name for f in fields(cls))}
         extra = set(d) - known
@@ -249,8 +278,8 @@ class Session:
         s = cls(
             a0=curve_from_dict(d["a0"]),
             b0=curve_from_dict(d["b0"]),
-            r=_number(d, "r"),
-            n=_integer(d, "n"),
+            r=_number(d, "r") if version == 1 else _domain(d),
+            n=_integer(d, "n") if version == 1 else _cells(d),
             sampling=_string(d, "sampling", "midpoint"),
             lam=_number(d, "lam", 1.0),
             chain=tuple(check_backlund(chain, None)),
@@ -351,6 +380,51 @@ class Session:
             return cls.from_json(data)
         except ValueError as exc:
             raise ValueError(f"{shown}: {exc}") from None
+
+
+def domain_spec(r) -> float | tuple:
+    """The shortest form of a domain (ValueError if it is none): R for [0, R]^2, (Rx, Ry)
+    for a rectangle at the origin, else ((x0, x1), (y0, y1))."""
+    return check_box(r).spec()
+
+
+def cells_spec(n) -> int | tuple[int, int]:
+    """n for n x n cells, else (nx, ny); ValueError if it is neither."""
+    nx, ny = check_cells(n)
+    return nx if nx == ny else (nx, ny)
+
+
+def _json_form(v):
+    return [_json_form(x) for x in v] if isinstance(v, tuple) else v
+
+
+def _domain(d: dict) -> float | tuple:
+    """A version-2 domain: a number, [Rx, Ry] or [[x0, x1], [y0, y1]] of JSON numbers."""
+    if "r" not in d:
+        raise ValueError("malformed session: no 'r'")
+    v = d["r"]
+
+    def number(x, what):
+        return _number({what: x}, what)
+
+    if isinstance(v, list) and len(v) == 2:
+        if all(isinstance(side, list) and len(side) == 2 for side in v):
+            return domain_spec(tuple(tuple(number(x, "r") for x in side) for side in v))
+        return domain_spec(tuple(number(x, "r") for x in v))
+    if isinstance(v, list):
+        raise ValueError("r must be a number, [Rx, Ry] or [[x0, x1], [y0, y1]]")
+    return domain_spec(number(v, "r"))
+
+
+def _cells(d: dict) -> int | tuple[int, int]:
+    if "n" not in d:
+        raise ValueError("malformed session: no 'n'")
+    v = d["n"]
+    if isinstance(v, list):
+        if len(v) != 2:
+            raise ValueError("n must be an integer or [nx, ny]")
+        return cells_spec(tuple(check_integer(x, "n") for x in v))
+    return cells_spec(check_integer(v, "n"))
 
 
 def _too_large(size: int) -> str:

@@ -28,7 +28,7 @@ def stage_fields(net, k):
 @pytest.mark.parametrize("k", [1, 2])
 def test_transformed_fields_solve_hirota(net, k):
     A, B = stage_fields(net, k)
-    q = net.eps**2 / 4
+    q = net.eps_x**2 / 4
     A2 = (A[:, :-1] - q * B[:-1].conj()) / (1 - q * A[:, :-1] * B[:-1])
     assert np.abs(A2 - A[:, 1:]).max() < 1e-12
     assert np.abs(B[:-1] * A[:, :-1] * A[:, 1:] - B[1:]).max() < 1e-12
@@ -36,7 +36,7 @@ def test_transformed_fields_solve_hirota(net, k):
 
 def test_dbtx_holds_on_every_row_by_consistency(net):
     # theta was propagated along x on row 0 only; on the other rows dBTx must hold too
-    e = net.eps
+    e = net.eps_x
     A, _ = stage_fields(net, 0)
     th = net.theta(1)
     a = net.a(0)

@@ -28,20 +28,20 @@ def lax(A, B, eps, lam):
 
 @pytest.mark.parametrize("lam", [0.3, 1.0, 2.7])
 def test_zero_curvature_residual_is_rounding(net, lam):
-    U, V = lax(net.A, net.B, net.eps, lam)
+    U, V = lax(net.A, net.B, net.eps_x, lam)
     # dZCC: U(x, y + eps) V(x, y) = V(x + eps, y) U(x, y) on every quad
     res = U[:, 1:] @ V[:-1, :] - V[1:, :] @ U[:, :-1]
     assert np.abs(res).max() < 1e-13
 
 
 def test_zero_curvature_detects_a_wrong_field(net):
-    U, V = lax(net.A * np.exp(1e-6j), net.B, net.eps, 1.0)
+    U, V = lax(net.A * np.exp(1e-6j), net.B, net.eps_x, 1.0)
     res = U[:, 1:] @ V[:-1, :] - V[1:, :] @ U[:, :-1]
     assert np.abs(res).max() > 1e-8
 
 
 def test_hirota_in_phi_form(net):
-    phi, e = net.phi(), net.eps
+    phi, e = net.phi(), net.eps_x
     p, p1, p2, p12 = phi[:-1, :-1], phi[1:, :-1], phi[:-1, 1:], phi[1:, 1:]
     lhs = np.sin((p12 - p1 - p2 + p) / 4)
     rhs = e**2 / 4 * np.sin((p12 + p1 + p2 + p) / 4)  # dSGHirota
@@ -52,11 +52,11 @@ def test_hirota_in_phi_form(net):
 def test_phi_is_smooth_in_y(net):
     phi = net.phi()
     # no (-1)^j mode: second differences along y are O(eps^2)
-    assert np.abs(np.diff(phi[0], 2)).max() < 10 * net.eps**2
+    assert np.abs(np.diff(phi[0], 2)).max() < 10 * net.eps_x**2
 
 
 def test_all_edges_have_length_eps_l(net):
-    F, e = net.surface(), net.eps
+    F, e = net.surface(), net.eps_x
     ell = 1 / (1 + e**2 / 4)
     for axis in (0, 1):
         length = np.linalg.norm(np.diff(F, axis=axis), axis=-1)
@@ -65,7 +65,7 @@ def test_all_edges_have_length_eps_l(net):
 
 @pytest.mark.parametrize("lam", [0.4, 1.7])
 def test_edge_lengths_along_the_associated_family(net, lam):
-    F, e = net.surface(lam), net.eps
+    F, e = net.surface(lam), net.eps_x
     lx = np.linalg.norm(np.diff(F, axis=0), axis=-1)
     ly = np.linalg.norm(np.diff(F, axis=1), axis=-1)
     np.testing.assert_allclose(lx, e * lam / (1 + e**2 * lam**2 / 4), rtol=1e-12)
@@ -115,7 +115,7 @@ def test_edge_angles_are_those_of_the_paper(net):
 
 
 def test_base_point_and_layout(net):
-    F, e = net.surface(), net.eps
+    F, e = net.surface(), net.eps_x
     assert F.shape == (49, 49, 3) and F.dtype == np.float64
     assert np.abs(F[0, 0]).max() == 0
     # with Psi(0, 0) = 1 the first x-edge points along (cos(eps a/2), sin(eps a/2), 0) and
@@ -137,6 +137,6 @@ def test_streamed_rows_equal_the_whole_net():
 
 def test_real_fields_match_the_complex_ones(net):
     a, b = net.a(), net.b()
-    np.testing.assert_allclose(np.exp(0.5j * net.eps * a), net.A, atol=1e-12)
+    np.testing.assert_allclose(np.exp(0.5j * net.eps_x * a), net.A, atol=1e-12)
     np.testing.assert_allclose(np.exp(1j * b), net.B, atol=1e-12)
-    np.testing.assert_allclose(b[1:] - b[:-1], net.eps * (a[:, 1:] + a[:, :-1]) / 2, atol=1e-12)
+    np.testing.assert_allclose(b[1:] - b[:-1], net.eps_x * (a[:, 1:] + a[:, :-1]) / 2, atol=1e-12)
