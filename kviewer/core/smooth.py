@@ -1,17 +1,21 @@
 """The smooth reference: the K-surface of the same Goursat data, to ~1e-10.
 
-Method (spectral elements on characteristics). The square [0, r]^2 is cut into a tensor
-grid of elements whose boundaries include every breakpoint of the data (spline knots),
-so that inside each element the solution is analytic even for piecewise-cubic data;
-each element carries Chebyshev-Lobatto nodes of degree ``degree``. On these nodes
+Method (spectral elements on characteristics). The box [x0, x1] x [y0, y1] around the
+origin (:class:`kviewer.core.grid.Box`; [0, r]^2 is the old domain) is cut into a tensor
+grid of elements whose boundaries include the axes x = 0, y = 0 and every breakpoint of
+the data (spline knots), so that inside each element the solution is analytic even for
+piecewise-cubic data; each element carries Chebyshev-Lobatto nodes of degree ``degree``.
+On these nodes
 
 * the Goursat problem a_y = sin b, b_x = a (contABeqn) is solved in its integral form
-  a = a0(x) + int_0^y sin b, b = b0(y) + int_0^x a by Picard iteration with exact
-  polynomial quadrature; the iteration converges like (r^2)^k / (k!)^2 for any data;
+  a = a0(x) + int_0^y sin b, b = b0(y) + int_0^x a, in all four quadrants, by Picard
+  iteration with exact polynomial quadrature; the iteration converges like
+  (|x| |y|)^k / (k!)^2 for any data;
 * the frame Phi_x = U Phi, Phi_y = V Phi (Frame) with its lambda-derivative, and the
   Baecklund angle theta_x = -a + alpha sin theta, theta_y = sin(b + theta) / alpha (BT),
-  are marched element by element, first along y = 0, then up every column, each element
-  again by Picard iteration (collocation at the nodes);
+  are marched element by element outward from the origin, first along y = 0 (both ways),
+  then up and down every column, each element again by Picard iteration (collocation at
+  the nodes, from the element's end nearer the origin);
 * the Baecklund frame is W Phi with W from DBack normalised into SU(2), the new fields
   come from BTfin, and the immersion is the Sym formula (contSym).
 
@@ -32,16 +36,17 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 
 from . import _kernels as K
-from .curves import Curve, CurveLike, real_number
-from .net import (
+from .curves import Curve, CurveLike, as_curve, check_curve, real_number
+from .grid import (
     NET_MEMORY_FRACTION,
-    BacklundChain,
+    Box,
+    Grid,
     _available_bytes,
-    check_backlund,
-    check_goursat,
+    check_box,
+    check_grid,
     check_integer,
-    check_lam,
 )
+from .net import BacklundChain, check_backlund, check_lam
 from .text import format_bytes
 
 __all__ = [
@@ -86,13 +91,14 @@ class SmoothConvergenceError(RuntimeError, ValueError):
 
 @dataclass
 class ElementAxis:
-    """Chebyshev-Lobatto nodes on the elements [breaks[e], breaks[e + 1]] of [0, r].
+    """Chebyshev-Lobatto nodes on the elements [breaks[e], breaks[e + 1]] of [x0, x1].
 
     Attributes
     ----------
-    breaks : float (E + 1,), element boundaries.
+    breaks : float (E + 1,), element boundaries, increasing; 0 is one of them.
     nodes : float (E, N + 1), nodes of each element, increasing (both ends included).
     S : float (N + 1, N + 1), S[k, m] = int_{-1}^{t_k} l_m(t) dt on the reference element.
+    origin : the element whose left end is 0 (E if 0 is the right end of the axis).
     """
 
     breaks: np.ndarray
@@ -117,6 +123,16 @@ class ElementAxis:
         w[1::2] = -1
         w[[0, -1]] *= 0.5
         self.bary = w
+        at = np.flatnonzero(self.breaks == 0.0)
+        if len(at) != 1:
+            raise ValueError("0 must be one of the element boundaries")
+        self.origin = int(at[0])
+
+    @property
+    def origin_node(self) -> int:
+        """Index of a node at 0 in :attr:`flat`."""
+        E, N1 = self.nodes.shape
+        return self.origin * N1 if self.origin < E else E * N1 - 1
 
     @property
     def flat(self) -> np.ndarray:
@@ -125,8 +141,9 @@ class ElementAxis:
 
     def integrate(self, f: np.ndarray) -> np.ndarray:
         """int_0^{node} f along axis 0 (nodes, ...), exact for piecewise polynomials of
-        degree N: the element-local integrals plus the running sum of element totals, in
-        O(E N^2) per column rather than a dense (E N)^2 product."""
+        degree N (negative below 0): the element-local integrals plus the running sum of
+        element totals from x0, less that sum at 0, in O(E N^2) per column rather than a
+        dense (E N)^2 product."""
         E, N1 = self.nodes.shape
         fe = f.reshape((E, N1) + f.shape[1:])
         local = (
@@ -136,6 +153,8 @@ class ElementAxis:
         )
         offsets = np.cumsum(local[:, -1], axis=0)
         local[1:] += offsets[:-1, None]
+        if self.origin > 0:
+            local -= offsets[self.origin - 1]
         return local.reshape(f.shape)
 
     def interpolation_blocks(self, x: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray]]:
@@ -151,7 +170,7 @@ class ElementAxis:
         for e in np.unique(elem):
             idx = np.nonzero(elem == e)[0]
             d = x[idx, None] - self.nodes[e]
-            exact = np.abs(d) <= 1e-14 * max(1.0, self.breaks[-1])
+            exact = np.abs(d) <= 1e-14 * max(1.0, -self.breaks[0], self.breaks[-1])
             with np.errstate(divide="ignore", invalid="ignore"):
                 c = self.bary / d
                 c /= c.sum(axis=1, keepdims=True)
@@ -170,30 +189,34 @@ class ElementAxis:
         return np.moveaxis(out, 0, axis)
 
 
-def _coarse(r: float, breakpoints: np.ndarray) -> np.ndarray:
-    """[0, the breakpoints inside (0, r), r]: the boundaries every element grid keeps."""
+def _coarse(lo: float, hi: float, breakpoints: np.ndarray) -> np.ndarray:
+    """[lo, the breakpoints inside (lo, hi), 0, hi], sorted, without repeats: the
+    boundaries every element grid on [lo, hi] (lo <= 0 <= hi) keeps."""
     bp = np.asarray(breakpoints, dtype=float)
-    inner = np.unique(bp[(bp > 1e-12 * r) & (bp < r * (1 - 1e-12))])
-    return np.concatenate([[0.0], inner, [r]])
+    tol = 1e-12 * max(-lo, hi)
+    inside = (bp > lo * (1 - 1e-12)) & (bp < hi * (1 - 1e-12)) & (np.abs(bp) > tol)
+    return np.unique(np.concatenate([[lo, 0.0, hi], bp[inside]]))
 
 
-def _element_count(r: float, breakpoints: np.ndarray, h_max: float) -> float:
+def _element_count(lo: float, hi: float, breakpoints: np.ndarray, h_max: float) -> float:
     """How many elements :func:`_axis` makes (a float: it may be astronomically many)."""
-    d = np.diff(_coarse(r, breakpoints))
+    d = np.diff(_coarse(lo, hi, breakpoints))
     return float(np.sum(np.maximum(1.0, np.ceil(d / h_max))))
 
 
-def _axis(r: float, breakpoints: np.ndarray, h_max: float, degree: int) -> ElementAxis:
-    coarse = _coarse(r, breakpoints)
+def _axis(lo: float, hi: float, breakpoints: np.ndarray, h_max: float, degree: int):
+    """The elements of [lo, hi]: each coarse interval cut into equal ones of size <= h_max."""
+    coarse = _coarse(lo, hi, breakpoints)
     pieces = [
-        np.linspace(lo, hi, max(1, int(np.ceil((hi - lo) / h_max))) + 1)[:-1]
-        for lo, hi in zip(coarse[:-1], coarse[1:])
+        np.linspace(u, v, max(1, int(np.ceil((v - u) / h_max))) + 1)[:-1]
+        for u, v in zip(coarse[:-1], coarse[1:])
     ]
-    return ElementAxis(np.concatenate(pieces + [[r]]), degree)
+    return ElementAxis(np.concatenate(pieces + [[hi]]), degree)
 
 
 def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14) -> np.ndarray:
-    """Solve y' = rhs(e, y) along ``axis`` from y0, element by element (Picard).
+    """Solve y' = rhs(e, y) along ``axis`` from y0 at 0, element by element (Picard),
+    outward: up from 0 through the elements right of it, down through those left of it.
 
     y0 : array (batch..., ); rhs(e, Y) gets Y of shape (N + 1, batch...) on element e.
     Returns Y on every node: array (E, N + 1, batch...).
@@ -201,31 +224,40 @@ def _march(axis: ElementAxis, y0: np.ndarray, rhs: Callable, tol: float = 1e-14)
     E, N1 = axis.nodes.shape
     out = np.empty((E, N1) + y0.shape, dtype=y0.dtype)
     start = y0
-    real = np.float64
-    for e in range(E):
-        Y = np.broadcast_to(start, (N1,) + start.shape).copy()
-        Sh = axis.S * (axis.h[e] / 2)
-        for _ in range(200):
-            f = np.ascontiguousarray(rhs(e, Y)).reshape(N1, -1)
-            # a real matrix on the real view: one dgemm instead of a complex product
-            Sf = Sh @ (f.view(real) if f.dtype == np.complex128 else f)
-            Ynew = start + Sf.view(f.dtype).reshape(Y.shape)
-            change = float(np.abs((Ynew - Y).view(real)).max())
-            Y = Ynew
-            if not math.isfinite(change):
-                raise ValueError("the smooth frame is not finite (the fields are not)")
-            # relative to the solution's size on the element (the lambda-derivative of the
-            # frame grows like y / lam^2), so that rounding alone cannot stall the test
-            if change <= tol * max(1.0, float(np.abs(Y.view(real)).max())):
-                break
-        else:
-            raise SmoothConvergenceError(
-                "smooth solver: the frame's Picard iteration did not converge on an element "
-                "(elements too long for this lambda?)"
-            )
-        out[e] = Y
-        start = Y[-1]
+    for e in range(axis.origin, E):  # from each element's left end
+        out[e] = _picard_element(axis.S * (axis.h[e] / 2), start, e, rhs, tol)
+        start = out[e, -1]
+    start = y0
+    back = axis.S - axis.S[-1]  # int_{1}^{t_k} l_m: from the element's right end
+    for e in range(axis.origin - 1, -1, -1):
+        out[e] = _picard_element(back * (axis.h[e] / 2), start, e, rhs, tol)
+        start = out[e, 0]
     return out
+
+
+def _picard_element(Sh: np.ndarray, start: np.ndarray, e: int, rhs: Callable, tol: float):
+    """Y = start + Sh rhs(e, Y) on element e by Picard iteration: Y float or complex
+    (N + 1, batch...), ``Sh`` the element's integration matrix from its starting end."""
+    N1 = Sh.shape[0]
+    real = np.float64
+    Y = np.broadcast_to(start, (N1,) + start.shape).copy()
+    for _ in range(200):
+        f = np.ascontiguousarray(rhs(e, Y)).reshape(N1, -1)
+        # a real matrix on the real view: one dgemm instead of a complex product
+        Sf = Sh @ (f.view(real) if f.dtype == np.complex128 else f)
+        Ynew = start + Sf.view(f.dtype).reshape(Y.shape)
+        change = float(np.abs((Ynew - Y).view(real)).max())
+        Y = Ynew
+        if not math.isfinite(change):
+            raise ValueError("the smooth frame is not finite (the fields are not)")
+        # relative to the solution's size on the element (the lambda-derivative of the
+        # frame grows like y / lam^2), so that rounding alone cannot stall the test
+        if change <= tol * max(1.0, float(np.abs(Y.view(real)).max())):
+            return Y
+    raise SmoothConvergenceError(
+        "smooth solver: the frame's Picard iteration did not converge on an element "
+        "(elements too long for this lambda?)"
+    )
 
 
 def _su2_apply(P, Q, dP, dQ, psi: np.ndarray) -> np.ndarray:
@@ -255,13 +287,14 @@ class SmoothSolution:
 
     Attributes
     ----------
+    box : the domain [x0, x1] x [y0, y1].
     x, y : ElementAxis along x and y (Nx and Ny nodes in all).
     a, b : lists (one per stage) of float arrays (Nx, Ny), the fields at the nodes.
     theta : list (one per step) of float arrays (Nx, Ny).
     chain : the Baecklund steps (alpha, theta0).
     """
 
-    r: float
+    box: Box
     x: ElementAxis
     y: ElementAxis
     a: list[np.ndarray]
@@ -270,8 +303,20 @@ class SmoothSolution:
     chain: list[tuple[float, float]]
 
     @property
+    def r(self) -> float:
+        """R of the old domain [0, R]^2; ValueError on any other box (read :attr:`box`)."""
+        b = self.box
+        if not (b.is_quadrant and b.x1 == b.y1):
+            raise ValueError(f"the smooth solution lives on {b}, not on a square [0, r]^2")
+        return b.x1
+
+    @property
     def stages(self) -> int:
         return len(self.chain) + 1
+
+    def lattice(self, n: int | tuple[int, int]) -> Grid:
+        """The lattice of ``n`` (an int or (nx, ny)) cells on the solution's box."""
+        return check_grid(self.box.ranges, n)
 
     def frames(self, lam: float, stages: list[int]) -> list[np.ndarray]:
         """Frame first columns and lambda-derivatives at the nodes of each of ``stages``
@@ -280,7 +325,7 @@ class SmoothSolution:
         a, b = self.a[0], self.b[0]
         Ex, N1 = self.x.nodes.shape
         Ey = self.y.nodes.shape[0]
-        a_axis = a[:, 0].reshape(Ex, N1)
+        a_axis = a[:, self.y.origin_node].reshape(Ex, N1)  # a0 on y = 0
 
         def along_x(e, Y):  # Phi_x = U Phi, U = (i/2)[[a, -lam], [-lam, -a]]
             ae = a_axis[e][:, None]
@@ -345,33 +390,49 @@ class SmoothSolution:
         stage = stage if stage >= 0 else self.stages + stage
         return self.surfaces_nodes(lam, [stage])[0]
 
-    def on_grid(self, values: np.ndarray, n: int, rows: slice | None = None) -> np.ndarray:
-        """Interpolate node values (Nx, Ny, ...) to the vertices (i r/n, j r/n).
+    def on_grid(
+        self, values: np.ndarray, n: int | tuple[int, int], rows: slice | None = None
+    ) -> np.ndarray:
+        """Interpolate node values (Nx, Ny, ...) to the vertices of the lattice of ``n``
+        cells (an int or (nx, ny)): vertex (i, j) at ((i - i0) eps_x, (j - j0) eps_y), on
+        [0, r]^2 the point (i r/n, j r/n).
 
-        rows : optional slice of j; returns float (n + 1, number of rows, ...).
+        rows : optional slice of j; returns float (nx + 1, number of rows, ...).
         """
-        t = np.arange(n + 1) * (self.r / n)
-        return self.y.interpolate(self.x.interpolate(values, t, 0), t[rows or slice(None)], 1)
+        g = self.lattice(n)
+        ys = g.ys if rows is None else g.ys[rows]
+        return self.y.interpolate(self.x.interpolate(values, g.xs, 0), ys, 1)
 
-    def grid_rows(self, values: np.ndarray, n: int) -> Callable[[int, int], np.ndarray]:
-        """A function (j0, m) -> values at the vertex rows j0..j0 + m - 1, for streaming:
-        the x-interpolation is done once, each call costs O(n m (N + 1))."""
-        t = np.arange(n + 1) * (self.r / n)
-        G = self.x.interpolate(values, t, 0)
-        return lambda j0, m: self.y.interpolate(G, t[j0 : j0 + m], 1)
+    def grid_rows(
+        self, values: np.ndarray, n: int | tuple[int, int]
+    ) -> Callable[[int, int], np.ndarray]:
+        """A function (j, m) -> values at the vertex rows j..j + m - 1 (0 <= j <= ny) of
+        the lattice of ``n`` cells, float (nx + 1, m, ...), for streaming: the
+        x-interpolation is done once, each call costs O(nx m (N + 1))."""
+        g = self.lattice(n)
+        G, ys = self.x.interpolate(values, g.xs, 0), g.ys
+        return lambda j, m: self.y.interpolate(G, ys[j : j + m], 1)
 
-    def surface(self, n: int, lam: float = 1.0, stage: int = -1) -> np.ndarray:
-        """F_lambda at the vertices (i r/n, j r/n): float (n + 1, n + 1, 3)."""
+    def surface(self, n: int | tuple[int, int], lam: float = 1.0, stage: int = -1) -> np.ndarray:
+        """F_lambda at the vertices of the lattice of ``n`` cells (see :meth:`on_grid`):
+        float (nx + 1, ny + 1, 3), F = 0 at the origin's vertex."""
         return self.on_grid(self.surface_nodes(lam, stage), n)
 
 
-def _picard_iterations(r: float) -> int:
-    """Goursat Picard iterations until (r^2)^k / (k!)^2 < 1e-14, the a priori bound."""
-    log_r2 = 2 * math.log(max(r, 1e-300))
+def _reach(box: Box) -> tuple[float, float]:
+    """max |x| and max |y| on the box."""
+    return max(-box.x0, box.x1), max(-box.y0, box.y1)
+
+
+def _picard_iterations(box: Box) -> int:
+    """Goursat Picard iterations until (X Y)^k / (k!)^2 < 1e-14, the a priori bound at
+    the box's farthest corner (X = max |x|, Y = max |y|; on [0, r]^2, (r^2)^k / (k!)^2)."""
+    X, Y = _reach(box)
+    log_xy = math.log(max(X, 1e-300)) + math.log(max(Y, 1e-300))
     for k in range(1, 10_000):
-        if k * log_r2 - 2 * math.lgamma(k + 1) < math.log(1e-14):
+        if k * log_xy - 2 * math.lgamma(k + 1) < math.log(1e-14):
             return k
-    return 10_000  # pragma: no cover - r beyond any budget
+    return 10_000  # pragma: no cover - a box beyond any budget
 
 
 @dataclass(frozen=True)
@@ -411,14 +472,14 @@ class SmoothEstimate:
         if self.picard > SMOOTH_MAX_PICARD:
             raise ValueError(
                 f"the smooth reference needs about {self.picard:.3g} node-iterations "
-                f"({size}); the limit is {SMOOTH_MAX_PICARD:.3g} (r is large)"
+                f"({size}); the limit is {SMOOTH_MAX_PICARD:.3g} (the box is large)"
             )
 
 
 def estimate_smooth(
     a0: CurveLike,
     b0: CurveLike,
-    r: float,
+    r,
     *,
     backlund: BacklundChain = (),
     degree: int = 20,
@@ -427,17 +488,21 @@ def estimate_smooth(
     _checked: tuple | None = None,
 ) -> SmoothEstimate:
     """The size of the smooth solve of :func:`solve_smooth` (same arguments), from the
-    data's size, lambda, the alphas, r and the knots, without solving; ValueError for
-    invalid arguments. ``.check()`` applies the budgets."""
-    r, degree, h_max, lams, chain, a0, b0, amax = _checked or _arguments(
+    data's size, lambda, the alphas, the box and the knots, without solving (the elements
+    over the whole box); ValueError for invalid arguments. ``.check()`` applies the
+    budgets."""
+    box, degree, h_max, lams, chain, a0, b0, amax = _checked or _arguments(
         a0, b0, r, backlund, degree, h_max, lam_range
     )
     alphas = np.array([c[0] for c in chain] or [1.0])
-    # bound on |a| over the chain: |a| <= |a0| + r for the seed, |a~| <= |a| + 2 alpha;
-    # Picard on an element of size h contracts like (L h)^k / k!
+    # bound on |a| over the chain: |a| <= |a0| + max |y| for the seed (a = a0 + int_0^y
+    # sin b), |a~| <= |a| + 2 alpha; Picard on an element of size h contracts like
+    # (L h)^k / k!
+    Y = _reach(box)[1]
+    square = box.is_quadrant and box.x1 == box.y1
     terms = [
         (0.5 * amax, f"|a0| up to {amax:.3g}"),
-        (0.5 * r, f"r = {r:g}"),
+        (0.5 * Y, f"r = {Y:g}" if square else f"|y| up to {Y:g} on {box}"),
         (0.5 * lams.max(), f"lambda = {lams.max():g}"),
         (0.5 / lams.min(), f"lambda = {lams.min():g}"),
     ]
@@ -446,29 +511,27 @@ def estimate_smooth(
         terms += [(1 / alphas.min(), f"alpha = {alphas.min():g}")]
     if len(chain) > 1:
         terms += [(alphas.sum(), "the sum of the Baecklund alphas")]
-    L = 0.5 * (amax + r + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
+    L = 0.5 * (amax + Y + 2 * alphas.sum() + lams.max()) + 0.5 / lams.min()
     L = max(L, alphas.max(), 1 / alphas.min())
     h = min(0.5, 2.0 / L) if h_max is None else h_max
     cause = max(terms)[1] if h_max is None else f"h_max = {h_max:g}"
-    ex = _element_count(r, a0.breakpoints, h)
-    ey = _element_count(r, b0.breakpoints, h)
+    ex = _element_count(box.x0, box.x1, a0.breakpoints, h)
+    ey = _element_count(box.y0, box.y1, b0.breakpoints, h)
     knots = max(len(a0.breakpoints), len(b0.breakpoints))
-    if knots > max(r / h, 1.0):
+    if knots > max(box.width / h, box.height / h, 1.0):
         cause = f"{knots} spline knots (each is an element boundary)"
     nodes = ex * ey * (degree + 1) ** 2
     R = len(chain)
     # measured peak: about 210 B a node for the seed, 400 to 450 with a chain
     nbytes = nodes * (256.0 + (192.0 if R else 0.0) + 24.0 * R)
-    picard = nodes * _picard_iterations(r)
+    picard = nodes * _picard_iterations(box)
     seconds = nodes * (2e-6 + 1e-6 * R) + picard * 6e-8
     return SmoothEstimate(h, ex, ey, nodes, nbytes, picard, seconds, cause)
 
 
 def _arguments(a0, b0, r, backlund, degree, h_max, lam_range):
     """The checked arguments of a smooth solve (ValueError for any invalid one)."""
-    r = real_number(r, "r")
-    if not (math.isfinite(r) and r > 0):
-        raise ValueError(f"r must be positive and finite, got {r!r}")
+    box = r if isinstance(r, Box) else check_box(r)
     degree = check_integer(degree, "degree")
     if not 2 <= degree <= MAX_DEGREE:
         raise ValueError(f"degree must lie in 2..{MAX_DEGREE}, got {degree}")
@@ -485,24 +548,29 @@ def _arguments(a0, b0, r, backlund, degree, h_max, lam_range):
     if not lams:
         raise ValueError("lam_range must hold at least one lambda")
     chain = check_backlund(backlund, None)
-    a0, b0, amax, _ = check_goursat(a0, b0, r)
-    return r, degree, h_max, np.asarray(lams), chain, a0, b0, amax
+    a0, b0 = as_curve(a0), as_curve(b0)  # judged on the whole box, as the net does
+    amax = check_curve(a0, box.x0, box.x1, "a0")
+    check_curve(b0, box.y0, box.y1, "b0")
+    return box, degree, h_max, np.asarray(lams), chain, a0, b0, amax
 
 
 def solve_smooth(
     a0: CurveLike,
     b0: CurveLike,
-    r: float,
+    r,
     *,
     backlund: BacklundChain = (),
     degree: int = 20,
     h_max: float | None = None,
     lam_range: Sequence[float] = (1.0,),
 ) -> SmoothSolution:
-    """Solve the smooth Goursat problem and Baecklund chain on [0, r]^2.
+    """Solve the smooth Goursat problem and Baecklund chain on a box around the origin.
 
     Parameters
     ----------
+    r : the domain: a number R ([0, R]^2), a pair (Rx, Ry) ([0, Rx] x [0, Ry]) or a box
+        ((x0, x1), (y0, y1)) with x0 <= 0 <= x1, y0 <= 0 <= y1
+        (:func:`kviewer.core.grid.check_box`).
     degree : polynomial degree per element (2 .. :data:`MAX_DEGREE`).
     h_max : largest element size; by default chosen from bounds of the fields so that
         each element's Picard iteration contracts fast.
@@ -513,19 +581,19 @@ def solve_smooth(
     :class:`SmoothConvergenceError` (a ValueError) if an iteration does not converge.
     """
     checked = _arguments(a0, b0, r, backlund, degree, h_max, lam_range)
-    r, degree, h_max, lams, chain, a0, b0, _ = checked
-    est = estimate_smooth(a0, b0, r, _checked=checked)
+    box, degree, h_max, lams, chain, a0, b0, _ = checked
+    est = estimate_smooth(a0, b0, box, _checked=checked)
     est.check()
-    ax = _axis(r, a0.breakpoints, est.h, degree)
-    ay = _axis(r, b0.breakpoints, est.h, degree)
-    a, b = _goursat(ax, ay, a0, b0, r)
+    ax = _axis(box.x0, box.x1, a0.breakpoints, est.h, degree)
+    ay = _axis(box.y0, box.y1, b0.breakpoints, est.h, degree)
+    a, b = _goursat(ax, ay, a0, b0, box)
 
     A, B, TH = [a], [b], []
     Ex, N1 = ax.nodes.shape
     Ey = ay.nodes.shape[0]
     for alpha, theta0 in chain:
         a_k, b_k = A[-1], B[-1]
-        a_axis = a_k[:, 0].reshape(Ex, N1)
+        a_axis = a_k[:, ay.origin_node].reshape(Ex, N1)  # on y = 0
         th_x = _march(
             ax, np.array([theta0]), lambda e, T: -a_axis[e][:, None] + alpha * np.sin(T)
         ).reshape(-1)
@@ -538,17 +606,19 @@ def solve_smooth(
     for k, (a_k, b_k) in enumerate(zip(A, B)):
         if not (np.isfinite(a_k).all() and np.isfinite(b_k).all()):  # pragma: no cover
             raise ValueError(f"the smooth fields of stage {k} are not finite")
-    return SmoothSolution(r=float(r), x=ax, y=ay, a=A, b=B, theta=TH, chain=chain)
+    return SmoothSolution(box=box, x=ax, y=ay, a=A, b=B, theta=TH, chain=chain)
 
 
-def _goursat(ax: ElementAxis, ay: ElementAxis, a0: Curve, b0: Curve, r: float):
+def _goursat(ax: ElementAxis, ay: ElementAxis, a0: Curve, b0: Curve, box: Box):
     """Picard on the integral equations of contABeqn: a, b on the nodes, floats (Nx, Ny).
 
-    Converged when a step changes a by less than 1e-14 (relative); for larger r the
+    Converged when a step changes a by less than 1e-14 (relative); for larger boxes the
     rounding noise, amplified like the Picard bound, can keep the steps at a floor: an
-    iteration that makes no progress for 8 steps past k = r has converged if that floor
-    is below 1e-9 and fails otherwise.
+    iteration that makes no progress for 8 steps past k = sqrt(X Y) (r on [0, r]^2; X, Y
+    the largest |x|, |y|) has converged if that floor is below 1e-9 and fails otherwise.
     """
+    Xm, Ym = _reach(box)
+    reach = Xm if Xm == Ym else math.sqrt(Xm * Ym)
     X, Y = ax.flat, ay.flat
     a0X, b0Y = a0(X), b0(Y)
     a = np.repeat(a0X[:, None], len(Y), axis=1)
@@ -566,11 +636,11 @@ def _goursat(ax: ElementAxis, ay: ElementAxis, a0: Curve, b0: Curve, r: float):
             break
         if change < best:
             best, k_best = change, k
-        elif k - k_best >= 8 and k > r + 8:
+        elif k - k_best >= 8 and k > reach + 8:
             if best <= _STALL_TOL * scale:
                 return a, b
             break
     raise SmoothConvergenceError(
-        f"smooth solver: the Goursat iteration does not converge on [0, {r:g}]^2 "
-        f"(stuck at {best:.2g}; rounding grows like exp(2 r): use a smaller r)"
+        f"smooth solver: the Goursat iteration does not converge on {box} "
+        f"(stuck at {best:.2g}; rounding grows like exp(2 sqrt(|x| |y|)): use a smaller box)"
     )
