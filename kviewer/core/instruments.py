@@ -1,0 +1,902 @@
+"""Instruments for teaching: the Gauss map, a vertex inspector, the singular set and the
+Bianchi quadrilateral of discrete (and smooth) K-surfaces.
+
+Everything here is measured on the arrays the solvers return, so that a lecture can show
+that the theory holds on the screen:
+
+* :func:`gauss_map` -- the unit normal at every vertex: the normal of the plane of the
+  vertex star (discrete), or the frame's normal Psi^-1 (-i sigma_3) Psi (smooth).
+* :func:`vertex_star` -- what the inspector shows at one vertex: phi, the four edges,
+  their lengths and angles, how planar the star is, the normal, and for the squares
+  around it the residuals of Hirota's equation (dABeqnHirota) and of the discrete zero
+  curvature condition (dZCC) with the matrices discrU, discrV.
+* :func:`singular_squares`, :func:`zero_contours`, :func:`singular_set` -- where the
+  surface folds (sin phi = 0: the asymptotic lines are tangent, a cuspidal edge), in the
+  parameter plane and on the surface.
+* :func:`bianchi_quadrilateral` -- two Baecklund transforms F1, F2 of one seed F and
+  the fourth surface F12 reached both ways round (3D consistency, DBack).
+
+Conventions (checked by tests/core/test_instruments.py). A point of R^3 is the su(2)
+matrix X = -i (x . sigma), as in the Sym formula (discrSym, contSym); so e3 is
+-i sigma_3, and the normal of the frame Psi (discFrame, Frame) is
+
+    N = Psi^-1 (-i sigma_3) Psi = (-2 Re(p q), -2 Im(p q), |p|^2 - |q|^2)
+
+for Psi = [[p, -conj q], [q, conj p]] (the kernels' first-column storage). With this N
+the asymptotic directions turn *clockwise* by phi: F_x x F_y = -sin(phi) N for the smooth
+surface, and for the discrete one every pair of consecutive edges e_k, e_(k+1) of a
+vertex star (order +x, +y, -x, -y) has
+
+    (e_k x e_(k+1)) . N = -|e_k| |e_(k+1)| sin((phi_k + phi_(k+1)) / 2),
+
+phi_k being phi at the far end of e_k (the paper's angle formulas after discrSym, with a
+sign). The discrete Gauss map therefore needs no orientation by hand: see
+:func:`star_normals`.
+
+Arrays are read for their shapes: F is (nx + 1, ny + 1, 3) and phi (nx + 1, ny + 1),
+nx and ny need not be equal.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .backlund import bianchi_theta0
+from .curves import CurveLike, real_number
+from .grid import check_grid, check_integer
+from .net import SAMPLINGS, KNet, check_backlund, check_lam, solve_net
+from .smooth import solve_smooth
+
+__all__ = [
+    "BianchiQuadrilateral",
+    "ConsistencyCube",
+    "SingularSet",
+    "Square",
+    "SquareResiduals",
+    "VertexStar",
+    "bianchi_quadrilateral",
+    "frame_normals",
+    "gauss_map",
+    "singular_set",
+    "singular_squares",
+    "square_residuals",
+    "star_normals",
+    "surface_curve",
+    "vertex_star",
+    "zero_contours",
+]
+
+_DEGENERATE_SIN = 1e-8
+"""A vertex star whose four half-sum sines are all below this spans no plane (its points
+lie on a line, as on the vacuum seed): its normal is NaN."""
+
+_BAND = 256  # rows of vertices per band in star_normals: temporaries stay O(256 ny)
+
+
+# --- the Gauss map ---------------------------------------------------------------------
+
+
+def frame_normals(psi: np.ndarray) -> np.ndarray:
+    """The frame's normal N = Psi^-1 (-i sigma_3) Psi, read in R^3 like the Sym formula.
+
+    Parameters
+    ----------
+    psi : complex array (..., 2) or (..., 4): the first column (p, q) of each SU(2) frame
+        Psi = [[p, -conj q], [q, conj p]] (the kernels' storage; more entries, such as
+        the lambda-derivatives, are ignored).
+
+    Returns
+    -------
+    float array (..., 3) of unit vectors (-2 Re(p q), -2 Im(p q), |p|^2 - |q|^2); at
+    Psi = 1 (the base point of the seed) this is e3.
+    """
+    psi = np.asarray(psi)
+    if psi.ndim < 1 or psi.shape[-1] < 2:
+        raise ValueError(
+            f"psi must have the frame's first column on its last axis, got {psi.shape}"
+        )
+    p, q = psi[..., 0], psi[..., 1]
+    pq = p * q
+    N = np.stack([-2.0 * pq.real, -2.0 * pq.imag, np.abs(p) ** 2 - np.abs(q) ** 2], axis=-1)
+    return N / np.linalg.norm(N, axis=-1, keepdims=True)
+
+
+def _check_vertex_arrays(F: np.ndarray, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    F = np.asarray(F, dtype=float)
+    phi = np.asarray(phi, dtype=float)
+    if F.ndim != 3 or F.shape[2] != 3 or F.shape[0] < 2 or F.shape[1] < 2:
+        raise ValueError(f"F must be an array (nx + 1, ny + 1, 3) with nx, ny >= 1, got {F.shape}")
+    if phi.shape != F.shape[:2]:
+        raise ValueError(f"phi must have the shape {F.shape[:2]} of F's vertices, got {phi.shape}")
+    return F, phi
+
+
+def star_normals(F: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """The discrete Gauss map: the unit normal of every vertex star's plane.
+
+    A discrete K-surface is an asymptotic net: the five points F, F(i +- 1, j),
+    F(i, j +- 1) of every vertex star lie in one plane (the paper, after discrSym). Its
+    normal is the cross product of the star's two diagonals,
+    (F(i+1, j) - F(i-1, j)) x (F(i, j+1) - F(i, j-1)) = sum_k e_k x e_(k+1), with the
+    edges e_k in the order +x, +y, -x, -y. Near the singular curves the four terms of that
+    sum cancel (each is -|e_k||e_(k+1)| sin((phi_k + phi_(k+1))/2) N), so each term is
+    weighted with minus its sine:
+
+        N ~ -sum_k sin((phi_k + phi_(k+1)) / 2) (e_k x e_(k+1)),
+
+    a sum of non-negative multiples of N. This orients N like the frame's normal
+    Psi^-1 (-i sigma_3) Psi (so it converges to the smooth normal, across the singular
+    curves too) and fails only where the star lies on a line (then NaN). Boundary and
+    corner vertices use the pairs of edges they have.
+
+    Parameters
+    ----------
+    F : float array (nx + 1, ny + 1, 3), the net (any lambda, any Baecklund stage).
+    phi : float array (nx + 1, ny + 1), the angle phi of the same net and stage.
+
+    Returns
+    -------
+    float array (nx + 1, ny + 1, 3) of unit vectors (NaN rows where the star spans no plane).
+    """
+    F, phi = _check_vertex_arrays(F, phi)
+    nx1, ny1 = phi.shape
+    # padded by repetition: a missing neighbour gives the edge 0, so its terms vanish
+    Fp = np.ascontiguousarray(np.pad(F, ((1, 1), (1, 1), (0, 0)), mode="edge").transpose(2, 0, 1))
+    pp = np.pad(phi, 1, mode="edge")
+    out = np.empty_like(F)
+    shifts = ((1, 0), (0, 1), (-1, 0), (0, -1))  # +x, +y, -x, -y
+    for i0 in range(0, nx1, _BAND):
+        i1 = min(i0 + _BAND, nx1)
+        centre = Fp[:, i0 + 1 : i1 + 1, 1:-1]
+        window = [
+            (slice(i0 + 1 + di, i1 + 1 + di), slice(1 + dj, ny1 + 1 + dj)) for di, dj in shifts
+        ]
+        edges = [Fp[(slice(None),) + w] - centre for w in window]
+        ends = [pp[w] for w in window]
+        has = [np.any(e != 0, axis=0) for e in edges]
+        acc = np.zeros_like(centre)
+        big = np.zeros(centre.shape[1:])
+        for k in range(4):
+            (ux, uy, uz), (vx, vy, vz) = edges[k], edges[(k + 1) % 4]
+            s = np.sin(0.5 * (ends[k] + ends[(k + 1) % 4]))
+            acc[0] -= s * (uy * vz - uz * vy)
+            acc[1] -= s * (uz * vx - ux * vz)
+            acc[2] -= s * (ux * vy - uy * vx)
+            big = np.maximum(big, np.where(has[k] & has[(k + 1) % 4], np.abs(s), 0.0))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            N = acc / np.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+        N[:, big < _DEGENERATE_SIN] = np.nan
+        out[i0:i1] = N.transpose(1, 2, 0)
+    return out
+
+
+def gauss_map(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    n: int,
+    *,
+    lam: float = 1.0,
+    backlund: Sequence[tuple[float, float]] = (),
+    sampling: str = "midpoint",
+    smooth: bool = False,
+) -> np.ndarray:
+    """The Gauss map (unit normals) of the surface of ``discrete_surface`` or
+    ``smooth_surface`` with the same arguments, at the same vertices.
+
+    Discrete (default): the normal of each vertex star's plane (:func:`star_normals`).
+    Smooth (``smooth=True``): the normal of the smooth frame, N = Phi^-1 (-i sigma_3) Phi
+    (Frame), at the same vertices (interpolated like ``smooth_surface``). Both are
+    oriented alike, so that the discrete map converges to the smooth one (at O(eps^2)
+    with midpoint sampling, O(eps) with vertex sampling), and neither flips across the
+    singular curves sin phi = 0, where
+    F_x x F_y = -sin(phi) N changes sign.
+
+    Parameters are those of ``kviewer.discrete_surface``: the domain ``r`` (R, (Rx, Ry) or
+    a box ((x0, x1), (y0, y1)) around the origin), ``n`` (an int or (nx, ny)), ``lam``,
+    ``backlund``, ``sampling`` (checked, but without effect on the smooth map). The
+    normals belong to the last surface of the chain.
+
+    Returns
+    -------
+    float64 array (nx + 1, ny + 1, 3) of unit vectors, entry [i, j] at the vertex (i, j)
+    of ``discrete_surface``. A discrete vertex star that spans no
+    plane (all its points on a line, as on the vacuum seed a0 = b0 = 0) has NaN.
+
+    Raises
+    ------
+    ValueError for the same arguments as ``discrete_surface`` / ``smooth_surface``.
+    """
+    lam = check_lam(lam)
+    chain = check_backlund(backlund, None)  # a generator is read once, here
+    if not isinstance(smooth, (bool, np.bool_)):
+        raise ValueError(f"smooth must be True or False, got {smooth!r}")
+    if smooth:
+        if sampling not in SAMPLINGS:
+            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+        grid = check_grid(r, n, bytes_per_vertex=48)
+        sol = solve_smooth(a0, b0, grid.box.spec(), backlund=chain, lam_range=(lam,))
+        (psi,) = sol.frames(lam, [sol.stages - 1])
+        N = sol.on_grid(frame_normals(psi), (grid.nx, grid.ny))
+        return N / np.linalg.norm(N, axis=-1, keepdims=True)
+    net = solve_net(a0, b0, r, n, backlund=chain, sampling=sampling)
+    return star_normals(net.surface(lam), net.phi(net.stages - 1))
+
+
+# --- the vertex inspector --------------------------------------------------------------
+
+
+def _eps_xy(net: KNet) -> tuple[float, float]:
+    """The mesh sizes eps_x, eps_y of the net's lattice."""
+    eps = getattr(net, "eps", None)  # a net of one eps (square lattice) has no eps_x
+    return float(getattr(net, "eps_x", eps)), float(getattr(net, "eps_y", eps))
+
+
+def _net_stage(net: KNet, stage: int) -> int:
+    stage = check_integer(stage, "stage")
+    R = len(net.chain)
+    s = stage if stage >= 0 else R + 1 + stage
+    if not 0 <= s <= R:
+        raise ValueError(f"stage {stage} is out of range 0..{R} (or -{R + 1}..-1)")
+    return s
+
+
+@dataclass(frozen=True)
+class SquareResiduals:
+    """Residuals of the equations of the net on a block of squares.
+
+    Square (i, j) has the corners (i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1); with
+    A = exp(i eps a/2) on its bottom edge, A2 on its top edge, B = exp(i b) on its left
+    edge and B1 on its right edge:
+
+    * ``hirota`` = |A2 - A - q (B1 - conj B)|, q = eps^2/4: Hirota's equation
+      (dABeqnHirota, in the form exp(i eps a2/2) - exp(i eps a/2) = q (e^{i b1} - e^{-i b}));
+    * ``hirota_b`` = |B1 - B A A2|: its second half, b1 - b = eps (a + a2)/2 (dAB);
+    * ``zero_curvature`` = ||V(b1) U(a) - U(a2) V(b)|| (Frobenius norm) with the Lax
+      matrices discrU, discrV at lambda: the discrete zero curvature condition dZCC, the
+      compatibility of the frame equations discFrame around the square.
+
+    All three are rounding noise (~1e-15) on a solved net, of any Baecklund stage.
+
+    Attributes
+    ----------
+    i0, j0 : the lower-left square of the block.
+    hirota, hirota_b, zero_curvature : float arrays (mx, my) for squares (i0 + k, j0 + l).
+    """
+
+    i0: int
+    j0: int
+    hirota: np.ndarray
+    hirota_b: np.ndarray
+    zero_curvature: np.ndarray
+
+
+def _lax(A: np.ndarray, B: np.ndarray, eps_x: float, eps_y: float, lam: float):
+    """discrU(a; lam) and discrV(b; lam) as 2x2 complex matrices, from A = exp(i eps a/2)
+    and B = exp(i b): arrays (..., 2, 2)."""
+    cu = (1 + eps_x**2 * lam**2 / 4) ** -0.5
+    cv = (1 + eps_y**2 / lam**2 / 4) ** -0.5
+    U = np.empty(A.shape + (2, 2), complex)
+    U[..., 0, 0], U[..., 1, 1] = A, A.conj()
+    U[..., 0, 1] = U[..., 1, 0] = -0.5j * eps_x * lam
+    V = np.empty(B.shape + (2, 2), complex)
+    V[..., 0, 0] = V[..., 1, 1] = 1
+    V[..., 0, 1], V[..., 1, 0] = 0.5j * eps_y / lam * B, 0.5j * eps_y / lam * B.conj()
+    return cu * U, cv * V
+
+
+def square_residuals(
+    net: KNet,
+    *,
+    lam: float = 1.0,
+    stage: int = -1,
+    squares: tuple[int, int, int, int] | None = None,
+) -> SquareResiduals:
+    """Hirota and zero-curvature residuals (see :class:`SquareResiduals`) of squares.
+
+    Parameters
+    ----------
+    net : a solved net (:func:`kviewer.core.solve_net`).
+    lam : spectral parameter of the Lax matrices (the Hirota residuals do not depend on it).
+    stage : 0 = the seed, k = after k Baecklund steps, -1 = the last. A stage's fields
+        come from the seed's by dBTfin: A~ = A T(i+1, j) conj T(i, j),
+        B~ = B T(i, j) T(i, j+1), T = exp(i theta).
+    squares : (i0, i1, j0, j1): the squares i0 <= i < i1, j0 <= j < j1 (default all).
+
+    Returns
+    -------
+    :class:`SquareResiduals` with arrays (i1 - i0, j1 - j0).
+    """
+    lam = check_lam(lam)
+    stage = _net_stage(net, stage)
+    nx, ny = net.A.shape[0], net.B.shape[1]
+    if squares is None:
+        squares = (0, nx, 0, ny)
+    if not isinstance(squares, (tuple, list)) or len(squares) != 4:
+        raise ValueError(f"squares must be a tuple (i0, i1, j0, j1), got {squares!r}")
+    i0, i1, j0, j1 = (check_integer(v, "a square index") for v in squares)
+    if not (0 <= i0 < i1 <= nx and 0 <= j0 < j1 <= ny):
+        raise ValueError(
+            f"squares ({i0}, {i1}, {j0}, {j1}) must satisfy 0 <= i0 < i1 <= {nx} "
+            f"and 0 <= j0 < j1 <= {ny}"
+        )
+    A = net.A[i0:i1, j0 : j1 + 1].copy()
+    B = net.B[i0 : i1 + 1, j0:j1].copy()
+    for k in range(stage):  # dBTfin
+        T = net.T[k, i0 : i1 + 1, j0 : j1 + 1]
+        A *= T[1:, :] * T[:-1, :].conj()
+        B *= T[:, :-1] * T[:, 1:]
+    eps_x, eps_y = _eps_xy(net)
+    q = eps_x * eps_y / 4
+    Ab, At, Bl, Br = A[:, :-1], A[:, 1:], B[:-1, :], B[1:, :]
+    hirota = np.abs(At - Ab - q * (Br - Bl.conj()))
+    hirota_b = np.abs(Br - Bl * Ab * At)
+    U, V = _lax(A, B, eps_x, eps_y, lam)
+    zc = V[1:, :] @ U[:, :-1] - U[:, 1:] @ V[:-1, :]
+    return SquareResiduals(i0, j0, hirota, hirota_b, np.linalg.norm(zc, axis=(-2, -1)))
+
+
+@dataclass(frozen=True)
+class Square:
+    """The residuals of one square (i, j) (see :class:`SquareResiduals`)."""
+
+    i: int
+    j: int
+    hirota: float
+    hirota_b: float
+    zero_curvature: float
+
+
+@dataclass(frozen=True)
+class VertexStar:
+    """What the inspector shows at the vertex (i, j) of a discrete K-net.
+
+    Edges are listed in the order +x, +y, -x, -y (counter-clockwise in the parameter
+    plane): ``edges[k] = F(neighbour k) - F(i, j)``, None where the vertex is on the
+    boundary and that neighbour does not exist.
+
+    Attributes
+    ----------
+    i, j : the vertex; point : float (3,), F(i, j); phi : the angle phi there.
+    edges : four float arrays (3,) or None; lengths : four floats or None. All edges of a
+        K-net at lambda have one length along x, eps lam / (1 + eps^2 lam^2 / 4), and one
+        along y, (eps / lam) / (1 + eps^2 / (4 lam^2)) (discrU, discrV; at lambda = 1 both
+        are eps l, l = (1 + eps^2/4)^-1, a discrete Chebyshev net).
+    angles : four floats in [0, pi] or None, the angle between edges k and k + 1
+        (+x/+y, +y/-x, -x/-y, -y/+x).
+    angles_phi : the same angles as the paper predicts them from phi (after discrSym):
+        (phi_0 + phi_1)/2, pi - (phi_1 + phi_2)/2, (phi_2 + phi_3)/2, pi - (phi_3 + phi_0)/2,
+        phi_k at the end of edge k, folded into [0, pi].
+    planarity : the largest distance of the star's points from their best plane, divided
+        by the mean edge length (rounding noise for a K-net: the star is planar).
+    normal : float (3,), the star plane's unit normal as in :func:`star_normals`.
+    squares : the squares with a corner at (i, j) and their residuals (needs the net).
+    """
+
+    i: int
+    j: int
+    point: np.ndarray
+    phi: float
+    edges: tuple[np.ndarray | None, ...]
+    lengths: tuple[float | None, ...]
+    angles: tuple[float | None, ...]
+    angles_phi: tuple[float | None, ...]
+    planarity: float
+    normal: np.ndarray
+    squares: tuple[Square, ...] = ()
+
+
+def vertex_star(
+    F: np.ndarray,
+    phi: np.ndarray,
+    i: int,
+    j: int,
+    *,
+    net: KNet | None = None,
+    lam: float = 1.0,
+    stage: int = -1,
+) -> VertexStar:
+    """The inspector's numbers at the vertex (i, j): see :class:`VertexStar`.
+
+    Parameters
+    ----------
+    F : float array (nx + 1, ny + 1, 3), the net F^eps (discrSym) at lambda ``lam``.
+    phi : float array (nx + 1, ny + 1), phi of the same net and stage (KNet.phi).
+    i, j : the vertex, 0 <= i <= nx, 0 <= j <= ny.
+    net : the solved net F came from; with it the squares around the vertex get their
+        Hirota and zero-curvature residuals (:func:`square_residuals`), at ``lam`` and
+        ``stage``, which must be those F was evaluated at.
+
+    Costs O(1): only the 3 x 3 vertices around (i, j) are read.
+    """
+    F = np.asarray(F)
+    phi = np.asarray(phi)
+    if F.ndim != 3 or F.shape[2] != 3 or phi.shape != F.shape[:2]:
+        raise ValueError(
+            f"F must be (nx + 1, ny + 1, 3) and phi (nx + 1, ny + 1), got {F.shape} and {phi.shape}"
+        )
+    nx, ny = F.shape[0] - 1, F.shape[1] - 1
+    i = check_integer(i, "i")
+    j = check_integer(j, "j")
+    if not (0 <= i <= nx and 0 <= j <= ny):
+        raise ValueError(f"vertex ({i}, {j}) is outside the net 0..{nx} x 0..{ny}")
+    if net is not None and (net.A.shape[0], net.B.shape[1]) != (nx, ny):
+        raise ValueError(
+            f"the net has {net.A.shape[0]} x {net.B.shape[1]} squares, F has {nx} x {ny}"
+        )
+    # the 3 x 3 window around (i, j), clipped to the net
+    wi0, wi1, wj0, wj1 = max(i - 1, 0), min(i + 2, nx + 1), max(j - 1, 0), min(j + 2, ny + 1)
+    Fw = np.asarray(F[wi0:wi1, wj0:wj1], dtype=float)
+    pw = np.asarray(phi[wi0:wi1, wj0:wj1], dtype=float)
+    ci, cj = i - wi0, j - wj0
+    centre = Fw[ci, cj]
+    edges: list[np.ndarray | None] = []
+    ends: list[float | None] = []
+    for di, dj in ((1, 0), (0, 1), (-1, 0), (0, -1)):
+        a, b = ci + di, cj + dj
+        if 0 <= a < Fw.shape[0] and 0 <= b < Fw.shape[1]:
+            edges.append(Fw[a, b] - centre)
+            ends.append(float(pw[a, b]))
+        else:
+            edges.append(None)
+            ends.append(None)
+    lengths = tuple(None if e is None else float(np.linalg.norm(e)) for e in edges)
+    angles: list[float | None] = []
+    angles_phi: list[float | None] = []
+    for k in range(4):
+        e, f = edges[k], edges[(k + 1) % 4]
+        if e is None or f is None:
+            angles.append(None)
+            angles_phi.append(None)
+            continue
+        c = float(np.dot(e, f) / (np.linalg.norm(e) * np.linalg.norm(f)))
+        angles.append(math.acos(min(1.0, max(-1.0, c))))
+        half = 0.5 * (ends[k] + ends[(k + 1) % 4])
+        predicted = half if k % 2 == 0 else math.pi - half
+        angles_phi.append(math.acos(math.cos(predicted)))  # folded into [0, pi]
+    pts = np.array([centre] + [centre + e for e in edges if e is not None])
+    sv = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=True)
+    normal_fit = sv[2][-1]
+    dist = np.abs((pts - pts.mean(axis=0)) @ normal_fit).max()
+    mean_len = float(np.mean([v for v in lengths if v is not None]))
+    planarity = float(dist / mean_len) if mean_len > 0 else math.nan
+    normal = star_normals(Fw, pw)[ci, cj]
+    squares: tuple[Square, ...] = ()
+    if net is not None:
+        si0, si1, sj0, sj1 = max(i - 1, 0), min(i + 1, nx), max(j - 1, 0), min(j + 1, ny)
+        res = square_residuals(net, lam=lam, stage=stage, squares=(si0, si1, sj0, sj1))
+        squares = tuple(
+            Square(
+                si0 + a,
+                sj0 + b,
+                float(res.hirota[a, b]),
+                float(res.hirota_b[a, b]),
+                float(res.zero_curvature[a, b]),
+            )
+            for a in range(si1 - si0)
+            for b in range(sj1 - sj0)
+        )
+    return VertexStar(
+        i=i,
+        j=j,
+        point=centre.copy(),
+        phi=float(pw[ci, cj]),
+        edges=tuple(edges),
+        lengths=lengths,
+        angles=tuple(angles),
+        angles_phi=tuple(angles_phi),
+        planarity=planarity,
+        normal=normal,
+        squares=squares,
+    )
+
+
+# --- the singular set ------------------------------------------------------------------
+
+
+def singular_squares(phi: np.ndarray) -> np.ndarray:
+    """The squares of the net where the surface folds: sin phi changes sign.
+
+    phi is the angle between the asymptotic lines; where sin phi = 0 they are tangent and
+    the surface has a cuspidal edge (F_x x F_y = -sin(phi) N vanishes). A square is
+    marked when sin phi at its four corners is not of one strict sign (a corner with
+    sin phi = 0 exactly counts as a change).
+
+    Parameters
+    ----------
+    phi : float array (nx + 1, ny + 1) on the vertices.
+
+    Returns
+    -------
+    bool array (nx, ny); entry (i, j) is the square with lower-left corner (i, j).
+    """
+    phi = np.asarray(phi, dtype=float)
+    if phi.ndim != 2 or phi.shape[0] < 2 or phi.shape[1] < 2:
+        raise ValueError(f"phi must be an array (nx + 1, ny + 1) with nx, ny >= 1, got {phi.shape}")
+    s = np.sin(phi)
+    corners = np.stack([s[:-1, :-1], s[1:, :-1], s[1:, 1:], s[:-1, 1:]])
+    return (corners.min(axis=0) <= 0) & (corners.max(axis=0) >= 0)
+
+
+def _check_axes(shape: tuple[int, int], x, y) -> tuple[np.ndarray, np.ndarray]:
+    x = np.arange(shape[0], dtype=float) if x is None else np.asarray(x, dtype=float)
+    y = np.arange(shape[1], dtype=float) if y is None else np.asarray(y, dtype=float)
+    if x.shape != (shape[0],) or y.shape != (shape[1],):
+        raise ValueError(
+            f"x and y must hold {shape[0]} and {shape[1]} coordinates, got {x.shape} and {y.shape}"
+        )
+    if not (np.all(np.diff(x) > 0) and np.all(np.diff(y) > 0)):
+        raise ValueError("x and y must be increasing")
+    return x, y
+
+
+def zero_contours(
+    values: np.ndarray, x: np.ndarray | None = None, y: np.ndarray | None = None
+) -> list[np.ndarray]:
+    """The curves values = 0 of a function on a grid (marching squares).
+
+    Each edge of the grid whose two ends have opposite signs (0 counts as positive) holds
+    one point of the curve, by linear interpolation; inside each cell these points are
+    joined in pairs (a saddle cell, with signs + - + -, is resolved by the sign of the
+    mean of its corners), and the pieces are chained into polylines. Cells with a NaN
+    corner are left out.
+
+    Parameters
+    ----------
+    values : float array (nx + 1, ny + 1), e.g. sin phi.
+    x, y : increasing coordinates of the grid lines, arrays (nx + 1,), (ny + 1,)
+        (default: the indices 0..nx, 0..ny).
+
+    Returns
+    -------
+    list of float arrays (m, 2) of points (x, y); a closed curve repeats its first point.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2 or v.shape[0] < 2 or v.shape[1] < 2:
+        raise ValueError(
+            f"values must be an array (nx + 1, ny + 1) with nx, ny >= 1, got {v.shape}"
+        )
+    x, y = _check_axes(v.shape, x, y)
+    nx, ny = v.shape[0] - 1, v.shape[1] - 1
+    pos = v >= 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        th = v[:-1, :] / (v[:-1, :] - v[1:, :])  # horizontal edges (i, j)-(i + 1, j)
+        tv = v[:, :-1] / (v[:, :-1] - v[:, 1:])  # vertical edges (i, j)-(i, j + 1)
+    cross_h = pos[:-1, :] != pos[1:, :]
+    cross_v = pos[:, :-1] != pos[:, 1:]
+    # points of the crossing edges; id: horizontal i (ny + 1) + j, vertical H + i ny + j
+    H = nx * (ny + 1)
+    pts = np.empty((H + (nx + 1) * ny, 2))
+    ph = pts[:H].reshape(nx, ny + 1, 2)
+    ph[..., 0] = x[:-1, None] + th * np.diff(x)[:, None]
+    ph[..., 1] = y[None, :]
+    pv = pts[H:].reshape(nx + 1, ny, 2)
+    pv[..., 0] = x[:, None]
+    pv[..., 1] = y[None, :-1] + tv * np.diff(y)[None, :]
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    # cell edges in the order bottom, right, top, left
+    ids = np.stack(
+        [ii * (ny + 1) + jj, H + (ii + 1) * ny + jj, ii * (ny + 1) + jj + 1, H + ii * ny + jj],
+        axis=-1,
+    )
+    crossing = np.stack([cross_h[:, :-1], cross_v[1:, :], cross_h[:, 1:], cross_v[:-1, :]], -1)
+    corners = np.stack([v[:-1, :-1], v[1:, :-1], v[1:, 1:], v[:-1, 1:]], axis=-1)
+    ok = np.isfinite(corners).all(axis=-1)
+    count = np.where(ok, crossing.sum(axis=-1), 0)
+    segments = []
+    two = count == 2
+    if two.any():
+        k = np.argsort(~crossing[two], axis=-1, kind="stable")[:, :2]
+        segments.append(np.take_along_axis(ids[two], k, axis=-1))
+    four = count == 4
+    if four.any():
+        c = ids[four]
+        centre_pos = corners[four].mean(axis=-1) >= 0
+        c0_pos = corners[four][:, 0] >= 0
+        # centre like corner 0: corner 0 and 2 are joined through the centre, so the
+        # curve cuts off corners 1 (bottom-right) and 3 (top-left)
+        same = centre_pos == c0_pos
+        a = np.where(same[:, None], c[:, [0, 1]], c[:, [3, 0]])
+        b = np.where(same[:, None], c[:, [2, 3]], c[:, [1, 2]])
+        segments += [a, b]
+    if not segments:
+        return []
+    seg = np.concatenate(segments)
+    nbr: dict[int, list[int]] = {}
+    for p, q in seg.tolist():
+        nbr.setdefault(p, []).append(q)
+        nbr.setdefault(q, []).append(p)
+    seen: set[int] = set()
+    curves = []
+
+    def walk(start: int) -> list[int]:
+        chain, prev, cur = [start], -1, start
+        seen.add(start)
+        while True:
+            nxt = [m for m in nbr[cur] if m != prev and m not in seen]
+            if not nxt:
+                if len(chain) > 2 and start in nbr[cur] and prev != start:
+                    chain.append(start)  # closed
+                return chain
+            prev, cur = cur, nxt[0]
+            seen.add(cur)
+            chain.append(cur)
+
+    for e in [e for e, m in nbr.items() if len(m) == 1] + list(nbr):
+        if e not in seen:
+            curves.append(pts[walk(e)])
+    return curves
+
+
+def surface_curve(F: np.ndarray, x: np.ndarray, y: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The image on the surface of a curve in the parameter plane, by bilinear
+    interpolation of F inside each square.
+
+    Parameters
+    ----------
+    F : float array (nx + 1, ny + 1, 3); x, y : increasing grid coordinates (nx + 1,),
+        (ny + 1,); points : float array (m, 2) of (x, y) inside the grid.
+
+    Returns
+    -------
+    float array (m, 3).
+    """
+    F = np.asarray(F, dtype=float)
+    if F.ndim != 3 or F.shape[2] != 3 or F.shape[0] < 2 or F.shape[1] < 2:
+        raise ValueError(f"F must be an array (nx + 1, ny + 1, 3), got {F.shape}")
+    x, y = _check_axes(F.shape[:2], x, y)
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 2:
+        raise ValueError(f"points must be an array (m, 2), got {P.shape}")
+    tol = 1e-9 * max(x[-1] - x[0], y[-1] - y[0])
+    if np.any((P[:, 0] < x[0] - tol) | (P[:, 0] > x[-1] + tol)) or np.any(
+        (P[:, 1] < y[0] - tol) | (P[:, 1] > y[-1] + tol)
+    ):
+        raise ValueError("points must lie inside the grid")
+    i = np.clip(np.searchsorted(x, P[:, 0], side="right") - 1, 0, len(x) - 2)
+    j = np.clip(np.searchsorted(y, P[:, 1], side="right") - 1, 0, len(y) - 2)
+    u = ((P[:, 0] - x[i]) / (x[i + 1] - x[i]))[:, None]
+    w = ((P[:, 1] - y[j]) / (y[j + 1] - y[j]))[:, None]
+    return (
+        (1 - u) * (1 - w) * F[i, j]
+        + u * (1 - w) * F[i + 1, j]
+        + u * w * F[i + 1, j + 1]
+        + (1 - u) * w * F[i, j + 1]
+    )
+
+
+@dataclass(frozen=True)
+class SingularSet:
+    """The singular set sin phi = 0 of one surface (see :func:`singular_set`).
+
+    Attributes
+    ----------
+    x, y : vertex coordinates, arrays (nx + 1,), (ny + 1,); phi : float (nx + 1, ny + 1);
+    squares : bool (nx, ny), :func:`singular_squares` of phi;
+    curves : list of float arrays (m, 2), the curves sin phi = 0 in the parameter plane;
+    images : list of float arrays (m, 3), the same curves on the surface.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    phi: np.ndarray
+    squares: np.ndarray
+    curves: list[np.ndarray]
+    images: list[np.ndarray]
+
+
+def singular_set(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    n: int,
+    *,
+    lam: float = 1.0,
+    backlund: Sequence[tuple[float, float]] = (),
+    sampling: str = "midpoint",
+    smooth: bool = False,
+) -> SingularSet:
+    """Where the surface of ``discrete_surface`` (or ``smooth_surface`` with
+    ``smooth=True``) of the same arguments folds: the curves sin phi = 0.
+
+    phi is the discrete phi of the net (KNet.phi), or the smooth phi (b = phi, contABeqn)
+    at the same vertices ((i - i0) eps_x, (j - j0) eps_y); the curves are
+    :func:`zero_contours` of sin phi on the vertex grid, their images
+    :func:`surface_curve` of the surface (the cuspidal edges). The squares are
+    :func:`singular_squares` of phi. Last surface of the chain.
+    """
+    lam = check_lam(lam)
+    chain = check_backlund(backlund, None)
+    if not isinstance(smooth, (bool, np.bool_)):
+        raise ValueError(f"smooth must be True or False, got {smooth!r}")
+    if smooth:
+        if sampling not in SAMPLINGS:
+            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+        grid = check_grid(r, n, bytes_per_vertex=48)
+        sol = solve_smooth(a0, b0, grid.box.spec(), backlund=chain, lam_range=(lam,))
+        phi = sol.on_grid(sol.b[-1], (grid.nx, grid.ny))
+        F = sol.surface((grid.nx, grid.ny), lam)
+    else:
+        net = solve_net(a0, b0, r, n, backlund=chain, sampling=sampling)
+        grid = net.grid
+        phi = net.phi(net.stages - 1)
+        F = net.surface(lam)
+    x, y = grid.xs, grid.ys
+    curves = zero_contours(np.sin(phi), x, y)
+    return SingularSet(
+        x=x,
+        y=y,
+        phi=phi,
+        squares=singular_squares(phi),
+        curves=curves,
+        images=[surface_curve(F, x, y, c) for c in curves],
+    )
+
+
+# --- the Bianchi quadrilateral and the consistency cube ------------------------------
+
+
+@dataclass(frozen=True)
+class ConsistencyCube:
+    """The 3D consistency cube at a vertex: the lattice direction x (or y) and the two
+    Baecklund directions.
+
+    Its eight corners are F, F1, F2, F12 at the vertex (i, j) and at its neighbour
+    (i + 1, j) (or (i, j + 1)). F12 is reached two ways round (step 1 then 2, and step 2
+    then 1, as F21); the cube closes when they agree. Every Baecklund edge has the
+    constant length 2 lam alpha / (alpha^2 + lam^2) of its step (DBack).
+
+    Attributes
+    ----------
+    i, j : the vertex; direction : "x" or "y".
+    F, F1, F2, F12, F21 : float arrays (2, 3), at the vertex and at its neighbour.
+    closing : max |F12 - F21| over the two points.
+    d1 : float (4,), |F1 - F| and |F12 - F2| at both points (step 1's edges).
+    d2 : float (4,), |F2 - F| and |F21 - F1| at both points (step 2's edges).
+    """
+
+    i: int
+    j: int
+    direction: str
+    F: np.ndarray
+    F1: np.ndarray
+    F2: np.ndarray
+    F12: np.ndarray
+    F21: np.ndarray
+    closing: float
+    d1: np.ndarray
+    d2: np.ndarray
+
+    @property
+    def points(self) -> np.ndarray:
+        """The eight corners, float (8, 3): F, F1, F2, F12 at the vertex, then at its
+        neighbour."""
+        return np.concatenate(
+            [np.stack([s[k] for s in (self.F, self.F1, self.F2, self.F12)]) for k in (0, 1)]
+        )
+
+
+@dataclass(frozen=True)
+class BianchiQuadrilateral:
+    """Four surfaces F, F1, F2, F12 of Bianchi permutability, and F12 the other way round.
+
+    F1 = step (alpha1, theta1) of F, F2 = step (alpha2, theta2) of F; F12 = step
+    (alpha2, theta12) of F1, F21 = step (alpha1, theta21) of F2, with theta12, theta21
+    from :func:`kviewer.core.bianchi_theta0` unless given. Then F12 = F21 to rounding,
+    for every lambda (the products of Baecklund matrices W agree, DBack).
+
+    Attributes
+    ----------
+    F, F1, F2, F12, F21 : float arrays (nx + 1, ny + 1, 3) at lambda ``lam``.
+    steps : ((alpha1, theta1), (alpha2, theta2)); theta12, theta21 : the closing angles.
+    closing : max |F12 - F21| over the net.
+    """
+
+    F: np.ndarray
+    F1: np.ndarray
+    F2: np.ndarray
+    F12: np.ndarray
+    F21: np.ndarray
+    steps: tuple[tuple[float, float], tuple[float, float]]
+    theta12: float
+    theta21: float
+    lam: float
+    closing: float
+
+    def cube(self, i: int, j: int, direction: str = "x") -> ConsistencyCube:
+        """The consistency cube at the vertex (i, j) and its neighbour in ``direction``."""
+        if direction not in ("x", "y"):
+            raise ValueError(f"direction must be 'x' or 'y', got {direction!r}")
+        nx, ny = self.F.shape[0] - 1, self.F.shape[1] - 1
+        i = check_integer(i, "i")
+        j = check_integer(j, "j")
+        di, dj = (1, 0) if direction == "x" else (0, 1)
+        if not (0 <= i <= nx - di and 0 <= j <= ny - dj):
+            raise ValueError(
+                f"vertex ({i}, {j}) and its {direction}-neighbour must lie in the net "
+                f"0..{nx} x 0..{ny}"
+            )
+        at = [(i, j), (i + di, j + dj)]
+        pick = [
+            np.array([S[p] for p in at]) for S in (self.F, self.F1, self.F2, self.F12, self.F21)
+        ]
+        F, F1, F2, F12, F21 = pick
+        norm = np.linalg.norm
+        d1 = np.concatenate([norm(F1 - F, axis=-1), norm(F12 - F2, axis=-1)])
+        d2 = np.concatenate([norm(F2 - F, axis=-1), norm(F21 - F1, axis=-1)])
+        return ConsistencyCube(
+            i, j, direction, F, F1, F2, F12, F21, float(norm(F12 - F21, axis=-1).max()), d1, d2
+        )
+
+
+def _step(step, what: str) -> tuple[float, float]:
+    """One Baecklund step (alpha, theta0), checked like a chain's."""
+    try:
+        return check_backlund([step], None)[0]
+    except ValueError as exc:
+        raise ValueError(f"{what}: {str(exc).replace('Baecklund step 1: ', '')}") from None
+
+
+def bianchi_quadrilateral(
+    a0: CurveLike,
+    b0: CurveLike,
+    r: float,
+    n: int,
+    step1: tuple[float, float],
+    step2: tuple[float, float],
+    *,
+    lam: float = 1.0,
+    backlund: Sequence[tuple[float, float]] = (),
+    sampling: str = "midpoint",
+    theta12: float | None = None,
+    theta21: float | None = None,
+) -> BianchiQuadrilateral:
+    """The Bianchi quadrilateral of two Baecklund steps of one discrete K-net.
+
+    Parameters
+    ----------
+    a0, b0, r, n, lam, sampling : as for ``kviewer.discrete_surface``.
+    step1, step2 : the steps (alpha1, theta1), (alpha2, theta2) applied to the seed.
+    backlund : steps that make the seed first (default: the net of (a0, b0) itself).
+    theta12, theta21 : theta(0, 0) of the second steps; default the values that close the
+        quadrilateral (:func:`kviewer.core.bianchi_theta0`). Give another to see it open.
+
+    Two nets are solved: chain [step1, (alpha2, theta12)] and [step2, (alpha1, theta21)].
+
+    Raises
+    ------
+    ValueError for bad arguments, and where the quadrilateral degenerates
+    (alpha1 = alpha2 with theta1 = theta2).
+    """
+    lam = check_lam(lam)
+    seed = check_backlund(backlund, None)
+    (al1, th1), (al2, th2) = _step(step1, "step1"), _step(step2, "step2")
+    t12, t21 = bianchi_theta0(al1, th1, al2, th2)
+    if theta12 is not None:
+        t12 = real_number(theta12, "theta12")
+    if theta21 is not None:
+        t21 = real_number(theta21, "theta21")
+    for name, t in (("theta12", t12), ("theta21", t21)):
+        if not math.isfinite(t):
+            raise ValueError(f"{name} must be finite, got {t!r}")
+    k = len(seed)
+    net12 = solve_net(a0, b0, r, n, backlund=seed + [(al1, th1), (al2, t12)], sampling=sampling)
+    net21 = solve_net(a0, b0, r, n, backlund=seed + [(al2, th2), (al1, t21)], sampling=sampling)
+    F, F1, F12 = net12.surfaces(lam, [k, k + 1, k + 2])
+    F2, F21 = net21.surfaces(lam, [k + 1, k + 2])
+    return BianchiQuadrilateral(
+        F=F,
+        F1=F1,
+        F2=F2,
+        F12=F12,
+        F21=F21,
+        steps=((al1, th1), (al2, th2)),
+        theta12=float(t12),
+        theta21=float(t21),
+        lam=lam,
+        closing=float(np.linalg.norm(F12 - F21, axis=-1).max()),
+    )
