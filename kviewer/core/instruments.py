@@ -363,9 +363,10 @@ class VertexStar:
     ----------
     i, j : the vertex; point : float (3,), F(i, j); phi : the angle phi there.
     edges : four float arrays (3,) or None; lengths : four floats or None. All edges of a
-        K-net at lambda have one length along x, eps lam / (1 + eps^2 lam^2 / 4), and one
-        along y, (eps / lam) / (1 + eps^2 / (4 lam^2)) (discrU, discrV; at lambda = 1 both
-        are eps l, l = (1 + eps^2/4)^-1, a discrete Chebyshev net).
+        K-net at lambda have one length along x, eps_x lam / (1 + eps_x^2 lam^2 / 4), and
+        one along y, (eps_y / lam) / (1 + eps_y^2 / (4 lam^2)) (discrU, discrV; at
+        lambda = 1 on a square lattice both are eps l, l = (1 + eps^2/4)^-1: a discrete
+        Chebyshev net).
     angles : four floats in [0, pi] or None, the angle between edges k and k + 1
         (+x/+y, +y/-x, -x/-y, -y/+x).
     angles_phi : the same angles as the paper predicts them from phi (after discrSym):
