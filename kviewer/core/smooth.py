@@ -36,7 +36,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 
 from . import _kernels as K
-from .curves import Curve, CurveLike, as_curve, check_curve, real_number
+from .curves import Curve, CurveLike, real_number
 from .grid import (
     NET_MEMORY_FRACTION,
     Box,
@@ -46,7 +46,7 @@ from .grid import (
     check_grid,
     check_integer,
 )
-from .net import BacklundChain, check_backlund, check_lam
+from .net import BacklundChain, check_backlund, check_goursat, check_lam
 from .text import format_bytes
 
 __all__ = [
@@ -548,9 +548,7 @@ def _arguments(a0, b0, r, backlund, degree, h_max, lam_range):
     if not lams:
         raise ValueError("lam_range must hold at least one lambda")
     chain = check_backlund(backlund, None)
-    a0, b0 = as_curve(a0), as_curve(b0)  # judged on the whole box, as the net does
-    amax = check_curve(a0, box.x0, box.x1, "a0")
-    check_curve(b0, box.y0, box.y1, "b0")
+    a0, b0, amax, _ = check_goursat(a0, b0, box)  # on the whole box, as the net
     return box, degree, h_max, np.asarray(lams), chain, a0, b0, amax
 
 
