@@ -28,6 +28,7 @@ from dataclasses import replace
 
 from PySide6.QtCore import QObject, Signal
 
+from ..core.grid import check_grid, coarser
 from ..core.pipeline import DISPLAY_MAX, FrameKey, NetFrame, Pipeline, SmoothFrame, needs_smooth
 from ..core.session import Session
 from . import jobs
@@ -97,7 +98,7 @@ class FrameController(QObject):
         s = self.model.session
         n = self.override.get("n", s.n)
         if self.dragging:
-            n = min(n, PREVIEW_N)
+            n = coarser(check_grid(s.r, n), PREVIEW_N)
         return FrameKey.of(s, n, self.override.get("lam"), self.override.get("morph"))
 
     def needs_smooth(self) -> bool:

@@ -241,7 +241,7 @@ class ControlsPanel(QWidget):
             d = s.display
             self.r.setValue(s.r)
             self.n.setValue(s.n)
-            self.eps.setText(f"eps = {s.eps:.4g}")
+            self.eps.setText(f"eps = {s.grid.eps_x:.4g}")
             k = k_of(s.r, s.n)
             self.k.exact = math.log2(s.n / s.r)
             self.k.setValue(NO_K if k is None else k)

@@ -317,9 +317,14 @@ class MainWindow(QMainWindow):
 
     # --- session changes -> solves ----------------------------------------------------
     def _refresh_widgets(self, s: Session) -> None:
-        for editor, curve in ((self.editor_a, s.a0), (self.editor_b, s.b0)):
+        samples = sample_points(s.grid, s.sampling)
+        box = s.box
+        for editor, curve, t, end in (
+            (self.editor_a, s.a0, samples[0], box.x1),
+            (self.editor_b, s.b0, samples[1], box.y1),
+        ):
             if editor.graph._drag is None:  # the dragged graph already shows its curve
-                editor.set_curve(curve, s.r, sample_points(s.r, s.n, s.sampling))
+                editor.set_curve(curve, end, t)
         self.controls.show(s)
         self.backlund.show(s)
         self.document.update_title()
@@ -391,14 +396,20 @@ class MainWindow(QMainWindow):
 
     def _update_status(self) -> None:
         f = self.net_frame
-        eps = self.model.session.r / f.n
-        shown = f.F.shape[0] - 1
-        note = "" if shown == f.n else f"   (shown {shown} x {shown})"
+        g = f.grid
+        cells = f"n = {g.nx}" if g.nx == g.ny else f"n = {g.nx} x {g.ny}"
+        eps = (
+            f"eps = {g.eps_x:.4g}"
+            if g.eps_x == g.eps_y
+            else (f"eps_x = {g.eps_x:.4g}, eps_y = {g.eps_y:.4g}")
+        )
+        mx, my = f.F.shape[0] - 1, f.F.shape[1] - 1
+        note = "" if (mx, my) == (g.nx, g.ny) else f"   (shown {mx} x {my})"
         over = self.controller.override
         if over:
             what = ", ".join(f"{'stage' if k == 'morph' else k} = {v:.4g}" for k, v in over.items())
             note += f"   animation frame: {what} (not in the session)"
-        self.status_grid.setText(f"n = {f.n}   eps = {eps:.4g}{note}")
+        self.status_grid.setText(f"{cells}   {eps}{note}")
         self.status_time.setText(f"solve {f.solve_ms:.1f} ms")
         now = time.perf_counter()
         recent = [t for t in self._drag_frames if now - t < 1.0]

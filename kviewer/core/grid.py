@@ -31,6 +31,7 @@ __all__ = [
     "Box",
     "Grid",
     "check_box",
+    "coarser",
     "check_cells",
     "check_grid",
     "check_integer",
@@ -282,3 +283,16 @@ def check_grid(r, n, *, bytes_per_vertex: float = 0.0) -> Grid:
             "use a smaller n (the convergence study streams large grids)",
         )
     return grid
+
+
+def coarser(grid: Grid, most: int) -> int | tuple[int, int]:
+    """Cells of a lattice like ``grid`` with at most ``most`` a side, for previews: nx and
+    ny divided by the smallest d that keeps the origin a vertex (d divides nx, ny, i0 and
+    j0). The grid's own cells when it is small enough or no such d exists."""
+    nx, ny = grid.nx, grid.ny
+    d = max(1, -(-max(nx, ny) // most))
+    while d <= max(nx, ny) and any(v % d for v in (nx, ny, grid.i0, grid.j0)):
+        d += 1
+    if d > max(nx, ny) or d == 1:
+        return nx if nx == ny else (nx, ny)
+    return nx // d if nx == ny else (nx // d, ny // d)

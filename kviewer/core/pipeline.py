@@ -33,8 +33,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .grid import Grid, check_cells, check_grid
 from .net import KNet, net_bytes_per_vertex, solve_net
-from .session import Session
+from .session import Session, cells_spec
 from .smooth import SmoothSolution, solve_smooth
 
 __all__ = [
@@ -45,6 +46,7 @@ __all__ = [
     "Pipeline",
     "SmoothFrame",
     "display_indices",
+    "shown_indices",
     "estimate_net",
     "needs_smooth",
 ]
@@ -70,7 +72,7 @@ class FrameKey:
     (the blend of stages floor(u) and floor(u) + 1 of the Baecklund animation)."""
 
     data: tuple
-    n: int
+    n: int | tuple[int, int]  # the session's form: n, or (nx, ny)
     lam: float
     stage: float
     sampling: str
@@ -85,7 +87,7 @@ class FrameKey:
     ) -> FrameKey:
         return cls(
             data=(s.a0, s.b0, s.r, s.chain),
-            n=s.n if n is None else int(n),
+            n=s.n if n is None else cells_spec(n),
             lam=s.lam if lam is None else float(lam),
             stage=s.shown_stage if morph is None else float(morph),
             sampling=s.sampling,
@@ -107,10 +109,18 @@ def display_indices(n: int, most: int | None = DISPLAY_MAX) -> np.ndarray:
     return idx if idx[-1] == n else np.append(idx, n)
 
 
-def estimate_net(n: int, stages: int = 1) -> tuple[float, float]:
-    """Rough (seconds, bytes) of a net frame with n cells a side and ``stages`` surfaces,
-    for asking before a very large solve."""
-    v = (n + 1) ** 2
+def shown_indices(n, most: int | None = DISPLAY_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """The vertex indices a view shows along x and along y (:func:`display_indices` of
+    nx and of ny), for n or (nx, ny) cells."""
+    nx, ny = check_cells(n)
+    return display_indices(nx, most), display_indices(ny, most)
+
+
+def estimate_net(n, stages: int = 1) -> tuple[float, float]:
+    """Rough (seconds, bytes) of a net frame with n (or (nx, ny)) cells and ``stages``
+    surfaces, for asking before a very large solve."""
+    nx, ny = check_cells(n)
+    v = (nx + 1) * (ny + 1)
     seconds = NET_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * (stages - 1))
     return seconds, (net_bytes_per_vertex(stages - 1) + 32) * v  # + F_full and phi
 
@@ -121,8 +131,13 @@ class _Keyed:
     key: FrameKey
 
     @property
-    def n(self) -> int:
+    def n(self) -> int | tuple[int, int]:
         return self.key.n
+
+    @property
+    def grid(self) -> Grid:
+        """The lattice of the frame (the key's n on the session's box)."""
+        return check_grid(self.key.data[2], self.key.n)
 
     @property
     def lam(self) -> float:
@@ -137,11 +152,11 @@ class _Keyed:
 class NetFrame(_Keyed):
     """What a view shows of the discrete net.
 
-    F : float (m + 1, m + 1, 3), the shown stage at the shown vertices (m = n unless the
-    frame was asked for with a display budget); F_prev: the stage before it or None;
-    phi : float (m + 1, m + 1), the angle of the shown stage; F_full : float
-    (n + 1, n + 1, 3), the shown stage at every vertex (the same array as F when m = n);
-    session : the session it was computed from.
+    F : float (mx + 1, my + 1, 3), the shown stage at the shown vertices (every vertex
+    unless the frame was asked for with a display budget: :func:`shown_indices`);
+    F_prev: the stage before it or None; phi : float (mx + 1, my + 1), the angle of the
+    shown stage; F_full : float (nx + 1, ny + 1, 3), the shown stage at every vertex (the
+    same array as F when nothing is left out); session : the session it was computed from.
     """
 
     key: FrameKey
@@ -163,7 +178,7 @@ class NetFrame(_Keyed):
 class SmoothFrame(_Keyed):
     """The smooth surface of a frame key at the shown vertices of its net.
 
-    distance : float (m + 1, m + 1), |F^eps - F| at the shown vertices, and
+    distance : float (mx + 1, my + 1), |F^eps - F| at the shown vertices, and
     max_distance its maximum over every vertex of the full net; both None when the frame
     was computed without its net. preview : computed at the preview degree.
     """
@@ -234,16 +249,17 @@ class Pipeline:
         del F
         cancel()
         _check_finite(F_now, "the net")
-        idx = display_indices(key.n, most)
-        if len(idx) < key.n + 1:
-            sub = np.ix_(idx, idx)
+        ix, iy = shown_indices(key.n, most)
+        whole = len(ix) * len(iy) == F_now.shape[0] * F_now.shape[1]
+        if not whole:
+            sub = np.ix_(ix, iy)
             shown, prev, phi = F_now[sub], (None if F_prev is None else F_prev[sub]), phi[sub]
         else:
             shown, prev = F_now, F_prev
         F_stages = None
         if stages:
             every = net.surfaces(key.lam, list(range(len(s.chain) + 1)))
-            F_stages = tuple(G[np.ix_(idx, idx)] if len(idx) < key.n + 1 else G for G in every)
+            F_stages = tuple(G if whole else G[np.ix_(ix, iy)] for G in every)
         ms = (time.perf_counter() - t) * 1e3
         return NetFrame(key, shown, prev, phi, F_now, ms, s, F_stages)
 
@@ -313,14 +329,15 @@ class Pipeline:
         cancel()
         values = sum(w * v for w, v in zip(weights, nodes) if w != 0.0)
         b = sum(w * sol.b[k] for w, k in zip(weights, stages) if w != 0.0)
-        idx = display_indices(key.n, most)
-        tv = idx * (s.r / key.n)
-        F = sol.y.interpolate(sol.x.interpolate(values, tv, 0), tv, 1)
-        phi = sol.y.interpolate(sol.x.interpolate(b, tv, 0), tv, 1)  # the smooth b is phi
+        ix, iy = shown_indices(key.n, most)
+        grid = check_grid(s.r, key.n)
+        tx, ty = grid.xs[ix], grid.ys[iy]
+        F = sol.y.interpolate(sol.x.interpolate(values, tx, 0), ty, 1)
+        phi = sol.y.interpolate(sol.x.interpolate(b, tx, 0), ty, 1)  # the smooth b is phi
         _check_finite(F, "the smooth surface")
         distance = dmax = None
         if net is not None:
-            distance, dmax = _distance(sol, values, net.F_full, idx, cancel)
+            distance, dmax = _distance(sol, values, net.F_full, grid, ix, iy, cancel)
         ms = (time.perf_counter() - t) * 1e3
         nbytes = F.nbytes + phi.nbytes + (0 if distance is None else distance.nbytes)
         frame = SmoothFrame(key, F, phi, ms, distance, dmax, preview, nbytes)
@@ -355,22 +372,23 @@ def _distance(
     sol: SmoothSolution,
     values: np.ndarray,
     F_net: np.ndarray,
-    idx: np.ndarray,
+    grid: Grid,
+    ix: np.ndarray,
+    iy: np.ndarray,
     cancel: Callable[[], None],
 ) -> tuple[np.ndarray, float]:
-    """|F^eps - F| at the shown vertices ``idx`` and its maximum over all vertices, with
-    the smooth surface interpolated to the net in bands of rows."""
-    n = F_net.shape[0] - 1
-    rows = sol.grid_rows(values, n)
-    band = max(1, 2**21 // (n + 1))  # about 50 MiB of smooth rows at a time
-    shown = np.empty((len(idx), len(idx)))
+    """|F^eps - F| at the shown vertices (ix x iy) and its maximum over all vertices,
+    with the smooth surface interpolated to the net in bands of rows."""
+    rows = sol.grid_rows(values, (grid.nx, grid.ny))
+    band = max(1, 2**21 // (grid.nx + 1))  # about 50 MiB of smooth rows at a time
+    shown = np.empty((len(ix), len(iy)))
     dmax = 0.0
-    for j0 in range(0, n + 1, band):
-        m = min(band, n + 1 - j0)
+    for j0 in range(0, grid.ny + 1, band):
+        m = min(band, grid.ny + 1 - j0)
         d = np.linalg.norm(rows(j0, m) - F_net[:, j0 : j0 + m], axis=-1)
         dmax = max(dmax, float(d.max()))
-        cols = np.flatnonzero((idx >= j0) & (idx < j0 + m))
-        shown[:, cols] = d[idx][:, idx[cols] - j0]
+        cols = np.flatnonzero((iy >= j0) & (iy < j0 + m))
+        shown[:, cols] = d[ix][:, iy[cols] - j0]
         cancel()
     return shown, dmax
 
