@@ -6,7 +6,7 @@
 (65, 65, 3)
 """
 
-from .api import discrete_surface, smooth_surface
+from .api import discrete_surface, gauss_map, smooth_surface
 
 __version__ = "0.1.0"
-__all__ = ["__version__", "discrete_surface", "smooth_surface"]
+__all__ = ["__version__", "discrete_surface", "gauss_map", "smooth_surface"]

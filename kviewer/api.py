@@ -1,4 +1,5 @@
-"""The two functions other programs rely on.
+"""The functions other programs rely on: the discrete and the smooth surface, and the
+Gauss map of either (:func:`kviewer.core.instruments.gauss_map`, the same arguments).
 
 Both take the domain ``r`` as a number R (the square [0, R]^2), a pair (Rx, Ry) (the
 rectangle [0, Rx] x [0, Ry]) or a box ((x0, x1), (y0, y1)) around the origin
@@ -7,8 +8,8 @@ eps_x = (x1 - x0) / nx, eps_y = (y1 - y0) / ny, and the origin must be a vertex.
 return float64 arrays of shape (nx + 1, ny + 1, 3) with entry [i, j] the point at
 (x0 + i eps_x, y0 + j eps_y), both built from the base frame Psi(0, 0) = 1 (so the seed
 surface is 0 at the origin's vertex), so that the discrete and the smooth surface of the
-same data compare point by point. On [0, R]^2 with an int n the arrays are those of
-kviewer 0.1.
+same data compare point by point. On [0, R]^2 with an int n the arrays are exactly those
+the square-only solver gave.
 
 A Baecklund step moves the surface by the constant distance 2 lam alpha/(alpha^2 + lam^2)
 (at lam = 1: 2 alpha/(1 + alpha^2) = sin(2 arctan alpha)); the transformed surface keeps
@@ -27,10 +28,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from .core.curves import CurveLike
+from .core.instruments import gauss_map
 from .core.net import check_backlund, check_grid, check_lam, solve_net
 from .core.smooth import solve_smooth
 
-__all__ = ["discrete_surface", "smooth_surface"]
+__all__ = ["discrete_surface", "gauss_map", "smooth_surface"]
 
 Domain = float | tuple[float, float] | tuple[tuple[float, float], tuple[float, float]]
 Cells = int | tuple[int, int]
