@@ -36,6 +36,7 @@ def main(argv: list[str] | None = None) -> None:
 
     from PySide6.QtWidgets import QApplication, QMessageBox
 
+    from ..core.grid import coarser
     from ..core.pipeline import FrameKey
     from . import document
     from .controller import PREVIEW_N
@@ -94,7 +95,7 @@ def main(argv: list[str] | None = None) -> None:
         w.model.apply("bench", show_smooth=smooth_on)
         wait(w.is_current)
         w.model.begin_drag()
-        preview = min(w.model.session.n, PREVIEW_N)
+        preview = coarser(w.model.session.grid, PREVIEW_N)  # the controller's
         res = measure(lambda k: w.model.preview(a0=knot(k + offset)), preview, smooth_on)
         w.model.end_drag("bench")
         wait(w.is_current)

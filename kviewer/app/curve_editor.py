@@ -4,6 +4,9 @@ and a formula or constant instead of knots.
 Signals follow pyqtgraph's ROI: ``dragStarted`` when a knot is grabbed, ``curveChanging``
 while it moves, ``curveEdited(curve, text)`` for every finished edit (the end of a drag,
 a double-click, Delete, an arrow key, a typed value or formula).
+
+A curve lives on an interval [lo, hi] containing 0 (a0 on the box's [x0, x1], b0 on its
+[y0, y1]); the graph spans it and marks the origin with a vertical line.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from ..core.curves import Constant, Curve, Formula, Spline, check_curve
 from ..core.text import format_number
 from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
-__all__ = ["CurveEditor", "CurveGraph"]
+__all__ = ["CurveEditor", "CurveGraph", "interval"]
 
 # the kind box: indices 0..2 as before, the shape-preserving splines after them
 KINDS = (
@@ -64,6 +67,14 @@ GRAPH_HELP = (
     "it (Shift: 10 times more). Mouse wheel zooms, dragging the empty plot pans; "
     "right-click > Reset view fits the curve again."
 )
+
+
+def interval(span) -> tuple[float, float]:
+    """(lo, hi) of ``span``: a pair (lo, hi), or a number R for [0, R] (the old domain)."""
+    if isinstance(span, (tuple, list)):
+        lo, hi = span
+        return float(lo), float(hi)
+    return 0.0, float(span)
 
 
 def nice_ticks(lo: float, hi: float, count: int = 6) -> np.ndarray:
@@ -104,7 +115,7 @@ class CurveGraph(QWidget):
         super().__init__(parent)
         self.label = label
         self.curve: Curve = Constant(0.0)
-        self.r = 1.0
+        self.lo, self.hi = 0.0, 1.0  # the interval the curve lives on
         self.samples = np.empty(0)
         self.selected: int | None = None
         self._drag: int | None = None  # the knot pressed
@@ -132,10 +143,21 @@ class CurveGraph(QWidget):
     def xrange(self) -> tuple[float, float]:
         return self._xrange
 
-    def set_curve(self, curve: Curve, r: float, samples: np.ndarray) -> None:
+    @property
+    def interval(self) -> tuple[float, float]:
+        return self.lo, self.hi
+
+    @property
+    def span(self) -> float:
+        """hi - lo."""
+        return self.hi - self.lo
+
+    def set_curve(self, curve: Curve, span, samples: np.ndarray) -> None:
+        """Show ``curve`` on ``span`` ((lo, hi), or R for [0, R]) with the net's samples."""
+        lo, hi = interval(span)
         # a new domain or another kind of curve (a preset, an opened file) is a new view
-        new_r = r != self.r or curve.kind != self.curve.kind
-        self.curve, self.r, self.samples = curve, r, samples
+        new_r = (lo, hi) != self.interval or curve.kind != self.curve.kind
+        self.curve, self.lo, self.hi, self.samples = curve, lo, hi, samples
         if not isinstance(curve, Spline) or (self.selected or 0) >= len(curve.x):
             self.selected = None
         if self._drag is None and not self.auto_view and not new_r:
@@ -148,7 +170,7 @@ class CurveGraph(QWidget):
         self.update()
 
     def _content(self) -> tuple[float, float]:
-        x = np.linspace(0, self.r, 200)
+        x = np.linspace(self.lo, self.hi, 200)
         y = self.curve(x)
         if isinstance(self.curve, Spline):
             y = np.concatenate([y, self.curve.y])
@@ -156,9 +178,9 @@ class CurveGraph(QWidget):
         return (float(y.min()), float(y.max())) if y.size else (-1.0, 1.0)
 
     def _fit(self, force: bool = False) -> None:
-        """Fit the view to the curve on [0, r]; keep the y-range if the curve still lies
+        """Fit the view to the curve on [lo, hi]; keep the y-range if the curve still lies
         well inside it and fills much of it (a small edit does not rescale the plot)."""
-        self._xrange = (0.0, self.r)
+        self._xrange = (self.lo, self.hi)
         self._left = 0.0
         lo, hi = self._content()
         pad = max(0.15 * (hi - lo), 0.25)
@@ -289,11 +311,16 @@ class CurveGraph(QWidget):
             p.setPen(QPen(QColor("#9a9a9a"), 1))
             q = self.to_px(0, 0)
             p.drawLine(QPointF(R.left(), q.y()), QPointF(R.right(), q.y()))
+        x0, x1 = self._xrange
+        if x0 < 0 < x1:  # the origin: where the other curve's axis crosses this one
+            p.setPen(QPen(QColor("#9a9a9a"), 1))
+            q = self.to_px(0, 0)
+            p.drawLine(QPointF(q.x(), R.top()), QPointF(q.x(), R.bottom()))
         p.setPen(QPen(QColor("#777777"), 1))
         p.drawRect(R)
         p.drawText(QRectF(R.left() + 6, R.top() + 2, 120, 16), Qt.AlignLeft, self.label)
         p.setClipRect(R)
-        x0, x1 = max(self._xrange[0], 0.0), min(self._xrange[1], self.r)
+        x0, x1 = max(self._xrange[0], self.lo), min(self._xrange[1], self.hi)
         if x1 > x0:
             x = np.linspace(x0, x1, max(200, int(R.width())))
             px, py = self._px(x, self.curve(x))
@@ -311,7 +338,7 @@ class CurveGraph(QWidget):
                 if np.isfinite(b):
                     p.drawEllipse(QPointF(a, b), rad, rad)
         if isinstance(self.curve, Spline):
-            m = KNOT_RADIUS + 2  # knots at the ends of [0, r] are drawn whole
+            m = KNOT_RADIUS + 2  # knots at the ends of [lo, hi] are drawn whole
             p.setClipRect(R.adjusted(-m, -m, m, m))
             for k, (xx, yy) in enumerate(zip(self.curve.x, self.curve.y)):
                 sel = k == self.selected
@@ -327,9 +354,9 @@ class CurveGraph(QWidget):
     # --- interaction --------------------------------------------------------------
     def _moved(self, k: int, x: float, y: float) -> Spline:
         s = self.curve
-        gap = 1e-3 * self.r
-        lo = s.x[k - 1] + gap if k > 0 else 0.0
-        hi = s.x[k + 1] - gap if k + 1 < len(s.x) else self.r
+        gap = 1e-3 * self.span
+        lo = s.x[k - 1] + gap if k > 0 else self.lo
+        hi = s.x[k + 1] - gap if k + 1 < len(s.x) else self.hi
         x = min(max(x, lo), hi) if lo <= hi else s.x[k]
         return s.with_knot(k, float(x), float(y))
 
@@ -410,7 +437,8 @@ class CurveGraph(QWidget):
         f = ZOOM_STEP**notches
         cx, cy = self.to_data(e.position())
         (x0, x1), (y0, y1) = self._xrange, self._yrange
-        if (x1 - x0) * f < 1e-6 * max(self.r, 1.0) or (x1 - x0) * f > 1e3 * max(self.r, 1.0):
+        size = max(self.span, 1.0)
+        if (x1 - x0) * f < 1e-6 * size or (x1 - x0) * f > 1e3 * size:
             return
         self._xrange = (cx + (x0 - cx) * f, cx + (x1 - cx) * f)
         self._yrange = (cy + (y0 - cy) * f, cy + (y1 - cy) * f)
@@ -427,7 +455,7 @@ class CurveGraph(QWidget):
             return
         x, y = self.to_data(e.position())
         s = self.curve
-        if not 0 <= x <= self.r or np.any(np.isclose(s.x, x, atol=1e-3 * self.r)):
+        if not self.lo <= x <= self.hi or np.any(np.isclose(s.x, x, atol=1e-3 * self.span)):
             return
         k = int(np.searchsorted(s.x, x))
         new = s.with_knots(s.x[:k] + (float(x),) + s.x[k:], s.y[:k] + (float(y),) + s.y[k:])
@@ -466,7 +494,7 @@ class CurveGraph(QWidget):
             return super().keyPressEvent(e)
         big = 10.0 if e.modifiers() & Qt.ShiftModifier else 1.0
         lo, hi = self._yrange
-        dy, dx = 0.01 * (hi - lo) * big, 0.01 * self.r * big
+        dy, dx = 0.01 * (hi - lo) * big, 0.01 * self.span * big
         k = self.selected
         x, y = self.curve.x[k], self.curve.y[k]
         moves = {
@@ -545,17 +573,19 @@ class CurveEditor(QWidget):
     def curve(self) -> Curve:
         return self._curve
 
-    def set_curve(self, curve: Curve, r: float, samples: np.ndarray) -> None:
-        """Show a curve from the model (no signal goes back); nothing to do if unchanged."""
+    def set_curve(self, curve: Curve, span, samples: np.ndarray) -> None:
+        """Show a curve from the model on its interval ``span`` ((lo, hi), or R for
+        [0, R]) with the net's samples (no signal goes back); nothing to do if unchanged."""
         g = self.graph
-        if curve == self._curve and r == g.r and np.array_equal(samples, g.samples):
+        same_span = interval(span) == g.interval
+        if curve == self._curve and same_span and np.array_equal(samples, g.samples):
             return
         self._updating = True
         try:
             if curve != self._curve:
                 clear_invalid(self.formula)  # the model moved on: an old refusal is moot
             self._curve = curve
-            self.graph.set_curve(curve, r, samples)
+            self.graph.set_curve(curve, span, samples)
             kind = {"spline": 0, "formula": 1, "constant": 2}.get(curve.kind, 1)
             if isinstance(curve, Spline):
                 kind = SPLINE_KIND[curve.method]
@@ -587,14 +617,14 @@ class CurveEditor(QWidget):
         self.formula.setCursorPosition(0)
 
     def _on_kind_chosen(self, index: int) -> None:
-        r = self.graph.r
+        lo, hi = self.graph.interval
         method = {v: k for k, v in SPLINE_KIND.items()}.get(index)
         if method is not None and isinstance(self._curve, Spline):
             if self._curve.method != method:
                 new = Spline(self._curve.x, self._curve.y, method)
                 self.curveEdited.emit(new, KINDS[index][0])
         elif method is not None:
-            x = np.linspace(0, r, 9)
+            x = np.linspace(lo, hi, 9)
             y = self._curve(x)
             self.curveEdited.emit(
                 Spline(tuple(np.round(x, 6)), tuple(np.round(y, 6)), method), "Knots from curve"
@@ -614,7 +644,7 @@ class CurveEditor(QWidget):
         return ""
 
     def _parse(self, text: str) -> Curve:
-        """The curve typed in the formula field, checked on the whole domain [0, r]."""
+        """The curve typed in the formula field, checked on its whole interval [lo, hi]."""
         if self.kind.currentIndex() == 2:
             try:
                 value = float(text)
@@ -623,7 +653,7 @@ class CurveEditor(QWidget):
             curve = Constant(value)
         else:
             curve = Formula(text)
-        check_curve(curve, 0.0, self.graph.r, "the curve")  # on all of [0, r], as the net does
+        check_curve(curve, *self.graph.interval, "the curve")  # on all of [lo, hi], as the net does
         return curve
 
     def _on_formula_entered(self) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -28,21 +29,137 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import Constant
-from ..core.session import COLOR_MODES, Session
+from ..core.curves import Constant, Curve, Spline
+from ..core.grid import MAX_N, Box, Grid, check_box, check_grid
+from ..core.session import COLOR_MODES, Session, cells_spec
 from ..core.text import format_number
 from .feedback import clear_invalid, mark_invalid, submit
 
-__all__ = ["BacklundPanel", "ControlsPanel", "LogSlider", "k_of"]
+__all__ = [
+    "DOMAIN_KINDS",
+    "BacklundPanel",
+    "ControlsPanel",
+    "LogSlider",
+    "domain_changes",
+    "fit_knots",
+    "k_of",
+    "k_of_grid",
+    "origin_cells",
+]
 
 K_MIN, K_MAX = -4, 13
-NO_K = K_MIN - 1  # the k box's value (shown as "k = -") when n is not r 2^k
+NO_K = K_MIN - 1  # the k box's value (shown as "k = -") when eps is not 2^-k
+
+DOMAIN_KINDS = ("[0, r]^2", "[-r, r]^2", "box")
+"""The domain selector: the square at the origin, the square around it, any box."""
+
+SPIN_MAX = 50.0  # largest |x0|, |x1|, |y0|, |y1| and r the spin boxes take
 
 
 def k_of(r: float, n: int) -> int | None:
-    """The k with n = r 2^k (eps = 2^-k), or None if n is not of that form."""
+    """The k with n = r 2^k (eps = r / n = 2^-k), or None if n is not of that form."""
     k = round(math.log2(n / r))
     return k if K_MIN <= k <= K_MAX and math.isclose(n, r * 2.0**k, rel_tol=1e-9) else None
+
+
+def k_of_grid(grid: Grid) -> int | None:
+    """The k with eps_x = eps_y = 2^-k, or None if the steps differ or are not 2^-k."""
+    kx, ky = k_of(grid.box.width, grid.nx), k_of(grid.box.height, grid.ny)
+    return kx if kx == ky else None
+
+
+def domain_kind(box: Box) -> str:
+    """Which of :data:`DOMAIN_KINDS` ``box`` is (the first that describes it)."""
+    if box.is_quadrant and box.x1 == box.y1:
+        return DOMAIN_KINDS[0]
+    if box.x0 == -box.x1 == box.y0 == -box.y1:
+        return DOMAIN_KINDS[1]
+    return DOMAIN_KINDS[2]
+
+
+def _fits(kind: str, box: Box) -> bool:
+    return kind == DOMAIN_KINDS[2] or domain_kind(box) == kind
+
+
+def square(kind: str, R: float):
+    """The domain of side parameter R of a square kind: [0, R]^2 or [-R, R]^2."""
+    return R if kind == DOMAIN_KINDS[0] else ((-R, R), (-R, R))
+
+
+def origin_cells(intervals, n: int) -> int | None:
+    """The number of cells nearest ``n`` (of two as near, the larger) with which the origin
+    is a vertex of every interval (lo, hi) of ``intervals`` (lo / eps whole, eps =
+    (hi - lo) / cells) and eps < 2; None if no count up to MAX_N does it."""
+    m = np.arange(1, MAX_N + 1)
+    ok = np.ones(m.shape, bool)
+    for lo, hi in intervals:
+        k = -lo * m / (hi - lo)
+        ok &= np.abs(k - np.round(k)) <= 1e-9 * np.maximum(1.0, k)
+        ok &= (hi - lo) / m < 2.0
+    if not ok.any():
+        return None
+    cand = m[ok]
+    return int(cand[np.argmin(2 * np.abs(cand - n) - (cand > n))])
+
+
+def fit_knots(curve: Curve, lo: float, hi: float) -> Curve:
+    """``curve`` with its knots inside [lo, hi]: of the knots beyond an end, the nearest
+    moves to that end (taking the curve's value there, so that the curve inside changes
+    little) and the others are dropped. A curve without knots, or with all of them inside,
+    is returned as it is (beyond its knots a spline extrapolates)."""
+    if not isinstance(curve, Spline) or (curve.x[0] >= lo and curve.x[-1] <= hi):
+        return curve
+    gap = 1e-3 * (hi - lo)  # as close as a dragged knot comes to its neighbour
+    knots = [(x, y) for x, y in zip(curve.x, curve.y) if lo <= x <= hi]
+    if curve.x[0] < lo and not (knots and knots[0][0] == lo):
+        knots = [(lo, float(curve(lo)))] + [k for k in knots if k[0] > lo + gap]
+    if curve.x[-1] > hi and not (knots and knots[-1][0] == hi):
+        knots = [k for k in knots if k[0] < hi - gap] + [(hi, float(curve(hi)))]
+    if len(knots) < 2:  # the interval lies between two knots, or beyond them all
+        knots = [(lo, float(curve(lo))), (hi, float(curve(hi)))]
+    xs, ys = zip(*knots)
+    return curve.with_knots(xs, ys)
+
+
+def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
+    """The one edit that puts session ``s`` on the domain ``r`` (any domain form).
+
+    The knots of a0 and b0 are kept inside the new intervals (:func:`fit_knots`); the
+    cells stay unless the origin would leave the lattice, when the nearest counts that
+    keep it a vertex are chosen (one n for both axes while ``same_n`` and nx = ny).
+    Returns (changes, note): the session fields to replace and a sentence saying which
+    cells were chosen ("" if they stayed). ValueError with the reason if ``r`` is not a
+    domain or no count keeps the origin a vertex.
+    """
+    box = check_box(r)
+    nx, ny = s.cells
+    try:
+        check_grid(box.spec(), s.n)
+        cells, note = s.n, ""
+    except ValueError as exc:
+        if "origin is not a vertex" not in str(exc):
+            raise
+        (x0, x1), (y0, y1) = box.ranges
+        if same_n and nx == ny:
+            m = origin_cells([(x0, x1), (y0, y1)], nx)
+            if m is None:
+                raise
+            cells = m
+        else:
+            mx, my = origin_cells([(x0, x1)], nx), origin_cells([(y0, y1)], ny)
+            if mx is None or my is None:
+                raise
+            cells = (mx, my)
+        cells = cells_spec(cells)
+        was = f"{nx}" if nx == ny else f"{nx} x {ny}"
+        now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
+        note = f"n = {now} (not {was}): the origin stays a vertex"
+    changes = {"r": box.spec(), "n": cells}
+    for name, curve, (lo, hi) in (("a0", s.a0, box.ranges[0]), ("b0", s.b0, box.ranges[1])):
+        fitted = fit_knots(curve, lo, hi)
+        if fitted != curve:
+            changes[name] = fitted
+    return changes, note
 
 
 class LogSlider(QWidget):
@@ -88,10 +205,10 @@ class LogSlider(QWidget):
 
 
 class _KBox(QSpinBox):
-    """The k box: an arrow step from "k = -" (n not r 2^k) goes to the nearest k in that
+    """The k box: an arrow step from "k = -" (eps not 2^-k) goes to the nearest k in that
     direction, not to the bottom of the range."""
 
-    exact = 0.0  # log2(n / r) of the session shown
+    exact = 0.0  # -log2(eps) of the session shown (the geometric mean of eps_x, eps_y)
 
     def stepBy(self, steps: int) -> None:  # noqa: N802 - Qt's name
         if self.value() != NO_K:
@@ -100,43 +217,85 @@ class _KBox(QSpinBox):
         self.setValue(min(max(base + steps, K_MIN), K_MAX))
 
 
+def _spin(lo: float, hi: float, tip: str) -> QDoubleSpinBox:
+    box = QDoubleSpinBox(decimals=3, minimum=lo, maximum=hi, singleStep=0.25)
+    box.setToolTip(tip)
+    return box
+
+
 class ControlsPanel(QWidget):
-    """Domain r, resolution n (eps), sampling, lambda, Amsler angle, display options."""
+    """Domain (a square [0, r]^2 or [-r, r]^2, or a box [x0, x1] x [y0, y1]), cells (one n
+    or nx and ny; eps shown, k when eps = 2^-k), sampling, lambda, Amsler angle, display
+    options.
+
+    Every domain or cell edit is one undoable edit; one the session refuses (an interval
+    without the origin, a reversed one, the origin off the lattice) marks its field with
+    the reason and changes nothing. A new range that would leave the origin off the
+    lattice takes the nearest cells that keep it a vertex (the status bar says which), and
+    keeps the knots of a0 and b0 inside the new intervals (:func:`domain_changes`)."""
 
     edited = Signal(str, object, dict)
     resetCamera = Signal()
 
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
-        self.r = QDoubleSpinBox(decimals=3, minimum=0.05, maximum=50.0, singleStep=0.25)
+        self._session: Session | None = None
+        self._kind: str | None = None  # the kind chosen here; None: the domain's own
+        self._own_box: Box | None = None  # the domain of this panel's last edit
+        self._editing = False  # an edit of this panel is being applied
+        self.domain = QComboBox()
+        self.domain.addItems(DOMAIN_KINDS)
+        self.domain.setToolTip(
+            "[0, r]^2: the quadrant of the paper; [-r, r]^2: all four quadrants around "
+            "the origin; box: any [x0, x1] x [y0, y1] containing the origin"
+        )
+        self.r = _spin(0.05, SPIN_MAX, "the side r of the square")
+        self.x0 = _spin(-SPIN_MAX, SPIN_MAX, "left end x0 of the x-range (x0 <= 0)")
+        self.x1 = _spin(-SPIN_MAX, SPIN_MAX, "right end x1 of the x-range (x1 >= 0)")
+        self.y0 = _spin(-SPIN_MAX, SPIN_MAX, "lower end y0 of the y-range (y0 <= 0)")
+        self.y1 = _spin(-SPIN_MAX, SPIN_MAX, "upper end y1 of the y-range (y1 >= 0)")
         self.n = QSpinBox(minimum=1, maximum=16384, singleStep=16)  # beyond 4096: asked
-        self.n.setToolTip("cells per side; eps = r / n")
+        self.n.setToolTip("cells along each side (along x when nx and ny differ)")
+        self.ny = QSpinBox(minimum=1, maximum=16384, singleStep=16)
+        self.ny.setToolTip("cells along y")
+        self.same_n = QCheckBox("same n along x and y")
+        self.same_n.setChecked(True)
+        self.same_n.setToolTip("one n for both axes, or nx and ny apart")
+        self.k = _KBox(minimum=NO_K, maximum=K_MAX)
+        self.k.setPrefix("k = ")
+        self.k.setSpecialValueText("k = -")  # eps is not 2^-k: no k to claim
+        self.k.setToolTip("set eps = 2^-k along both axes; '-' when eps is not 2^-k")
         # the spin boxes apply each arrow step and each typed value on Enter (not each
         # keystroke): valueChanged with keyboard tracking off, one undo step each
-        for box in (self.r, self.n):
+        self._numbers = (self.r, self.x0, self.x1, self.y0, self.y1, self.n, self.ny, self.k)
+        for box in self._numbers:
             box.setKeyboardTracking(False)
         self.eps = QLabel()
         self.sampling = QComboBox()
         self.sampling.addItems(["midpoint", "vertex"])
-        self.sampling.setToolTip("midpoint: a0((i + 1/2) eps), O(eps^2); vertex: a0(i eps), O(eps)")
+        self.sampling.setToolTip(
+            "midpoint: each edge at its midpoint, O(eps^2); vertex: at its end nearer the "
+            "origin, O(eps)"
+        )
         self.lam = LogSlider(0.1, 10.0)
         self.amsler = QSlider(Qt.Horizontal)
         self.amsler.setRange(1, 313)  # the angle in hundredths of a radian, in (0, pi)
         self.amsler.setToolTip("the angle between the two straight asymptotic lines")
         self.amsler_value = QLabel()
         self.amsler_label = QLabel("Amsler angle")
-        self.k = _KBox(minimum=NO_K, maximum=K_MAX)
-        self.k.setPrefix("k = ")
-        self.k.setSpecialValueText("k = -")  # n is not r 2^k: no k to claim
-        self.k.setKeyboardTracking(False)
-        self.k.setToolTip("set eps = 2^-k (n = r 2^k); '-' when n is not r 2^k")
         geo = QGroupBox("Domain and net")
-        f = QFormLayout(geo)
+        f = self._form = QFormLayout(geo)
+        f.addRow("domain", self.domain)
         f.addRow("r", self.r)
-        row = QHBoxLayout()
-        row.addWidget(self.n)
-        row.addWidget(self.k)
-        f.addRow("n", row)
+        self.x_row, self.y_row = (
+            self._pair_row(lo, "to", hi) for lo, hi in ((self.x0, self.x1), (self.y0, self.y1))
+        )
+        f.addRow("x", self.x_row)
+        f.addRow("y", self.y_row)
+        f.addRow("", self.same_n)
+        self.n_row = self._pair_row(self.n, "x", self.ny, self.k)
+        self.ny_times = self.n_row.findChild(QLabel)
+        f.addRow("n", self.n_row)
         f.addRow("", self.eps)
         f.addRow("sampling", self.sampling)
         f.addRow("lambda", self.lam)
@@ -181,12 +340,16 @@ class ControlsPanel(QWidget):
         lay.addWidget(disp)
 
         e = self.edited.emit
-        self.r.valueChanged.connect(lambda v: e("Domain r", None, {"r": v}))
-        self.n.valueChanged.connect(lambda v: e("Resolution n", None, {"n": v}))
-        # Enter on an unchanged value re-applies it: the model ignores an edit that
-        # changes nothing, so no undo step comes of it
-        self.r.editingFinished.connect(lambda: e("Domain r", None, {"r": self.r.value()}))
-        self.n.editingFinished.connect(lambda: e("Resolution n", None, {"n": self.n.value()}))
+        # Enter on an unchanged value (editingFinished) re-applies it, which changes
+        # nothing: each handler leaves an edit that changes nothing out
+        self.domain.activated.connect(self._domain_kind)
+        for box in (self.r, self.x0, self.x1, self.y0, self.y1):
+            box.valueChanged.connect(lambda _v, b=box: self._range(b))
+            box.editingFinished.connect(lambda b=box: self._range(b))
+        for box in (self.n, self.ny):
+            box.valueChanged.connect(lambda _v, b=box: self._cells(b))
+            box.editingFinished.connect(lambda b=box: self._cells(b))
+        self.same_n.toggled.connect(self._same_n)
         self.sampling.activated.connect(
             lambda: e("Sampling", None, {"sampling": self.sampling.currentText()})
         )
@@ -209,21 +372,160 @@ class ControlsPanel(QWidget):
         self.highlight_axes.toggled.connect(lambda v: e("Axis curves", None, {"highlight_axes": v}))
         self.reset.clicked.connect(self.resetCamera)
 
+    @staticmethod
+    def _pair_row(first, between: str, second, *more) -> QWidget:
+        row = QWidget()
+        lay = QHBoxLayout(row)
+        lay.setContentsMargins(0, 0, 0, 0)
+        lay.addWidget(first, 1)
+        lay.addWidget(QLabel(between))
+        lay.addWidget(second, 1)
+        for w in more:
+            lay.addWidget(w)
+        return row
+
+    # --- domain and cells ---------------------------------------------------------------
+    def _submit(
+        self, target: QWidget, text: str, changes: dict, note: str = "", box: Box | None = None
+    ) -> bool:
+        """Hand one edit to the window (``box``: the domain it sets); a refusal marks
+        ``target`` with the reason and the fields go back to the session. True if it was
+        applied; then ``note`` goes to the status bar."""
+        before = self._own_box
+        if box is not None:
+            self._own_box = box  # the session is shown during the edit: it is ours
+        self._editing = True
+        try:
+            reason = submit(target, lambda: self.edited.emit(text, None, changes))
+        finally:
+            self._editing = False
+        if reason is not None:
+            self._own_box = before
+            self._refused(target, reason)
+            return False
+        if note:
+            win = self.window()
+            if hasattr(win, "statusBar"):
+                win.statusBar().showMessage(note, 10000)
+        return True
+
+    def _refused(self, target: QWidget, reason: str) -> None:
+        if self._session is not None:
+            self.show(self._session)
+        mark_invalid(target, reason)
+
+    def _edit_domain(self, target: QWidget, text: str, r) -> None:
+        s = self._session
+        if s is None:
+            return
+        try:
+            box = check_box(r)
+            if box == s.box:
+                return  # nothing changes (Enter on an unchanged value)
+            changes, note = domain_changes(s, r, self.same_n.isChecked())
+        except ValueError as exc:
+            self._refused(target, str(exc))
+            return
+        self._submit(target, text, changes, note, box)
+
+    def _domain_kind(self, index: int) -> None:
+        """The domain selector: a square kind puts the domain on its square of the side r
+        shown (the largest distance of a side from the origin); "box" only shows the four
+        ends (the domain stays)."""
+        kind = DOMAIN_KINDS[index]
+        s = self._session
+        if s is None:
+            return
+        self._kind, self._own_box = kind, s.box
+        if kind == DOMAIN_KINDS[2] or _fits(kind, s.box):
+            self.show(s)
+            return
+        self._edit_domain(self.domain, f"Domain {kind}", square(kind, s.box.extent))
+
+    def _range(self, target: QDoubleSpinBox) -> None:
+        """r, or one end of a range: the others are the session's (not the spin boxes'
+        rounded values)."""
+        s = self._session
+        if s is None:
+            return
+        b = s.box
+        if target is self.r:
+            kind = self.domain.currentText()
+            self._edit_domain(target, "Domain r", square(kind, target.value()))
+            return
+        ends = {"x0": b.x0, "x1": b.x1, "y0": b.y0, "y1": b.y1}
+        name = next(k for k in ends if getattr(self, k) is target)
+        ends[name] = target.value()
+        axis = name[0]
+        self._edit_domain(
+            target,
+            f"Domain {axis}-range",
+            ((ends["x0"], ends["x1"]), (ends["y0"], ends["y1"])),
+        )
+
+    def _cells(self, target: QSpinBox) -> None:
+        s = self._session
+        if s is None:
+            return
+        nx, ny = s.cells
+        if target is self.ny:
+            n = (nx, target.value())
+        elif self.same_n.isChecked():
+            n = target.value()
+        else:
+            n = (target.value(), ny)
+        n = cells_spec(n)
+        if n == s.n:
+            return
+        self._submit(target, "Resolution n", {"n": n})
+
+    def _same_n(self, on: bool) -> None:
+        """On: one n for both axes (nx, or the nearest count that keeps the origin a
+        vertex of both ranges); off: nx and ny apart (the session stays)."""
+        s = self._session
+        if s is None:
+            return
+        nx, ny = s.cells
+        if not on or nx == ny:
+            self.show(s)
+            return
+        (x0, x1), (y0, y1) = s.box.ranges
+        m = origin_cells([(x0, x1), (y0, y1)], nx)
+        if m is None:
+            self._refused(
+                self.same_n, f"no one n makes the origin a vertex of both ranges of {s.box}"
+            )
+            return
+        self._submit(self.same_n, "Same n", {"n": m})
+
     def _amsler(self, v: int) -> None:
         self.amsler_value.setText(f"{v / 100:.2f}")
         self.edited.emit("Amsler angle", "amsler", {"b0": Constant(v / 100)})
 
     def _k(self, *_) -> None:
-        if self.k.value() == NO_K:
+        s = self._session
+        if self.k.value() == NO_K or s is None:
             return
-        n = self.r.value() * 2.0 ** self.k.value()
-        self.edited.emit("Resolution k", None, {"n": max(1, int(round(n)))})
+        b, step = s.box, 2.0 ** self.k.value()
+        n = cells_spec((max(1, round(b.width * step)), max(1, round(b.height * step))))
+        if n != s.n:
+            self._submit(self.k, "Resolution k", {"n": n})
+
+    def _kind_for(self, box: Box) -> str:
+        """The kind shown: the one chosen here while the domain is this panel's (so that
+        typing the ends of a box that happens to be a square keeps the four fields), else
+        the domain's own."""
+        if box != self._own_box:
+            self._kind = None
+        if self._kind is None or not _fits(self._kind, box):
+            return domain_kind(box)
+        return self._kind
 
     def show(self, s: Session) -> None:  # noqa: A003 - shows a session, not the widget
         widgets = [
-            self.r,
-            self.n,
-            self.k,
+            self.domain,
+            *self._numbers,
+            self.same_n,
             self.sampling,
             self.lam,
             self.amsler,
@@ -235,15 +537,47 @@ class ControlsPanel(QWidget):
             self.show_axes,
             self.highlight_axes,
         ]
+        old, self._session = self._session, s
+        if s != old:  # a good edit clears the marks of refused ones
+            for w in (self.domain, *self._numbers, self.same_n):
+                clear_invalid(w)
+        # back to one n when another edit (undo, a file) makes the lattice square again
+        square_again = old is not None and old.cells[0] != old.cells[1] and s.n == s.cells[0]
+        if square_again and not self._editing:
+            self.same_n.blockSignals(True)
+            self.same_n.setChecked(True)
+            self.same_n.blockSignals(False)
         for w in widgets:
             w.blockSignals(True)
         try:
             d = s.display
-            self.r.setValue(s.r)
-            self.n.setValue(s.n)
-            self.eps.setText(f"eps = {s.grid.eps_x:.4g}")
-            k = k_of(s.r, s.n)
-            self.k.exact = math.log2(s.n / s.r)
+            box, grid = s.box, s.grid
+            kind = self._kind_for(box)
+            self.domain.setCurrentText(kind)
+            self.r.setValue(box.x1 if kind != DOMAIN_KINDS[2] else box.extent)
+            for name in ("x0", "x1", "y0", "y1"):
+                getattr(self, name).setValue(getattr(box, name))
+            self._form.setRowVisible(self.r, kind != DOMAIN_KINDS[2])
+            self._form.setRowVisible(self.x_row, kind == DOMAIN_KINDS[2])
+            self._form.setRowVisible(self.y_row, kind == DOMAIN_KINDS[2])
+            if grid.nx != grid.ny:
+                self.same_n.setChecked(False)
+            same = self.same_n.isChecked()
+            self.n.setValue(grid.nx)
+            self.ny.setValue(grid.ny)
+            self.ny.setVisible(not same)
+            self.ny_times.setVisible(not same)
+            self._form.labelForField(self.n_row).setText("n" if same else "nx, ny")
+            self.n.setToolTip(
+                "cells along each side" if same else "cells along x (eps_x = (x1 - x0) / nx)"
+            )
+            self.eps.setText(
+                f"eps = {grid.eps_x:.4g}"
+                if grid.eps_x == grid.eps_y
+                else f"eps_x = {grid.eps_x:.4g}, eps_y = {grid.eps_y:.4g}"
+            )
+            k = k_of_grid(grid)
+            self.k.exact = -0.5 * math.log2(grid.eps_x * grid.eps_y)
             self.k.setValue(NO_K if k is None else k)
             self.sampling.setCurrentText(s.sampling)
             self.lam.setValue(s.lam)

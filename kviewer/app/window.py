@@ -33,6 +33,7 @@ from pyvistaqt import QtInteractor
 from ..core.animation import AnimationSettings
 from ..core.budget import OverBudget, picture_estimate
 from ..core.files import check_output
+from ..core.grid import check_cells
 from ..core.net import sample_points
 from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
@@ -285,18 +286,28 @@ class MainWindow(QMainWindow):
 
     def _panel_edited(self, text: str, merge, changes: dict) -> None:
         n = changes.get("n")
-        if n is not None and n > self.model.session.n and not self._confirm_large(n):
+        if n is not None and not self._confirm_large(n):
             self.controls.show(self.model.session)  # the spinner goes back to the session
             return
         self.model.apply(text, merge, **changes)
 
-    def _confirm_large(self, n: int) -> bool:
-        """Ask before a solve that takes long or much memory (see LARGE_SOLVE)."""
-        seconds, nbytes = estimate_net(n, len(self.model.session.chain) + 1)
+    def _confirm_large(self, n) -> bool:
+        """Ask before a solve of n (or (nx, ny)) cells that has more vertices than the
+        session's and takes long or much memory (see LARGE_SOLVE)."""
+        try:
+            nx, ny = check_cells(n)
+        except ValueError:
+            return True  # the model refuses it with the reason
+        sx, sy = self.model.session.cells
+        if (nx + 1) * (ny + 1) <= (sx + 1) * (sy + 1):
+            return True
+        seconds, nbytes = estimate_net((nx, ny), len(self.model.session.chain) + 1)
         if seconds < LARGE_SOLVE[0] and nbytes < LARGE_SOLVE[1]:
             return True
+        cells = f"n = {nx}" if nx == ny else f"{nx} x {ny} cells"
         text = (
-            f"A net of n = {n} takes about {seconds:.0f} s and {nbytes / 2**30:.1f} GiB "
+            f"A net of {cells} ({(nx + 1) * (ny + 1):,} vertices) takes about "
+            f"{seconds:.0f} s and {nbytes / 2**30:.1f} GiB "
             "(the window stays usable, and Cancel stops it). Solve it?"
         )
         return bool(ask(self, "confirm", text))
@@ -319,12 +330,12 @@ class MainWindow(QMainWindow):
     def _refresh_widgets(self, s: Session) -> None:
         samples = sample_points(s.grid, s.sampling)
         box = s.box
-        for editor, curve, t, end in (
-            (self.editor_a, s.a0, samples[0], box.x1),
-            (self.editor_b, s.b0, samples[1], box.y1),
+        for editor, curve, t, span in (
+            (self.editor_a, s.a0, samples[0], (box.x0, box.x1)),
+            (self.editor_b, s.b0, samples[1], (box.y0, box.y1)),
         ):
             if editor.graph._drag is None:  # the dragged graph already shows its curve
-                editor.set_curve(curve, end, t)
+                editor.set_curve(curve, span, t)
         self.controls.show(s)
         self.backlund.show(s)
         self.document.update_title()

@@ -1,0 +1,297 @@
+"""The window on boxes around the origin (issue 10): the domain selector, the ranges, one n
+or nx and ny, driven with the keyboard and the mouse as a person would, and what changes:
+the net's shape and its origin vertex, the spline editors' intervals and knots, the undo
+history, refusals with their reason, files."""
+
+import json
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPointF, Qt
+
+from kviewer.app.feedback import invalid_reason, is_invalid
+from kviewer.app.panels import domain_changes, fit_knots, origin_cells
+from kviewer.core.curves import Formula, Spline
+from kviewer.core.grid import Box
+from kviewer.core.net import sample_points
+from kviewer.core.session import Session
+
+
+def wait_current(qtbot, w):
+    qtbot.waitUntil(w.is_current, timeout=60000)
+
+
+def net_points(w):
+    return np.array(w.scene.meshes["net"].points)
+
+
+def type_into_spinbox(qtbot, box, text):
+    box.setFocus()
+    box.selectAll()
+    qtbot.keyClicks(box, text)
+    qtbot.keyClick(box, Qt.Key_Return)
+
+
+def choose(qtbot, combo, text):
+    """Open the combo box's list with a click, go to ``text`` with the arrow keys and
+    press Enter (only that item is chosen)."""
+    target = combo.findText(text)
+    assert target >= 0
+    qtbot.mouseClick(combo, Qt.LeftButton)
+    view = combo.view()
+    qtbot.waitUntil(view.isVisible, timeout=5000)
+    while view.currentIndex().row() != target:
+        down = view.currentIndex().row() < target
+        qtbot.keyClick(view, Qt.Key_Down if down else Qt.Key_Up)
+    qtbot.keyClick(view, Qt.Key_Return)
+    qtbot.waitUntil(lambda: not view.isVisible(), timeout=5000)
+
+
+def origin_vertex(frame):
+    g = frame.grid
+    return g.i0, g.j0
+
+
+# --- the symmetric square ---------------------------------------------------------------
+def test_the_symmetric_square_puts_the_origin_in_the_middle(window, qtbot):
+    c, s0 = window.controls, window.model.session
+    assert c.domain.currentText() == "[0, r]^2" and not c.x_row.isVisible()
+    choose(qtbot, c.domain, "[-r, r]^2")
+    assert window.model.session.box == Box(-4.0, 4.0, -4.0, 4.0)  # the r shown, around 0
+    type_into_spinbox(qtbot, c.r, "2")
+    wait_current(qtbot, window)
+    s = window.model.session
+    n = s0.n
+    assert s.box == Box(-2.0, 2.0, -2.0, 2.0) and s.n == n
+    F = window.net_frame.F
+    assert F.shape == (n + 1, n + 1, 3)
+    assert origin_vertex(window.net_frame) == (n // 2, n // 2)
+    assert np.abs(F[n // 2, n // 2]).max() == 0.0  # F = 0 at the origin
+    assert np.abs(F[0, 0]).max() > 0.5  # and the corner (-2, -2) is far from it
+    # the editors span [-2, 2]; their dots are the net's samples
+    for ed, t in zip((window.editor_a, window.editor_b), sample_points(s.grid, s.sampling)):
+        assert ed.graph.interval == (-2.0, 2.0) and ed.graph.xrange == (-2.0, 2.0)
+        np.testing.assert_array_equal(ed.graph.samples, t)
+        assert t.min() < 0 < t.max()
+    # the knots beyond x = 2 went with the edit that moved the range; the rest stayed
+    assert max(s.a0.x) == 2.0 and s.a0.x == s0.a0.x[: len(s.a0.x)]
+    assert s.a0.y == s0.a0.y[: len(s.a0.y)]
+    assert window.model.undo_stack.count() == 2  # the kind, then r: one edit each
+    assert c.eps.text() == f"eps = {4 / n:.4g}" and c.k.text() == "k = 5"
+    # a double-click left of the origin adds a knot there
+    g = window.editor_a.graph
+    y = float(s.a0(np.array([-1.0]))[0])
+    qtbot.mouseDClick(g, Qt.LeftButton, pos=g.to_px(-1.0, y).toPoint())
+    a0 = window.model.session.a0
+    assert len(a0.x) == len(s.a0.x) + 1 and a0.x[0] == pytest.approx(-1.0, abs=0.03)
+
+
+# --- a box, nx != ny, undo ------------------------------------------------------------------
+def test_a_box_with_its_own_nx_and_ny_and_undo_back_to_the_square(window, qtbot):
+    c, s0 = window.controls, window.model.session
+    points0 = net_points(window)
+    choose(qtbot, c.domain, "box")
+    assert window.model.session == s0  # choosing "box" shows the ends; it changes nothing
+    assert c.x_row.isVisible() and c.y_row.isVisible() and not c.r.isVisible()
+    assert (c.x0.value(), c.x1.value(), c.y0.value(), c.y1.value()) == (0, 4, 0, 4)
+    type_into_spinbox(qtbot, c.x0, "-1")
+    # [-1, 4] with 128 cells misses the origin: the nearest n that keeps it is chosen
+    assert window.model.session.box == Box(-1.0, 4.0, 0.0, 4.0)
+    assert window.model.session.n == 130
+    assert window.statusBar().currentMessage() == "n = 130 (not 128): the origin stays a vertex"
+    type_into_spinbox(qtbot, c.x1, "3")
+    type_into_spinbox(qtbot, c.y0, "-2")
+    type_into_spinbox(qtbot, c.y1, "2")
+    assert c.domain.currentText() == "box"  # the four fields stay while they are typed
+    c.same_n.click()
+    assert c.ny.isVisible() and c.n_row.isVisible()
+    type_into_spinbox(qtbot, c.ny, "64")
+    wait_current(qtbot, window)
+    s = window.model.session
+    nx = s.cells[0]
+    assert s.box == Box(-1.0, 3.0, -2.0, 2.0) and s.cells == (nx, 64) and nx != 64
+    assert nx % 4 == 0  # x0 / eps_x = -nx / 4 is whole
+    f = window.net_frame
+    assert f.F.shape == (nx + 1, 65, 3)
+    i0, j0 = origin_vertex(f)
+    assert (i0, j0) == (nx // 4, 32)
+    assert np.abs(f.F[i0, j0]).max() == 0.0
+    assert f"n = {nx} x 64" in window.status_grid.text()
+    assert f"eps_x = {4 / nx:.4g}, eps_y = 0.0625" in window.status_grid.text()
+    assert c.eps.text() == f"eps_x = {4 / nx:.4g}, eps_y = 0.0625" and c.k.text() == "k = -"
+    assert window.editor_a.graph.interval == (-1.0, 3.0)
+    assert window.editor_b.graph.interval == (-2.0, 2.0)
+    assert max(s.a0.x) <= 3.0 and max(s.b0.x) <= 2.0
+    assert window.model.undo_stack.count() == 5  # x0, x1, y0, y1, ny
+    # undo, all the way: the square again, its net, its controls
+    while window.model.undo_stack.canUndo():
+        window.undo_action.trigger()
+    assert window.model.session == s0
+    wait_current(qtbot, window)
+    np.testing.assert_array_equal(net_points(window), points0)
+    assert c.domain.currentText() == "[0, r]^2" and c.r.isVisible() and not c.x_row.isVisible()
+    assert c.same_n.isChecked() and not c.ny.isVisible() and c.n.value() == s0.n
+    assert window.editor_a.graph.interval == (0.0, 4.0)
+
+
+def test_the_same_n_toggle_makes_one_n_again(window, qtbot):
+    c = window.controls
+    c.same_n.click()
+    assert window.model.session.n == 128  # unticking alone changes nothing
+    type_into_spinbox(qtbot, c.ny, "64")
+    assert window.model.session.n == (128, 64)
+    c.same_n.click()
+    assert window.model.session.n == 128 and not c.ny.isVisible()
+    wait_current(qtbot, window)
+    assert window.net_frame.F.shape == (129, 129, 3)
+
+
+# --- refusals --------------------------------------------------------------------------------
+def test_a_bad_range_is_refused_with_its_reason_and_nothing_changes(window, qtbot):
+    c, s0 = window.controls, window.model.session
+    points = net_points(window)
+    choose(qtbot, c.domain, "box")
+    for box, text, reason in (
+        (c.x0, "0.5", "the x-interval [0.5, 4] must contain 0"),
+        (c.x1, "-1", "the x-interval [0, -1] is empty or reversed"),
+        (c.y1, "-3", "the y-interval [0, -3] is empty or reversed"),
+    ):
+        type_into_spinbox(qtbot, box, text)
+        assert window.model.session == s0
+        assert is_invalid(box) and invalid_reason(box).startswith(reason)
+        assert window.status_message.text().startswith(reason)
+        assert box.value() == getattr(
+            s0.box, next(k for k in "x0 x1 y0 y1".split() if getattr(c, k) is box)
+        )
+    assert window.model.undo_stack.count() == 0
+    qtbot.wait(200)
+    assert window.is_current()
+    np.testing.assert_array_equal(net_points(window), points)
+    # the next good edit clears the mark and the message
+    type_into_spinbox(qtbot, c.x0, "-2")
+    assert window.model.session.box == Box(-2.0, 4.0, 0.0, 4.0)
+    assert not is_invalid(c.y1) and window.status_message.text() == ""
+
+
+def test_cells_that_leave_the_origin_off_the_lattice_are_refused(window, qtbot):
+    c = window.controls
+    choose(qtbot, c.domain, "[-r, r]^2")
+    s0 = window.model.session
+    wait_current(qtbot, window)
+    points = net_points(window)
+    type_into_spinbox(qtbot, c.n, "127")  # [-4, 4] in 127 cells: 0 is no vertex
+    assert window.model.session == s0 and c.n.value() == 128
+    assert is_invalid(c.n) and "origin is not a vertex" in invalid_reason(c.n)
+    assert "origin is not a vertex" in window.status_message.text()
+    np.testing.assert_array_equal(net_points(window), points)
+
+
+def test_a_range_the_curve_cannot_take_is_refused_with_the_curves_reason(window, qtbot):
+    c, ed = window.controls, window.editor_a
+    ed.kind.setCurrentIndex(1)
+    ed.kind.activated.emit(1)
+    ed.formula.setText("1 + sqrt(x)")
+    qtbot.keyClick(ed.formula, Qt.Key_Return)
+    s0 = window.model.session
+    assert s0.a0 == Formula("1 + sqrt(x)")
+    choose(qtbot, c.domain, "[-r, r]^2")
+    assert window.model.session == s0 and c.domain.currentText() == "[0, r]^2"
+    assert is_invalid(c.domain) and "a0" in invalid_reason(c.domain)
+
+
+# --- files ---------------------------------------------------------------------------------
+def test_a_box_saved_and_opened_again_is_the_same_session(window, qtbot, tmp_path):
+    c = window.controls
+    choose(qtbot, c.domain, "box")
+    type_into_spinbox(qtbot, c.x0, "-1")
+    type_into_spinbox(qtbot, c.x1, "3")
+    c.same_n.click()
+    type_into_spinbox(qtbot, c.ny, "96")
+    s = window.model.session
+    assert s.box == Box(-1.0, 3.0, 0.0, 4.0) and s.n == (132, 96)
+    path = tmp_path / "box.json"
+    assert window.save_as(str(path))
+    assert json.loads(path.read_text())["version"] == 2
+    window.load_preset("amsler")
+    wait_current(qtbot, window)
+    assert window.open_file(str(path))
+    assert window.model.session == s
+    wait_current(qtbot, window)
+    assert window.net_frame.F.shape == (133, 97, 3)
+    assert c.domain.currentText() == "box"
+    assert (c.x0.value(), c.x1.value(), c.n.value(), c.ny.value()) == (-1, 3, 132, 96)
+    assert window.editor_a.graph.interval == (-1.0, 3.0)
+
+
+def test_a_version_1_file_still_opens(window, qtbot, tmp_path):
+    d = Session.from_preset("generic").to_dict()
+    d.update(version=1, r=3.0, n=96)
+    d["a0"]["x"] = [x * 0.75 for x in d["a0"]["x"]]
+    d["b0"]["x"] = [x * 0.75 for x in d["b0"]["x"]]
+    path = tmp_path / "v1.json"
+    path.write_text(json.dumps(d))
+    assert window.open_file(str(path))
+    s = window.model.session
+    assert s.r == 3.0 and s.n == 96 and s.box == Box(0.0, 3.0, 0.0, 3.0)
+    wait_current(qtbot, window)
+    assert window.net_frame.F.shape == (97, 97, 3)
+    c = window.controls
+    assert c.domain.currentText() == "[0, r]^2" and c.r.value() == 3.0 and c.n.value() == 96
+    assert c.k.text() == "k = 5"
+    assert window.editor_b.graph.interval == (0.0, 3.0)
+
+
+# --- the edit itself (no window) -------------------------------------------------------------
+def test_fit_knots_keeps_the_knots_inside_and_the_curve_close():
+    s = Spline((0.0, 1.0, 2.0, 3.0, 4.0), (1.0, 0.5, 0.2, 0.4, 0.1))
+    # growing: nothing to move (the spline extrapolates)
+    assert fit_knots(s, -2.0, 5.0) is s
+    # shrinking: the knot beyond each end moves to it with the curve's value there
+    t = fit_knots(s, 0.5, 2.5)
+    assert t.x == (0.5, 1.0, 2.0, 2.5)
+    np.testing.assert_allclose(t.y, s(np.array(t.x)), rtol=1e-12)
+    # an interval between two knots: a straight piece through the curve's ends
+    u = fit_knots(s, 1.2, 1.8)
+    assert u.x == (1.2, 1.8)
+    # a knot on the new end stays exactly as it was
+    assert fit_knots(s, 0.0, 3.0).x == (0.0, 1.0, 2.0, 3.0)
+    assert fit_knots(Formula("x"), 0.0, 1.0) == Formula("x")
+
+
+def test_origin_cells_is_the_nearest_count_that_keeps_the_origin_a_vertex():
+    assert origin_cells([(-1.0, 3.0)], 128) == 128
+    assert origin_cells([(-1.0, 3.0)], 130) == 132  # 128 and 132 as near: the finer
+    assert origin_cells([(-1.0, 4.0)], 128) == 130
+    assert origin_cells([(-1.0, 3.0), (-1.0, 2.0)], 128) == 132  # a multiple of 4 and 3
+    assert origin_cells([(-1.0, 3.0)], 1) == 4  # and eps < 2
+    assert origin_cells([(-1.0, np.sqrt(2) * 1e3)], 128) is None
+
+
+def test_domain_changes_is_one_edit_with_the_curves_and_cells():
+    s = Session.from_preset("generic")
+    changes, note = domain_changes(s, ((-1.0, 2.0), (-2.0, 2.0)))
+    new = s.replace(**changes)
+    assert new.box == Box(-1.0, 2.0, -2.0, 2.0) and new.n == 126 and note
+    assert max(new.a0.x) == 2.0 and max(new.b0.x) == 2.0
+    changes, note = domain_changes(s, ((-1.0, 3.0), (0.0, 4.0)), same_n=False)
+    assert s.replace(**changes).n == 128 and note == ""
+    with pytest.raises(ValueError, match="must contain 0"):
+        domain_changes(s, ((0.5, 3.0), (0.0, 4.0)))
+
+
+def test_the_drag_preview_on_a_box_keeps_the_origin_a_vertex(window, qtbot):
+    window.model.apply("box", r=((-1.0, 3.0), (-2.0, 2.0)), n=(256, 512))
+    wait_current(qtbot, window)
+    g = window.editor_a.graph
+    k = 3
+    start = g.knot_pos(k)
+    qtbot.mousePress(g, Qt.LeftButton, pos=start.toPoint())
+    for dy in (4, 8, 12):
+        qtbot.mouseMove(g, (start + QPointF(0, -dy)).toPoint())
+    qtbot.waitUntil(lambda: window.net_frame.key.n != (256, 512), timeout=60000)
+    f = window.net_frame
+    i0, j0 = origin_vertex(f)
+    assert np.abs(f.F[i0, j0]).max() == 0.0 and f.grid.nx <= 128 and f.grid.ny <= 128
+    qtbot.mouseRelease(g, Qt.LeftButton, pos=(start + QPointF(0, -12)).toPoint())
+    wait_current(qtbot, window)
+    assert window.net_frame.key.n == (256, 512)
