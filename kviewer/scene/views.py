@@ -978,15 +978,14 @@ class BuildAnimation:
         fr = self.frames[t]
         if fr.phase == "hirota":
             T = int((self._di + self._dj).max())
-            return f"Hirota's equation (dABeqnHirota): diagonal {fr.t} of {T} from the axes"
+            d = f"{_abs('i − i₀')} + {_abs('j − j₀')}" if not _ascii() else "|i - i0| + |j - j0|"
+            return f"Hirota's equation (dABeqnHirota): the squares with {d} ≤ {fr.t} (of {T})"
         th = "θ" if not _ascii() else "theta"
         if fr.phase == "x":
-            return (
-                f"Baecklund step {fr.stage}: {th} along the x-axis (dBTx), |i − i₀| ≤ {fr.t}"
-                if not _ascii()
-                else f"Baecklund step {fr.stage}: theta along the x-axis (dBTx)"
-            )
-        return f"Baecklund step {fr.stage}: {th} up and down the columns (dBTy)"
+            i = _abs("i − i₀") if not _ascii() else "|i - i0|"
+            return f"Baecklund step {fr.stage}: {th} along the x-axis (dBTx), {i} ≤ {fr.t}"
+        j = _abs("j − j₀") if not _ascii() else "|j - j0|"
+        return f"Baecklund step {fr.stage}: {th} up and down the columns (dBTy), {j} ≤ {fr.t}"
 
     def show(self, plotter: pv.Plotter, t: int) -> ViewResult:
         """Draw frame t into ``plotter`` (actors made on the first call)."""
@@ -994,7 +993,7 @@ class BuildAnimation:
         if plotter is not self._plotter:
             self._setup(plotter)
         a = self._actors
-        part = _partial_net(self.F[stage], self.phi[stage], mask)
+        part = _partial_net(self.F[stage], self.phi[stage], mask, (self.i0, self.j0))
         a["net_mesh"].copy_from(part["quads"], deep=True)
         a["lines_mesh"].copy_from(part["lines"], deep=True)
         # the stages done: the seed (and earlier steps) ghosted once a step is under way
@@ -1002,6 +1001,13 @@ class BuildAnimation:
             mesh.SetVisibility(k < stage)
         for k, actor in enumerate(a["ghosts"]):
             actor.SetVisibility(self.ghost and k == stage)
+        fr = self.frames[t]
+        for k, (ax_y0, ax_x0) in enumerate(a["axes"]):
+            # the seed's axes are its data; a step's axes appear with its lines
+            ax_y0.SetVisibility(k == stage == 0)
+            ax_x0.SetVisibility(k == stage == 0)
+        # theta along the x-axis is a curve: drawn thick while dBTx runs
+        a["lines_actor"].prop.line_width = (3.0 if fr.phase == "x" else 1.3) * _line_width(plotter)
         a["caption"].SetInput(self.caption_of(t) if self.caption else "")
         return ViewResult(
             "build",
@@ -1015,7 +1021,8 @@ class BuildAnimation:
         _quality(plotter)
         lw = _line_width(plotter)
         a = self._actors = {}
-        empty = _partial_net(self.F[0], self.phi[0], np.zeros_like(self._di, bool))
+        # made from the whole seed, so that the arrays the mappers colour by exist
+        empty = _partial_net(self.F[0], self.phi[0], np.ones_like(self._di, bool))
         a["net_mesh"], a["lines_mesh"] = empty["quads"], empty["lines"]
         act = plotter.add_mesh(
             a["net_mesh"],
@@ -1031,6 +1038,7 @@ class BuildAnimation:
         a["lines_actor"] = plotter.add_mesh(
             a["lines_mesh"],
             scalars="family",
+            preference="cell",
             cmap=[COLORS["x_lines"], COLORS["y_lines"]],
             clim=(0, 1),
             show_scalar_bar=False,
@@ -1067,11 +1075,31 @@ class BuildAnimation:
         w, h = ren.GetSize()
         a["caption"] = _text(ren, "", 0.8 * fs, h - 0.6 * fs, fs, valign="top")
         a["legend"] = legend
+        # the Goursat data, given from the start: the curves y = 0 (an x-line, from a0)
+        # and x = 0 (a y-line, from b0) of each surface, drawn thick
+        a["axes"] = []
+        for F in self.F:
+            pair = []
+            for pts, color in (
+                (F[:, self.j0], COLORS["x_lines"]),
+                (F[self.i0, :], COLORS["y_lines"]),
+            ):
+                pair.append(
+                    plotter.add_mesh(
+                        pv.lines_from_points(pts),
+                        color=color,
+                        line_width=3.0 * lw,
+                        reset_camera=False,
+                    )
+                )
+            a["axes"].append(pair)
         pooled = np.concatenate([F.reshape(-1, 3) for F in self.F])
         _fit_3d(plotter, pooled, top=2.0 * fs / h, bottom=legend.top_fraction(h))
 
 
-def _partial_net(F: np.ndarray, phi: np.ndarray, mask: np.ndarray) -> dict[str, pv.PolyData]:
+def _partial_net(
+    F: np.ndarray, phi: np.ndarray, mask: np.ndarray, origin: tuple[int, int] = (0, 0)
+) -> dict[str, pv.PolyData]:
     """The vertices of ``mask`` of a net (exactly those points), the quads with all four
     corners among them coloured by phi, and the asymptotic lines (every k-th) between
     neighbouring vertices present (``family`` 0 along x, 1 along y)."""
@@ -1091,12 +1119,12 @@ def _partial_net(F: np.ndarray, phi: np.ndarray, mask: np.ndarray) -> dict[str, 
     k = stride_for(max(mx, my) - 1)
     segs, fam = [], []
     ex = mask[:-1, :] & mask[1:, :]  # x-edges (i, j)-(i + 1, j) on the lines j = 0, k, ...
-    ex[:, np.arange(my) % k != 0] = False
+    ex[:, (np.arange(my) - origin[1]) % k != 0] = False  # lines through the origin
     a, b = np.nonzero(ex)
     segs.append(np.stack([index[a, b], index[a + 1, b]], 1))
     fam.append(np.zeros(len(a)))
     ey = mask[:, :-1] & mask[:, 1:]
-    ey[np.arange(mx) % k != 0, :] = False
+    ey[(np.arange(mx) - origin[0]) % k != 0, :] = False
     a, b = np.nonzero(ey)
     segs.append(np.stack([index[a, b], index[a, b + 1]], 1))
     fam.append(np.ones(len(a)))
@@ -1104,9 +1132,9 @@ def _partial_net(F: np.ndarray, phi: np.ndarray, mask: np.ndarray) -> dict[str, 
     if len(seg) and len(pts):
         lines = pv.PolyData(pts, lines=np.c_[np.full(len(seg), 2), seg].ravel())
         lines.cell_data["family"] = np.concatenate(fam)
-    else:  # a lone vertex: the point itself, so that the frame is not empty
+    else:  # a lone vertex: the point itself (a vertex cell), so the frame is not empty
         lines = pv.PolyData(pts)
-        lines.point_data["family"] = np.zeros(len(pts))
+        lines.cell_data["family"] = np.zeros(lines.n_cells)
     return {"quads": quads, "lines": lines}
 
 
