@@ -323,3 +323,84 @@ def test_the_entry_point_and_every_option_are_kept():
         assert option in r.stdout
     for option in ("--lam", "--n", "--r", "--sampling", "--yes", "--preset"):
         assert option in r.stdout
+
+
+# --- boxes around the origin and rectangular lattices (issue 10) -------------------------
+
+
+def test_export_on_a_box_puts_the_origin_at_its_vertex(tmp_path):
+    out = tmp_path / "box.vtp"
+    assert run("export --preset generic --box -1 1 -2 2 --n 16 32", out) == 0
+    mesh = pv.read(out)
+    assert mesh.n_points == 17 * 33
+    # structured order, i fastest: vertex (i, j) is point j (nx + 1) + i; the origin is
+    # vertex (8, 16), F = 0 there, and nowhere else on the box's corner
+    P = np.asarray(mesh.points).reshape(33, 17, 3)
+    assert np.abs(P[16, 8]).max() < 1e-6 and np.abs(P[0, 0]).max() > 0.1
+    s = Session.from_json(str(mesh.field_data["kviewer-session"][0]))
+    assert s.r == ((-1.0, 1.0), (-2.0, 2.0)) and s.n == (16, 32)
+
+
+def test_render_on_a_box_with_a_rectangular_lattice_carries_it(tmp_path):
+    out = tmp_path / "box.png"
+    assert run("render --preset two-soliton --box -2 2 -1 3 --n 64 64 --size 320 240", out) == 0
+    s = Session.load(out)
+    assert s.box.ranges == ((-2.0, 2.0), (-1.0, 3.0)) and s.grid.j0 == 16
+    img = iio.imread(out)
+    assert img[60:180, 80:240, :3].astype(float).std() > 10
+
+
+def test_cells_before_the_session_file_leave_it_the_session(tmp_path):
+    path = tmp_path / "s.json"
+    Session.from_preset("dini").save(path)
+    out = tmp_path / "x.vtp"
+    assert main(["export", "--n", "12", "24", str(path), "--out", str(out)]) == 0
+    assert pv.read(out).n_points == 13 * 25
+    assert main(["export", "--n", "12", str(path), "--out", str(out)]) == 0
+    assert pv.read(out).n_points == 13 * 13
+
+
+def test_a_family_movie_on_a_box(tmp_path):
+    out = tmp_path / "box.gif"
+    cmd = "movie --preset generic --animate family --fps 3 --seconds 1 --size 160 128"
+    assert run(cmd + " --box -2 2 -1 1 --n 32 16", out) == 0
+    assert len(list(iio.imiter(out))) == 3
+
+
+@pytest.mark.parametrize("command", ["render", "export", "movie --animate family"])
+@pytest.mark.parametrize(
+    "options,message",
+    [
+        ("--box 1 2 -1 1", "the x-interval [1, 2] must contain 0"),
+        ("--box -1 1 -3 -2", "the y-interval [-3, -2] must contain 0"),
+        ("--box 1 -1 -1 1", "empty or reversed"),
+        ("--box -1 2 -1 1 --n 7", "the origin is not a vertex"),
+        ("--n 16 15 --box -1 1 -1 1", "the origin is not a vertex"),
+        ("--box -1 1 -1 1 --r 2", "--box and --r both give the domain"),
+        ("--n 8 8 8", "--n takes N or NX NY"),
+        ("--n 0 8", "nx must be at least 1"),
+        ("--box -1 1 0 inf", "must be finite"),
+    ],
+)
+def test_a_box_or_lattice_that_is_none_exits_2_with_the_reason(
+    tmp_path, capsys, command, options, message
+):
+    out = tmp_path / ("x.gif" if command.startswith("movie") else "x.png")
+    if command == "export":
+        out = tmp_path / "x.vtp"
+    try:
+        status = run(f"{command} --preset generic {options}", out)
+    except SystemExit as exc:  # argparse's own refusals (a malformed --n)
+        status = exc.code
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert message in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_box_and_cells_are_in_every_subcommands_help():
+    from kviewer.cli import export, movie, render
+
+    for mod in (render, movie, export):
+        text = mod.parser().format_help()
+        assert "--box X0 X1 Y0 Y1" in text and "--n N [NY]" in text

@@ -25,6 +25,8 @@ __all__ = [
     "UserError",
     "Progress",
     "debug_enabled",
+    "domain_of",
+    "domain_options",
     "guarded",
     "headless",
     "load_session",
@@ -52,11 +54,92 @@ def session_args(p: argparse.ArgumentParser, required: bool = True) -> None:
 
 
 def session_overrides(p: argparse.ArgumentParser) -> None:
-    """Options that override the session's lambda, n, r and sampling."""
+    """Options that override the session's lambda, domain (--r, --box), cells (--n) and
+    sampling."""
     p.add_argument("--lam", type=float, help="spectral parameter lambda")
-    p.add_argument("--n", type=int, help="cells a side")
     p.add_argument("--r", type=float, help="domain [0, r]^2")
+    domain_options(p)
     p.add_argument("--sampling", choices=("midpoint", "vertex"))
+
+
+def domain_options(p: argparse.ArgumentParser, n: bool = True) -> None:
+    """``--box X0 X1 Y0 Y1`` (the domain [x0, x1] x [y0, y1] around the origin) and,
+    with ``n``, ``--n N`` or ``--n NX NY`` (the cells), read by :func:`load_session`
+    into ``args.box`` ((x0, x1), (y0, y1)) and ``args.n`` (N or (NX, NY)); both None when
+    not given.
+
+    ``--n`` takes one or two numbers: the parser is taught to read the numbers after
+    ``--n`` (at most the whole numbers that follow it), so that a session file after
+    ``--n 64`` is still the session, not a third number."""
+    p.add_argument(
+        "--box",
+        nargs=4,
+        type=float,
+        metavar=("X0", "X1", "Y0", "Y1"),
+        help="domain [X0, X1] x [Y0, Y1]; it must contain the origin (X0 <= 0 <= X1, "
+        "Y0 <= 0 <= Y1)",
+    )
+    if not n:
+        return
+    p.add_argument(
+        "--n",
+        type=_cells,
+        metavar="N [NY]",
+        help="cells a side, or NX NY along x and y; the origin must be a vertex",
+    )
+    parse_known = p.parse_known_args
+
+    def parse_known_args(args=None, namespace=None):
+        return parse_known(_fuse_cells(sys.argv[1:] if args is None else list(args)), namespace)
+
+    p.parse_known_args = parse_known_args  # parse_args goes through it
+
+
+def _is_whole(text: str) -> bool:
+    try:
+        int(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _fuse_cells(argv: list[str]) -> list[str]:
+    """``--n NX NY`` as one argument ``--n=NX,NY`` (every whole number after --n goes
+    with it, so that --n 1 2 3 is refused, not read as a session file "3")."""
+    out, k = [], 0
+    while k < len(argv):
+        a = str(argv[k])
+        k += 1
+        if a == "--n":
+            nums = []
+            while k < len(argv) and _is_whole(str(argv[k])):
+                nums.append(str(argv[k]).strip())
+                k += 1
+            out.append("--n=" + ",".join(nums) if nums else a)
+        else:
+            out.append(a)
+    return out
+
+
+def _cells(text: str) -> int | tuple[int, int]:
+    """--n's value: "N" or "NX,NY" (see :func:`_fuse_cells`)."""
+    parts = text.split(",")
+    if len(parts) not in (1, 2) or not all(_is_whole(v) for v in parts):
+        raise argparse.ArgumentTypeError(f"--n takes N or NX NY (whole numbers), got {text!r}")
+    nums = [int(v) for v in parts]
+    return nums[0] if len(nums) == 1 else (nums[0], nums[1])
+
+
+def domain_of(args: argparse.Namespace):
+    """The domain the command line asks for: ((x0, x1), (y0, y1)) from --box, R from
+    --r, or None; UserError for both at once."""
+    box, r = getattr(args, "box", None), getattr(args, "r", None)
+    if box is not None and r is not None:
+        raise UserError("--box and --r both give the domain: use one of them")
+    if box is not None:
+        x0, x1, y0, y1 = box
+        return (x0, x1), (y0, y1)
+    return r
 
 
 def yes_option(p: argparse.ArgumentParser) -> None:
@@ -80,9 +163,12 @@ def load_session(args: argparse.Namespace) -> Session:
             s = Session.from_preset("generic")
         changes = {
             k: getattr(args, k)
-            for k in ("lam", "n", "r", "sampling")
+            for k in ("lam", "n", "sampling")
             if getattr(args, k, None) is not None
         }
+        domain = domain_of(args)
+        if domain is not None:
+            changes["r"] = domain  # with the session's n, unless --n is given too
         return s.replace(**changes) if changes else s
     except ValueError as exc:
         raise UserError(str(exc)) from None

@@ -1,5 +1,18 @@
 """Built-in scenes as data: Goursat curves, domain, resolution and Baecklund chain.
 
+Each preset lives on the domain that shows it best (any form of
+:mod:`kviewer.core.grid`: [0, R]^2, or a box around the origin), with about the step
+eps = 1/32 of the old presets on [0, 4]^2 and at most 256 cells a side:
+
+* amsler: the full Amsler surface on [-4, 4]^2 (a0 = 0, b0 = constant angle): phi is a
+  function of x y, the axes x = 0 and y = 0 are two straight lines through all four
+  quadrants;
+* pseudosphere, Dini, 2-soliton, vacuum: centred on [-2, 2]^2, the soliton's singular
+  curve u = 0 through the origin (the same surfaces as the old ones on [0, 4]^2 centred
+  at (2, 2));
+* breather: on [-4, 4]^2, centred, where it shows more than one and a half periods;
+* generic: spline data on [0, 4]^2 (the paper's Fig. 3).
+
 The soliton presets carry the exact Goursat data of closed-form solutions of
 phi_xy = sin phi, written as formula curves (so they can be read and edited):
 
@@ -7,10 +20,11 @@ phi_xy = sin phi, written as formula curves (so they can be read and edited):
   alpha = 1, Dini's surface otherwise); it is also one Baecklund transform of the vacuum;
 * 2-soliton  phi = 4 arctan(K sinh((u1 - u2)/2) / cosh((u1 + u2)/2)),
   K = (alpha1 + alpha2)/(alpha2 - alpha1), the Bianchi superposition of two 1-solitons;
-* breather   phi = 4 arctan(k sin(w T) / cosh(v X)),  X = x + y - r, T = x - y,
-  v = sqrt(1 - w^2), k = v / w.
+* breather   phi = 4 arctan(k sin(w T) / cosh(v X)),  X = x + y - s, T = x - y,
+  v = sqrt(1 - w^2), k = v / w (s = 0: centred on a box around the origin).
 
-The tests check each closed form against the solver (tests/core/test_presets.py).
+The tests check each closed form against the solver on the preset's own domain
+(tests/core/test_presets.py).
 """
 
 from __future__ import annotations
@@ -29,14 +43,16 @@ __all__ = ["PRESETS", "Preset", "get_preset"]
 
 @dataclass(frozen=True)
 class Preset:
-    """A named scene. ``chain`` is a tuple of Baecklund steps (alpha, theta0)."""
+    """A named scene. ``r`` is its domain and ``n`` its cells, in any form of
+    :func:`~kviewer.core.grid.check_grid` (R or (Rx, Ry) or ((x0, x1), (y0, y1)); n or
+    (nx, ny)). ``chain`` is a tuple of Baecklund steps (alpha, theta0)."""
 
     name: str
     title: str
     a0: Curve
     b0: Curve
-    r: float
-    n: int = 128
+    r: float | tuple
+    n: int | tuple[int, int] = 128
     chain: tuple[tuple[float, float], ...] = ()
     description: str = ""
     params: dict = field(default_factory=dict)
@@ -65,11 +81,12 @@ def two_soliton_data(a1: float, a2: float, c1: float, c2: float) -> tuple[Formul
     return a0, b0
 
 
-def breather_data(w: float, r: float) -> tuple[Formula, Formula]:
-    """Goursat data of the breather of frequency w (0 < w < 1) centred on [0, r]^2."""
+def breather_data(w: float, shift: float = 0.0) -> tuple[Formula, Formula]:
+    """Goursat data of the breather of frequency w (0 < w < 1), X = x + y - ``shift``:
+    centred on a box around the origin for shift = 0, on [0, r]^2 for shift = r."""
     v = sqrt(1 - w * w)
     k = v / w
-    wx, X = times(w, "x"), linear(v, -v * r)  # X = v (x - r)
+    wx, X = times(w, "x"), linear(v, -v * shift)  # v X = v (x - shift) on y = 0
     G = times(k, f"sin({wx})") + f"/cosh({X})"  # phi = 4 arctan G on y = 0
     dG = times(w, f"cos({wx})") + f"*cosh({X})" + signed(-v) + f"*sin({wx})*sinh({X})"
     a0 = Formula(times(4 * k, f"({dG})") + f"/cosh({X})**2/(1 + ({G})**2)")  # 4 G_x/(1+G^2)
@@ -98,77 +115,82 @@ def _build() -> dict[str, Preset]:
         128,
         description="Spline Goursat data with no special symmetry (the default scene).",
     )
+    R = 4.0
     P["amsler"] = Preset(
         "amsler",
         "Amsler surface",
         Constant(0.0),
         Constant(1.2),
-        4.0,
-        128,
-        description="a0 = 0, b0 = const: phi is constant on both axes, which are straight "
-        "asymptotic lines meeting at the angle b0.",
+        ((-R, R), (-R, R)),
+        256,
+        description="a0 = 0, b0 = const on [-4, 4]^2: phi is constant on both axes, which "
+        "are straight asymptotic lines through all four quadrants, meeting at the angle b0.",
         params={"angle": 1.2},
         display={"highlight_axes": True},
     )
-    a0, b0 = one_soliton_data(1.0, -4.0)
+    # the 1-solitons centred: the singular curve u = 0 through the origin
+    a0, b0 = one_soliton_data(1.0, 0.0)
     P["pseudosphere"] = Preset(
         "pseudosphere",
         "Pseudosphere",
         a0,
         b0,
-        4.0,
-        128,
-        description="1-soliton with alpha = 1: phi = 4 arctan exp(x + y - 4).",
-        params={"alpha": 1.0, "c": -4.0},
+        ((-1.5, 1.5), (-1.5, 1.5)),
+        96,
+        description="1-soliton with alpha = 1 on [-1.5, 1.5]^2: phi = 4 arctan exp(x + y); "
+        "both halves of the cuspidal edge x + y = 0, turned by x - y in [-3, 3] (almost a "
+        "full turn, not overlapping).",
+        params={"alpha": 1.0, "c": 0.0},
     )
     alpha = 1.6
-    c = -2.0 * (alpha + 1 / alpha)
-    a0, b0 = one_soliton_data(alpha, c)
+    a0, b0 = one_soliton_data(alpha, 0.0)
     P["dini"] = Preset(
         "dini",
         "Dini's surface",
         a0,
         b0,
-        4.0,
-        128,
-        description=f"1-soliton with alpha = {alpha}: phi = 4 arctan exp(u), "
-        "u = alpha x + y/alpha + c.",
-        params={"alpha": alpha, "c": c},
+        ((-1.5, 1.5), (-4.0, 4.0)),
+        (96, 256),
+        description=f"1-soliton with alpha = {alpha} on [-1.5, 1.5] x [-4, 4]: "
+        "phi = 4 arctan exp(u), u = alpha x + y/alpha: two turns of the screw.",
+        params={"alpha": alpha, "c": 0.0},
     )
     a1, a2 = 0.8, 1.25
-    c1, c2 = -2.0 * (a1 + 1 / a1), -2.0 * (a2 + 1 / a2)
-    a0, b0 = two_soliton_data(a1, a2, c1, c2)
+    a0, b0 = two_soliton_data(a1, a2, 0.0, 0.0)
     P["two-soliton"] = Preset(
         "two-soliton",
         "2-soliton (Kuen-type)",
         a0,
         b0,
-        4.0,
+        ((-2.0, 2.0), (-2.0, 2.0)),
         128,
-        description="Bianchi superposition of two 1-solitons, alpha = 0.8 and 1.25.",
-        params={"alpha1": a1, "alpha2": a2, "c1": c1, "c2": c2},
+        description="Bianchi superposition of two 1-solitons, alpha = 0.8 and 1.25, "
+        "centred on [-2, 2]^2.",
+        params={"alpha1": a1, "alpha2": a2, "c1": 0.0, "c2": 0.0},
     )
-    a0, b0 = breather_data(0.6, 4.0)
+    w = 0.8
+    a0, b0 = breather_data(w)
     P["breather"] = Preset(
         "breather",
         "Breather",
         a0,
         b0,
-        4.0,
-        192,
-        description="Breather of frequency w = 0.6: phi = 4 arctan(k sin(wT)/cosh(vX)).",
-        params={"w": 0.6},
+        ((-R, R), (-R, R)),
+        256,
+        description=f"Breather of frequency w = {w} on [-4, 4]^2: "
+        "phi = 4 arctan(k sin(wT)/cosh(vX)), X = x + y, T = x - y; two periods in T.",
+        params={"w": w},
     )
     P["vacuum"] = Preset(
         "vacuum",
         "Vacuum and its Baecklund transform",
         Constant(0.0),
         Constant(0.0),
-        4.0,
-        128,
-        chain=((1.0, 2 * np.arctan(np.exp(-4.0))),),
+        ((-1.5, 1.5), (-1.5, 1.5)),
+        96,
+        chain=((1.0, np.pi / 2),),
         description="a0 = b0 = 0 is a straight line (stage 0); one Baecklund step with "
-        "alpha = 1 gives the pseudosphere.",
+        "alpha = 1 and theta0 = pi/2 gives the pseudosphere.",
     )
     return P
 

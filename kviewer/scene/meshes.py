@@ -1,4 +1,8 @@
-"""Meshes from (n + 1, n + 1, 3) point arrays F[i, j] (i along x, j along y)."""
+"""Meshes from point arrays F[i, j] of shape (nx + 1, ny + 1, 3) (i along x, j along y).
+
+A lattice on a box [x0, x1] x [y0, y1] has its origin at a vertex (i0, j0), not at the
+corner: the asymptotic lines drawn every k-th are the ones through it (``offset``), so
+that the curves x = 0 and y = 0 are among them."""
 
 from __future__ import annotations
 
@@ -14,7 +18,8 @@ def grid_points(F: np.ndarray) -> np.ndarray:
 
 
 def grid_mesh(F: np.ndarray, **point_data: np.ndarray) -> pv.StructuredGrid:
-    """The quads of the net as a StructuredGrid; point_data arrays have shape (n + 1, n + 1)."""
+    """The quads of the net as a StructuredGrid; point_data arrays have F's shape
+    (nx + 1, ny + 1)."""
     mesh = pv.StructuredGrid()
     mesh.points = grid_points(F)
     mesh.dimensions = (F.shape[0], F.shape[1], 1)
@@ -28,34 +33,44 @@ def stride_for(n: int, most: int = 32) -> int:
     return max(1, int(np.ceil(n / most)))
 
 
-def line_points(F: np.ndarray, axis: int, stride: int = 1) -> np.ndarray:
-    """Points of the asymptotic polylines running along ``axis`` (0: x-lines j = const)."""
+def line_points(F: np.ndarray, axis: int, stride: int = 1, offset: int = 0) -> np.ndarray:
+    """Points of the asymptotic polylines running along ``axis`` (0: x-lines j = const),
+    every ``stride``-th line through line ``offset`` (the origin's row or column)."""
+    start = offset % stride
     if axis == 0:
-        P = F[:, ::stride].transpose(1, 0, 2)  # (lines, points along x, 3)
+        P = F[:, start::stride].transpose(1, 0, 2)  # (lines, points along x, 3)
     else:
-        P = F[::stride, :]  # (lines, points along y, 3)
+        P = F[start::stride, :]  # (lines, points along y, 3)
     return np.ascontiguousarray(P.reshape(-1, 3))
 
 
-def polylines(F: np.ndarray, axis: int, stride: int = 1) -> pv.PolyData:
-    """One family of asymptotic lines of the net as polylines (a0-lines for axis 0)."""
-    pts = line_points(F, axis, stride)
-    n_lines = len(range(0, F.shape[1 - axis], stride))
+def polylines(F: np.ndarray, axis: int, stride: int = 1, offset: int = 0) -> pv.PolyData:
+    """One family of asymptotic lines of the net as polylines (a0-lines for axis 0),
+    every ``stride``-th through line ``offset`` (see :func:`line_points`)."""
+    pts = line_points(F, axis, stride, offset)
+    n_lines = len(range(offset % stride, F.shape[1 - axis], stride))
     length = F.shape[axis]
     idx = np.arange(n_lines * length).reshape(n_lines, length)
     cells = np.hstack([np.full((n_lines, 1), length), idx]).ravel()
     return pv.PolyData(pts, lines=cells)
 
 
-def segment_points(F0: np.ndarray, F1: np.ndarray, stride: int) -> np.ndarray:
-    a = F0[::stride, ::stride].reshape(-1, 3)
-    b = F1[::stride, ::stride].reshape(-1, 3)
+def _sub(F: np.ndarray, stride, offset) -> np.ndarray:
+    (kx, ky), (ox, oy) = np.broadcast_to(stride, 2), np.broadcast_to(offset, 2)
+    return F[ox % kx :: kx, oy % ky :: ky]
+
+
+def segment_points(F0: np.ndarray, F1: np.ndarray, stride, offset=(0, 0)) -> np.ndarray:
+    a = _sub(F0, stride, offset).reshape(-1, 3)
+    b = _sub(F1, stride, offset).reshape(-1, 3)
     return np.ascontiguousarray(np.stack([a, b], axis=1).reshape(-1, 3))
 
 
-def segments(F0: np.ndarray, F1: np.ndarray, stride: int) -> pv.PolyData:
-    """Straight segments F0[i, j] -> F1[i, j] on every stride-th vertex (Baecklund pairs)."""
-    pts = segment_points(F0, F1, stride)
+def segments(F0: np.ndarray, F1: np.ndarray, stride, offset=(0, 0)) -> pv.PolyData:
+    """Straight segments F0[i, j] -> F1[i, j] on every stride-th vertex (Baecklund pairs):
+    ``stride`` and ``offset`` (a vertex on the grid of segments, the origin's) are one
+    int or one per axis."""
+    pts = segment_points(F0, F1, stride, offset)
     m = len(pts) // 2
     cells = np.hstack([np.full((m, 1), 2), np.arange(2 * m).reshape(m, 2)]).ravel()
     return pv.PolyData(pts, lines=cells)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import math
 import os
 import subprocess
 import tempfile
@@ -28,6 +29,7 @@ import pyvista as pv
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec, animation_frames
 from ..core.budget import Estimate, movie_estimate, movie_size
 from ..core.files import atomic_path, check_output, write_atomic
+from ..core.grid import check_cells
 from ..core.pipeline import Pipeline, needs_smooth
 from ..core.session import Session
 from .camera import fixed_views, follow_views
@@ -75,7 +77,9 @@ def check_movie(
     if settings.kind == "backlund" and not s.chain:
         raise ValueError("the session has no Baecklund step to animate")
     specs = settings.frames(s)
-    n = max(sp.n for sp in specs)
+    # the estimate counts (n + 1)^2 vertices: the square of as many as the largest lattice
+    vertices = max((nx + 1) * (ny + 1) for nx, ny in (check_cells(sp.n) for sp in specs))
+    n = math.ceil(math.sqrt(vertices)) - 1
     est = movie_estimate(len(specs), size, ext, n=n, smooth=needs_smooth(s))
     if ext == "gif":  # the encoder keeps every frame (one byte a pixel) until the end
         w, h = movie_size(size, ext)

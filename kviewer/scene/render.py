@@ -10,16 +10,19 @@ import pyvista as pv
 
 from ..core.budget import picture_estimate
 from ..core.files import check_output, write_atomic
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, display_indices, needs_smooth
 from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from .scene import KScene
 
 __all__ = [
+    "axis_lines",
     "chain_view",
     "check_background",
     "check_finite",
     "distance",
+    "frame_indices",
+    "frame_origin",
     "PICTURE_FORMATS",
     "picture_format",
     "png_bytes",
@@ -42,10 +45,48 @@ def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
     return smooth.distance if net.matches(smooth) else None
 
 
+def frame_indices(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The vertex indices (along x, along y) of the full lattice that ``net.F`` shows:
+    every vertex, or every k-th and the last of each axis
+    (:func:`~kviewer.core.pipeline.display_indices`, with the k that gives F's shape)."""
+    g = net.grid
+    out = []
+    for n, m in ((g.nx, net.F.shape[0]), (g.ny, net.F.shape[1])):
+        if m == n + 1:
+            out.append(np.arange(n + 1))
+            continue
+        # display_indices(n, most) has most + 1 or most + 2 vertices: the most that gave m
+        for most in range(m, 0, -1):
+            idx = display_indices(n, most)
+            if len(idx) == m:
+                out.append(idx)
+                break
+        else:
+            raise ValueError(f"a frame of {m} vertices does not fit a lattice of {n} cells")
+    return out[0], out[1]
+
+
+def frame_origin(net: NetFrame) -> tuple[int, int]:
+    """The vertex of ``net.F`` at the origin (x, y) = (0, 0), or the nearest one shown."""
+    g = net.grid
+    ix, iy = frame_indices(net)
+    return int(np.argmin(np.abs(ix - g.i0))), int(np.argmin(np.abs(iy - g.j0)))
+
+
+def axis_lines(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The curves y = 0 and x = 0 of the net: its row j0 and its column i0, at the shown
+    vertices and the origin's (exact even when the view leaves the origin's row out),
+    float (p, 3) and (q, 3)."""
+    g = net.grid
+    ix, iy = frame_indices(net)
+    ix, iy = np.union1d(ix, [g.i0]), np.union1d(iy, [g.j0])
+    return net.F_full[ix, g.j0], net.F_full[g.i0, iy]
+
+
 def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | None) -> None:
     """Show what the session asks for; the smooth part only if given."""
     d = s.display
-    scene.update_net(net.F, net.phi, distance(net, smooth))
+    scene.update_net(net.F, net.phi, distance(net, smooth), origin=frame_origin(net))
     scene.set_color_by(d.color_by)
     scene.set_visible("net", d.show_net)
     for name in ("x_lines", "y_lines"):
@@ -56,7 +97,7 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
         scene.update_smooth(smooth.F, d.smooth_opacity)
     scene.set_visible("smooth", show)
     scene.update_segments(net.F_prev if d.show_segments else None, net.F)
-    scene.update_highlight(net.F if d.highlight_axes else None)
+    scene.update_highlight(axis_lines(net) if d.highlight_axes else None)
     scene.update_chain(*(chain_view(net) if d.show_chain else (None, None)))
     scene.show_axes(d.show_axes)
 

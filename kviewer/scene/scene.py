@@ -32,7 +32,7 @@ COLORS = {
     "plain": "#d8d2c4",
     "smooth": "#8fbf9a",
     "segments": "#222222",
-    "highlight": "#ff9f1c",
+    "highlight": "#00a86b",  # the curves x = 0, y = 0: a green no colour map here uses
     "ghost": "#8d99a6",  # earlier stages of a Baecklund chain, desaturated
 }
 CMAPS = {"phi": "PuOr", "distance": "viridis"}
@@ -46,6 +46,7 @@ class KScene:
         # a plain background: a gradient costs a full-screen pass per frame in software GL
         plotter.set_background(COLORS["background"])
         self.meshes: dict[str, pv.DataSet] = {}
+        self._layouts: dict[str, tuple] = {}  # what fixes each mesh's cells (see _put)
         self.actors: dict[str, pv.Actor] = {}
         self.color_by = "phi"
         self._axes = False
@@ -53,15 +54,21 @@ class KScene:
         self._legend: ColorLegend | None = None
         self._camera_set = False
         self._ghosts = 0  # ghosted earlier chain stages shown
+        self._origin = (0, 0)  # the net's vertex nearest to the origin (see update_net)
         self._labels: list = []  # F0, F1, ... text actors at the stages' corners
         self.line_width = 1.0
         self._tubes = False
         self.font_scale = 1.0  # see set_font_scale
 
     # --- generic in-place update ---------------------------------------------------
-    def _put(self, name: str, make, points: np.ndarray, **style) -> pv.DataSet:
+    def _put(self, name: str, make, points: np.ndarray, layout=None, **style) -> pv.DataSet:
+        """Show ``points`` in mesh ``name``: in place when its ``layout`` (what fixes the
+        cells: a grid's shape, the lines' stride and offset) is the one shown, else the
+        mesh ``make()`` builds is copied in. Equal point counts are not enough: a net of
+        64 x 128 cells has as many points as one of 128 x 64."""
         mesh = self.meshes.get(name)
-        if mesh is not None and mesh.n_points == len(points):
+        layout = (len(points), layout)
+        if mesh is not None and self._layouts.get(name) == layout:
             mesh.points = points  # in place: no new actor, no new mapper
         elif mesh is not None:
             mesh.copy_from(make(), deep=True)
@@ -69,6 +76,7 @@ class KScene:
             mesh = make()
             self.meshes[name] = mesh
             self.actors[name] = self.plotter.add_mesh(mesh, name=name, reset_camera=False, **style)
+        self._layouts[name] = layout
         return mesh
 
     def set_visible(self, name: str, visible: bool) -> None:
@@ -82,11 +90,21 @@ class KScene:
 
     # --- the net -------------------------------------------------------------------
     def update_net(
-        self, F: np.ndarray, phi: np.ndarray, distance: np.ndarray | None = None
+        self,
+        F: np.ndarray,
+        phi: np.ndarray,
+        distance: np.ndarray | None = None,
+        origin: tuple[int, int] = (0, 0),
     ) -> None:
         """The discrete net: quads coloured by phi, distance or plain, and its two
-        families of asymptotic lines in two colours."""
-        n = F.shape[0] - 1
+        families of asymptotic lines in two colours.
+
+        F : float (mx + 1, my + 1, 3); phi and distance : float (mx + 1, my + 1);
+        origin : the vertex (i, j) of F at the origin (x, y) = (0, 0) (the nearest one
+        when the view leaves vertices out): the lines drawn every k-th pass through it,
+        so that x = 0 and y = 0 are drawn.
+        """
+        n = max(F.shape[0], F.shape[1]) - 1
         # the angle between the asymptotic lines, folded into [0, pi]: white at pi/2, the
         # saturated ends mark the singular curves phi = 0 mod pi where the surface folds
         scal = {"phi": np.arccos(np.cos(phi))}
@@ -96,6 +114,7 @@ class KScene:
             "net",
             lambda: grid_mesh(F, **scal),
             grid_points(F),
+            F.shape[:2],
             scalars="phi",
             cmap=CMAPS["phi"],
             clim=(0, np.pi),
@@ -114,11 +133,14 @@ class KScene:
         _push_back(self.actors["net"].mapper, 1.0)
         self._apply_color()
         k = stride_for(n)
+        self._origin = origin
         for axis, name in ((0, "x_lines"), (1, "y_lines")):
+            o = origin[1 - axis]  # x-lines are rows j = const: through row j0
             self._put(
                 name,
-                lambda a=axis: polylines(F, a, k),
-                line_points(F, axis, k),
+                lambda a=axis, o=o: polylines(F, a, k, o),
+                line_points(F, axis, k, o),
+                (F.shape[:2], k, o % k),
                 color=COLORS[name],
                 line_width=self.line_width,
             )
@@ -200,6 +222,7 @@ class KScene:
             "smooth",
             lambda: grid_mesh(F),
             grid_points(F),
+            F.shape[:2],
             color=COLORS["smooth"],
             opacity=opacity,
             smooth_shading=True,  # point normals through the pipeline: phong-smooth
@@ -214,30 +237,42 @@ class KScene:
         if F0 is None or F1 is None:
             self.set_visible("segments", False)
             return
-        k = max(1, (F0.shape[0] - 1) // 16)
+        k = tuple(max(1, (m - 1) // 16) for m in F0.shape[:2])
+        o = self._origin
         self._put(
             "segments",
-            lambda: segments(F0, F1, k),
-            segment_points(F0, F1, k),
+            lambda: segments(F0, F1, k, o),
+            segment_points(F0, F1, k, o),
+            (F0.shape[:2], k, o),
             color=COLORS["segments"],
             line_width=1.2,
         )
         self.set_visible("segments", True)
 
-    def update_highlight(self, F: np.ndarray | None) -> None:
-        """Thick lines along the two coordinate axes (Amsler's straight lines)."""
-        if F is None:
+    def update_highlight(self, lines: tuple[np.ndarray, np.ndarray] | None) -> None:
+        """Thick lines along the two coordinate curves y = 0 and x = 0 (Amsler's straight
+        lines): ``lines`` is (the net's row j0, float (p, 3); its column i0, float (q, 3)),
+        see :func:`~kviewer.scene.render.axis_lines`; None hides them."""
+        if lines is None:
             self.set_visible("highlight", False)
             return
-        pts = np.concatenate([F[:, 0], F[0, :]])
-        m = F.shape[0]
+        row, col = (np.asarray(v, dtype=float).reshape(-1, 3) for v in lines)
+        pts = np.concatenate([row, col])
+        p, q = len(row), len(col)
 
         def make():
-            cells = np.concatenate([[m], np.arange(m), [m], np.arange(m, 2 * m)])
+            cells = np.concatenate([[p], np.arange(p), [q], np.arange(p, p + q)])
             return pv.PolyData(pts, lines=cells)
 
-        self._put("highlight", make, pts, color=COLORS["highlight"], line_width=5)
+        self._put("highlight", make, pts, (p, q), color=COLORS["highlight"])
+        self.actors["highlight"].prop.line_width = self.highlight_width
+        self.actors["highlight"].prop.render_lines_as_tubes = self._tubes
         self.set_visible("highlight", True)
+
+    @property
+    def highlight_width(self) -> float:
+        """The highlighted curves x = 0, y = 0: four times as wide as the other lines."""
+        return 4.0 * max(self.line_width, 1.0)
 
     # --- the chain together -----------------------------------------------------------
     def update_chain(
@@ -253,6 +288,7 @@ class KScene:
                 name,
                 lambda F=F: grid_mesh(F),
                 grid_points(F),
+                F.shape[:2],
                 color=COLORS["ghost"],
                 opacity=0.28,
                 smooth_shading=True,
@@ -275,13 +311,14 @@ class KScene:
             self._labels.append(a)
         h = self.plotter.window_size[1]
         fs = round(ColorLegend.font_size(h) * self.font_scale)
+        far = self._far_corner()
         for a, text, F in zip(self._labels, shown, corners):
             if F is None:
                 dims = net.dimensions
                 P = np.asarray(net.points).reshape(dims[1], dims[0], 3).transpose(1, 0, 2)
             else:
                 P = F
-            corner = P[-1, -1]  # the corner (r, r): where the chain's stages part most
+            corner = P[far]  # where the chain's stages part most
             a.SetInput(text)
             text_property(a.GetTextProperty(), round(1.15 * fs), (0.1, 0.1, 0.1))
             a.GetTextProperty().SetBold(True)
@@ -289,6 +326,18 @@ class KScene:
             a.SetVisibility(True)
         for a in self._labels[len(shown) :]:
             a.SetVisibility(False)
+
+    def _far_corner(self) -> tuple[int, int]:
+        """The net's corner farthest from the origin's vertex (in cells): on [0, r]^2 the
+        corner (r, r); on a box around the origin the farthest of its four corners."""
+        net = self.meshes.get("net")
+        if net is None:
+            return -1, -1
+        mx, my = net.dimensions[0] - 1, net.dimensions[1] - 1
+        io, jo = self._origin
+        i = mx if mx - io >= io else 0
+        j = my if my - jo >= jo else 0
+        return i, j
 
     # --- looks: pictures and movies -----------------------------------------------------
     def set_quality(self, export: bool, tubes: bool = False) -> None:
@@ -301,9 +350,10 @@ class KScene:
         if export:
             self.plotter.enable_depth_peeling(number_of_peels=6, occlusion_ratio=0.0)
             self.plotter.enable_anti_aliasing("ssaa")
-        for name in ("x_lines", "y_lines"):
+        for name in ("x_lines", "y_lines", "highlight"):
             if name in self.actors:
-                self.actors[name].prop.line_width = self.line_width
+                wide = self.highlight_width if name == "highlight" else self.line_width
+                self.actors[name].prop.line_width = wide
                 self.actors[name].prop.render_lines_as_tubes = self._tubes
 
     def set_caption(self, text: str | None) -> None:

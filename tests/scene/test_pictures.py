@@ -198,7 +198,10 @@ def test_scientific_notation():
 def test_asymptotic_lines_are_continuous(plotters):
     """Where a line point is visible (its depth matches the depth buffer), the pixel is
     the line's colour: the surface does not cut the line into dashes."""
-    s = Session.from_preset("amsler").replace(show_smooth=False, color_by="plain")
+    # without the highlight: it covers the x-line y = 0 in another colour
+    s = Session.from_preset("amsler").replace(
+        show_smooth=False, color_by="plain", highlight_axes=False
+    )
     w, h = 960, 540
     scene, _ = shown_scene(plotters, s, w, h)
     scene.render()
@@ -266,3 +269,115 @@ def test_axes_highlight_is_a_display_option_not_a_preset_name(plotters):
 def test_view_direction_helpers():
     v = View(np.zeros(3), np.array([0.0, 0.0, 5.0]), np.array([0.0, 1.0, 0.0]))
     assert v.distance == 5.0 and np.allclose(v.direction, [0, 0, 1])
+
+
+# --- boxes around the origin, rectangular lattices (issue 10) ------------------------------
+def _line_deviation(line: np.ndarray) -> float:
+    d = line - line[0]
+    u = d[-1] / np.linalg.norm(d[-1])
+    return float(np.abs(d - np.outer(d @ u, u)).max())
+
+
+def _cells_of(mesh) -> list[np.ndarray]:
+    flat, out, i = np.asarray(mesh.lines), [], 0
+    while i < len(flat):
+        out.append(np.asarray(mesh.points)[flat[i + 1 : i + 1 + flat[i]]])
+        i += flat[i] + 1
+    return out
+
+
+def test_full_amsler_highlights_the_axes_row_j0_and_column_i0_straight(plotters):
+    s = Session.from_preset("amsler")
+    scene, net = shown_scene(plotters, s)
+    g = net.grid
+    assert (g.i0, g.j0) == (128, 128)  # the axes cross in the middle of the box
+    row, col = _cells_of(scene.meshes["highlight"])
+    np.testing.assert_array_equal(row, net.F_full[:, g.j0])  # y = 0
+    np.testing.assert_array_equal(col, net.F_full[g.i0, :])  # x = 0
+    for line in (row, col):
+        assert _line_deviation(line) < 1e-9  # straight, through all four quadrants
+        d = np.linalg.norm(line, axis=1)
+        assert d.min() < 1e-12 and d[0] > 2 and d[-1] > 2  # the origin in its middle
+    # not the box's sides (what the highlight drew before boxes)
+    assert _line_deviation(net.F_full[:, 0]) > 0.1
+
+
+def test_a_thinned_view_still_highlights_the_exact_axes_and_draws_lines_through_them(plotters):
+    # 256 cells shown as every 3rd vertex: the origin's vertex 128 is not among them
+    s = Session.from_preset("amsler")
+    net = Pipeline().net_frame(s, most=100)
+    assert net.F.shape[:2] == (87, 87)
+    scene = KScene(plotters(640, 480))
+    show_frames(scene, s, net, None)
+    row, col = _cells_of(scene.meshes["highlight"])
+    assert np.abs(row).min() < 1e-12 and np.abs(col).min() < 1e-12  # through F = 0
+    assert _line_deviation(row) < 1e-9 and _line_deviation(col) < 1e-9
+    # the asymptotic lines drawn every k-th include the shown row nearest y = 0
+    from kviewer.scene.render import frame_origin
+
+    io, jo = frame_origin(net)
+    assert abs(3 * io - 128) <= 1 and abs(3 * jo - 128) <= 1
+    x_lines = _cells_of(scene.meshes["x_lines"])
+    assert any(np.array_equal(L, net.F[:, jo]) for L in x_lines)
+
+
+def test_lines_drawn_every_kth_pass_through_the_origin(plotters):
+    # 80 cells a side: every 3rd line; the origin is vertex 20 (not a multiple of 3)
+    s = Session.from_preset("generic").replace(r=((-1.0, 3.0), (-1.0, 3.0)), n=80)
+    scene, net = shown_scene(plotters, s)
+    assert (net.grid.i0, net.grid.j0) == (20, 20)
+    x_lines = _cells_of(scene.meshes["x_lines"])
+    y_lines = _cells_of(scene.meshes["y_lines"])
+    assert any(np.array_equal(L, net.F[:, 20]) for L in x_lines)  # y = 0
+    assert any(np.array_equal(L, net.F[20, :]) for L in y_lines)  # x = 0
+    assert len(x_lines) == len(range(20 % 3, 81, 3))
+
+
+def test_a_rectangular_net_replaced_by_its_transpose_is_rebuilt(plotters):
+    # 8 x 16 cells and 16 x 8 cells have as many points: the cells must be rebuilt
+    scene = KScene(plotters(400, 300))
+    for nx, ny in ((8, 16), (16, 8)):
+        x, y = np.meshgrid(np.arange(nx + 1.0), np.arange(ny + 1.0), indexing="ij")
+        F = np.stack([x, y, 0.1 * x * y], -1)
+        scene.update_net(F, np.ones((nx + 1, ny + 1)))
+        scene.update_highlight((F[:, 0], F[0, :]))
+        assert tuple(scene.meshes["net"].dimensions) == (nx + 1, ny + 1, 1)
+        lines = _cells_of(scene.meshes["x_lines"])
+        assert all(len(L) == nx + 1 for L in lines)
+        np.testing.assert_array_equal(lines[0], F[:, 0])
+        row, col = _cells_of(scene.meshes["highlight"])
+        assert len(row) == nx + 1 and len(col) == ny + 1
+
+
+@pytest.mark.parametrize("name", ["amsler", "breather", "pseudosphere", "dini", "two-soliton"])
+def test_presets_on_boxes_are_framed_in_a_wide_and_a_tall_picture(plotters, name):
+    s = Session.from_preset(name)
+    assert not s.box.is_quadrant
+    for w, h in ((1200, 900), (600, 1000)):
+        scene, net = shown_scene(plotters, s, w, h)
+        span, inside = spans(scene.plotter.camera, net.F.reshape(-1, 3), w / h)
+        assert inside and span >= 0.4, (name, (w, h), span)
+
+
+def test_chain_label_sits_at_the_corner_farthest_from_the_origin(plotters):
+    s = Session.from_preset("vacuum").replace(r=((-0.5, 1.5), (-0.5, 1.5)), n=64, show_chain=True)
+    scene, net = shown_scene(plotters, s)
+    label = next(a for a in scene._labels if a.GetInput() == "F1")
+    np.testing.assert_allclose(label.GetPositionCoordinate().GetValue(), net.F[-1, -1])
+    s2 = s.replace(r=((-1.5, 0.5), (-0.5, 1.5)))
+    scene2, net2 = shown_scene(plotters, s2)
+    label = next(a for a in scene2._labels if a.GetInput() == "F1")
+    np.testing.assert_allclose(label.GetPositionCoordinate().GetValue(), net2.F[0, -1])
+
+
+def test_mesh_exports_of_a_box_keep_its_shape(tmp_path):
+    from kviewer.scene.export import export_session_mesh
+
+    s = Session.from_preset("dini").replace(n=(12, 32))
+    mesh = export_session_mesh(s, str(tmp_path / "l.vtp"), "lines")
+    assert mesh.n_lines == 33 + 13
+    fam = np.asarray(mesh.cell_data["family"])
+    sizes = np.array([len(L) for L in _cells_of(mesh)])  # points per polyline
+    assert set(sizes[fam == 0]) == {13} and set(sizes[fam == 1]) == {33}
+    grid = export_session_mesh(s, str(tmp_path / "n.vts"), "net")
+    assert tuple(grid.dimensions) == (13, 33, 1)
