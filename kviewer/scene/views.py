@@ -665,15 +665,15 @@ def domain_view(
             off += len(c)
         sing = pv.PolyData(pts, lines=np.array(cells))
         # black on a white halo: it reads on both saturated ends of the colour map
-        plotter.add_mesh(sing.copy(), color="white", line_width=4.5 * lw, reset_camera=False)
-        plotter.add_mesh(sing, color=_SINGULAR, line_width=2.0 * lw, reset_camera=False)
+        plotter.add_mesh(sing.copy(), color="white", line_width=7.0 * lw, reset_camera=False)
+        plotter.add_mesh(sing, color=_SINGULAR, line_width=3.5 * lw, reset_camera=False)
         result.meshes["singular"] = sing
     for name, a, c in (
         ("axis_y0", [[b.x0, 0, 3 * z], [b.x1, 0, 3 * z]], COLORS["x_lines"]),
         ("axis_x0", [[0, b.y0, 3 * z], [0, b.y1, 3 * z]], COLORS["y_lines"]),
     ):
         line = pv.Line(a[0], a[1])
-        plotter.add_mesh(line, color=c, line_width=3.5 * lw, reset_camera=False)
+        plotter.add_mesh(line, color=c, line_width=6.0 * lw, reset_camera=False)
         result.meshes[name] = line
     outline = pv.PolyData(
         np.array([[b.x0, b.y0, z], [b.x1, b.y0, z], [b.x1, b.y1, z], [b.x0, b.y1, z]]),
@@ -754,7 +754,9 @@ def domain_view(
         )
         result.meshes["pick"] = ring
         x, y = px(*P[0, :2])
-        _text(ren, f"({pi}, {pj})", x + 0.6 * fs, y + 0.3 * fs, round(0.85 * fs), bold=True)
+        label = _text(ren, f"({pi}, {pj})", x + 0.7 * fs, y + 0.3 * fs, round(0.85 * fs), bold=True)
+        label.GetTextProperty().SetBackgroundColor(1.0, 1.0, 1.0)
+        label.GetTextProperty().SetBackgroundOpacity(0.8)
     result.caption = title
     result.numbers.update(pixels_per_unit=scale, focal_x=fx, focal_y=fy)
     return result

@@ -1,0 +1,277 @@
+"""The teaching views (kviewer.scene.views) rendered headless: each picture shows what it
+should where it should. Off-screen pyvista; run under xvfb-run like the rest of tests/scene.
+
+Pixels are read from the screenshot; positions come from VTK's own camera (its composite
+projection matrix), so that what the view wrote into the camera is checked too."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+from PIL import Image
+
+from kviewer.core.instruments import bianchi_quadrilateral
+from kviewer.core.pipeline import Pipeline
+from kviewer.core.session import Session
+from kviewer.scene.legend import sci
+from kviewer.scene.scene import COLORS
+from kviewer.scene.views import (
+    BIANCHI_COLORS,
+    NOTES,
+    VIEWS,
+    bianchi_steps,
+    bianchi_view,
+    build_frames,
+    domain_view,
+    gauss_view,
+    make_plotter,
+    render_view,
+)
+
+W, H = 640, 400
+
+
+@pytest.fixture
+def plotters():
+    made = []
+
+    def make(view: str = "gauss", **kw) -> pv.Plotter:
+        p = make_plotter(view, (W, H), **kw)
+        made.append(p)
+        return p
+
+    yield make
+    for p in made:
+        p.close()
+
+
+def rgb(color: str) -> np.ndarray:
+    return np.array(pv.Color(color).int_rgb, float)
+
+
+def near(img: np.ndarray, color: str, tol: float = 40.0) -> np.ndarray:
+    """Pixels within ``tol`` (RGB distance) of ``color``: bool (h, w)."""
+    return np.linalg.norm(img[..., :3].astype(float) - rgb(color), axis=-1) < tol
+
+
+def foreground(img: np.ndarray) -> np.ndarray:
+    return ~near(img, COLORS["background"], 6.0)
+
+
+def shot(p: pv.Plotter) -> np.ndarray:
+    p.render()
+    return p.screenshot(None)
+
+
+def to_pixels(renderer, points: np.ndarray) -> np.ndarray:
+    """World points (N, 3) to pixel (column, row) of the renderer's picture (row 0 at
+    the top), through VTK's camera."""
+    w, h = renderer.GetSize()
+    M = renderer.GetActiveCamera().GetCompositeProjectionTransformMatrix(w / h, -1, 1)
+    m = np.array([[M.GetElement(i, j) for j in range(4)] for i in range(4)])
+    P = np.c_[points, np.ones(len(points))] @ m.T
+    q = P[:, :2] / P[:, 3:4]
+    return np.c_[(q[:, 0] + 1) / 2 * w, h - (q[:, 1] + 1) / 2 * h]
+
+
+@pytest.fixture(scope="module")
+def generic() -> Session:
+    return Session.from_preset("generic").replace(n=32)
+
+
+@pytest.fixture(scope="module")
+def boxed() -> Session:
+    """Generic data on a box around the origin, not centred, with a rectangular lattice:
+    the axes x = 0 and y = 0 run through the inside of the picture."""
+    return Session.from_preset("generic").replace(r=((-1.0, 3.0), (-2.0, 1.0)), n=(32, 24))
+
+
+# --- every view renders ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("view", VIEWS)
+def test_each_view_renders_a_picture_with_its_colours(tmp_path, generic, view):
+    path = tmp_path / f"{view}.png"
+    opts = {"smooth": False} if view == "gauss" else {}
+    img = render_view(generic, view, str(path), size=(W, H), **opts)
+    assert img.shape[:2] == (H, W)
+    assert Image.open(path).size == (W, H)
+    assert Image.open(path).text["kviewer-session"] == generic.to_json()  # provenance
+    assert foreground(img).mean() > 0.12, "the picture is nearly empty"
+    if view in ("surface", "gauss", "domain"):  # the phi colour map and its legend
+        assert near(img, "#2d004b", 60).sum() + near(img, "#7f3b08", 60).sum() > 50
+    if view == "domain":
+        assert near(img, COLORS["x_lines"], 30).sum() > 100  # the axis y = 0
+        assert near(img, COLORS["y_lines"], 30).sum() > 100  # the axis x = 0
+    assert NOTES[view] and len(NOTES[view]) > 100
+
+
+def test_render_view_refuses_bad_requests_before_any_work(tmp_path, generic):
+    with pytest.raises(ValueError, match="view must be one of"):
+        render_view(generic, "sphere", str(tmp_path / "a.png"))
+    with pytest.raises(ValueError, match="has no option pick"):
+        render_view(generic, "gauss", str(tmp_path / "a.png"), pick=(1, 2))
+    with pytest.raises(ValueError, match=r"\.png"):
+        render_view(generic, "domain", str(tmp_path / "a.jpg"))
+    with pytest.raises(ValueError, match="layout"):
+        render_view(generic, "bianchi", str(tmp_path / "a.png"), layout="stacked")
+    with pytest.raises(ValueError, match="outside the net"):
+        render_view(generic, "domain", None, pick=(33, 0))
+    assert not list(tmp_path.iterdir())
+
+
+# --- the Gauss map -------------------------------------------------------------------------
+
+
+def test_gauss_view_draws_unit_normals_close_to_the_smooth_ones(plotters, generic):
+    p = plotters("gauss")
+    res = gauss_view(p, generic, smooth=True)
+    N = np.asarray(res.meshes["gauss"].points)
+    assert len(N) == 33 * 33
+    np.testing.assert_allclose(np.linalg.norm(N, axis=1), 1.0, atol=1e-12)
+    Ns = np.asarray(res.meshes["smooth"].points)
+    np.testing.assert_allclose(np.linalg.norm(Ns, axis=1), 1.0, atol=1e-12)
+    # midpoint sampling at eps = 1/8: the discrete map within O(eps^2) of the smooth one
+    assert 1e-5 < res.numbers["max_normal_error"] < 0.05
+    assert sci(res.numbers["max_normal_error"]) in res.caption
+    img = shot(p)
+    assert near(img, COLORS["x_lines"], 45).sum() > 50
+    assert near(img, COLORS["y_lines"], 45).sum() > 50
+    # seen from outside: the image's points facing the camera project inside the picture
+    px = to_pixels(p.renderer, N)
+    inside = (px[:, 0] > 0) & (px[:, 0] < W) & (px[:, 1] > 0) & (px[:, 1] < H)
+    assert inside.mean() > 0.9
+
+
+# --- the parameter plane -------------------------------------------------------------------
+
+
+def test_domain_view_draws_the_axes_where_x_and_y_vanish(plotters, boxed):
+    p = plotters("domain")
+    res = domain_view(p, boxed, caption=False)
+    img = shot(p)
+    b = boxed.box
+    (c0, _), (_, r0) = to_pixels(
+        p.renderer, np.array([[0.0, (b.y0 + b.y1) / 2, 0], [(b.x0 + b.x1) / 2, 0.0, 0]])
+    )
+    (xl, yb), (xr, yt) = to_pixels(p.renderer, np.array([[b.x0, b.y0, 0], [b.x1, b.y1, 0]]))
+    blue = near(img, COLORS["y_lines"], 30)  # x = 0, a vertical line across the box
+    red = near(img, COLORS["x_lines"], 30)  # y = 0, a horizontal one
+    cols = np.flatnonzero(blue.sum(axis=0) > 0.8 * (yb - yt))
+    rows = np.flatnonzero(red.sum(axis=1) > 0.8 * (xr - xl))
+    assert len(cols) and np.all(np.abs(cols - c0) <= 3), (cols, c0)
+    assert len(rows) and np.all(np.abs(rows - r0) <= 3), (rows, r0)
+    # x = 0 is a quarter of the way across the box [-1, 3], y = 0 two thirds up [-2, 1]
+    assert abs((c0 - xl) / (xr - xl) - 0.25) < 0.01
+    assert abs((yb - r0) / (yb - yt) - 2 / 3) < 0.01
+    # the view's own pixel scale agrees with the camera's
+    assert abs((xr - xl) / b.width - res.numbers["pixels_per_unit"]) < 0.5
+    # parallel projection, straight from above
+    cam = p.renderer.GetActiveCamera()
+    assert cam.GetParallelProjection()
+    np.testing.assert_allclose(cam.GetDirectionOfProjection(), (0, 0, -1), atol=1e-12)
+
+
+def test_domain_view_draws_the_singular_curves_and_the_picked_vertex(plotters):
+    s = Session.from_preset("amsler").replace(n=64)
+    p = plotters("domain")
+    res = domain_view(p, s, pick=(40, 44), caption=False)
+    img = shot(p)
+    curves = np.asarray(res.meshes["singular"].points)
+    # every point of a singular curve lies where sin phi changes sign: check with the net
+    g = s.grid
+    phi = Pipeline().net(s).phi(0)
+    i = np.clip(np.searchsorted(g.xs, curves[:, 0]) - 1, 0, g.nx - 1)
+    j = np.clip(np.searchsorted(g.ys, curves[:, 1]) - 1, 0, g.ny - 1)
+    corners = np.sin(np.stack([phi[i, j], phi[i + 1, j], phi[i, j + 1], phi[i + 1, j + 1]]))
+    assert np.all((corners.min(axis=0) <= 1e-12) & (corners.max(axis=0) >= -1e-12))
+    assert near(img, "#111111", 40).sum() > 200  # drawn, in black
+    ((cx, cy),) = to_pixels(p.renderer, np.array([[g.xs[40], g.ys[44], 0.0]]))
+    patch = img[int(cy) - 2 : int(cy) + 3, int(cx) - 2 : int(cx) + 3]
+    assert near(patch, "#ff9f1c", 40).all()  # the picked vertex, in orange
+
+
+# --- the Bianchi quadrilateral ------------------------------------------------------------
+
+
+def test_bianchi_caption_reports_the_closing_error_of_the_quadrilateral(plotters, generic):
+    p = plotters("bianchi")
+    res = bianchi_view(p, generic)
+    q = bianchi_quadrilateral(
+        generic.a0, generic.b0, generic.r, generic.n, *bianchi_steps(generic),
+        sampling=generic.sampling,
+    )  # fmt: skip
+    assert res.numbers["closing"] == q.closing
+    assert q.closing < 1e-10
+    assert sci(q.closing) in res.caption
+    img = shot(p)
+    # one surface a panel, each in its own colour: of the panel's pixels near one of the
+    # four colours (shading darkens them), most are near its surface's
+    names = ["F", "F1", "F2", "F12"]
+    ref = np.array([rgb(BIANCHI_COLORS[n]) for n in names])
+    for k, name in enumerate(names):
+        r, c = divmod(k, 2)
+        panel = img[r * H // 2 + 20 : (r + 1) * H // 2 - 20, c * W // 2 + 5 : (c + 1) * W // 2 - 5]
+        px = panel[foreground(panel)].astype(float)
+        d = np.linalg.norm(px[:, None, :] - ref[None], axis=-1)
+        counts = np.bincount(d.argmin(axis=1)[d.min(axis=1) < 50], minlength=4)
+        assert names[int(np.argmax(counts))] == name, (name, counts)
+        assert counts.max() > 300
+
+
+def test_bianchi_uses_the_sessions_first_two_steps(generic):
+    s = generic.replace(chain=((0.9, 0.3), (1.3, 1.0), (2.0, 0.1)))
+    assert bianchi_steps(s) == ((0.9, 0.3), (1.3, 1.0))
+    assert bianchi_steps(generic.replace(chain=((0.9, 0.3),))) != ((0.9, 0.3),)
+
+
+def test_bianchi_overlay_joins_corresponding_vertices(plotters, generic):
+    p = plotters("bianchi", layout="overlay")
+    res = bianchi_view(p, generic, layout="overlay", join=8)
+    quads = res.meshes["quadrilaterals"]
+    assert quads.n_cells == 5 * 5  # vertices 0, 8, ..., 32 a side
+    q = bianchi_quadrilateral(generic.a0, generic.b0, generic.r, generic.n, *bianchi_steps(generic))
+    first = np.asarray(quads.points)[:4]
+    np.testing.assert_allclose(first, [q.F[0, 0], q.F1[0, 0], q.F12[0, 0], q.F2[0, 0]])
+    with pytest.raises(ValueError, match="shape=\\(2, 2\\)"):
+        bianchi_view(p, generic, layout="grid")
+
+
+# --- the build animation -------------------------------------------------------------------
+
+
+def test_build_frame_t_has_the_vertices_within_t_of_the_origin(plotters, boxed):
+    anim = build_frames(boxed)
+    I, J = np.meshgrid(np.arange(33), np.arange(25), indexing="ij")
+    d = np.abs(I - anim.i0) + np.abs(J - anim.j0)
+    assert (anim.i0, anim.j0) == (8, 16)
+    assert len(anim) == d.max() + 1  # no chain: Hirota's fill only
+    p = plotters("surface")
+    for t in (0, 1, 5, 17, int(d.max())):
+        res = anim.show(p, t)
+        assert res.meshes["net"].n_points == int((d <= t).sum())
+        pts = np.asarray(res.meshes["net"].points)
+        np.testing.assert_allclose(pts, anim.F[0][d <= t])
+    assert foreground(shot(p)).mean() > 0.1
+
+
+def test_build_of_a_baecklund_step_goes_along_the_axis_then_the_columns(plotters):
+    s = Session.from_preset("vacuum").replace(n=32)
+    anim = build_frames(s)
+    g = s.grid
+    T = max(g.i0, g.nx - g.i0) + max(g.j0, g.ny - g.j0)  # the farthest vertex
+    phases = [f.phase for f in anim.frames]
+    assert phases.count("hirota") == T + 1
+    assert phases.count("x") == max(g.i0, g.nx - g.i0) + 1
+    assert phases.count("y") == max(g.j0, g.ny - g.j0)
+    p = plotters("surface")
+    first_x = phases.index("x")
+    res = anim.show(p, first_x + 3)  # theta on |i - i0| <= 3 of the x-axis
+    assert res.meshes["net"].n_points == 7
+    np.testing.assert_allclose(
+        np.asarray(res.meshes["net"].points), anim.F[1][g.i0 - 3 : g.i0 + 4, g.j0]
+    )
+    res = anim.show(p, phases.index("y") + 1)  # and then the rows |j - j0| <= 2
+    assert res.meshes["net"].n_points == (g.nx + 1) * 5
+    assert "dBTy" in res.caption
