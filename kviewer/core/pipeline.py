@@ -58,6 +58,9 @@ DISPLAY_MAX = 256
 # polynomial degree of the smooth preview while dragging: measured on the presets at
 # n = 128, 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface, in 20-60 ms
 PREVIEW_DEGREE = 8
+# a frame keeps its solved net (for the vertex inspector's residuals) up to this many
+# vertices: beyond, holding it beside the next solve would double the memory of a big net
+KEEP_NET_VERTICES = 1025**2
 # measured cost of a net frame (solve, one F_lambda, phi) on this project's 2-core machine
 NET_NS_PER_VERTEX = 200.0
 
@@ -168,6 +171,9 @@ class NetFrame(_Keyed):
     session: Session | None = None
     # every stage 0..R of the chain at the shown vertices, when asked for (``stages``)
     F_stages: tuple[np.ndarray, ...] | None = None
+    # the solved net and phi at every vertex, kept up to KEEP_NET_VERTICES (else None)
+    net: KNet | None = None
+    phi_full: np.ndarray | None = None
 
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
         """Whether ``other`` is a frame of the same key."""
@@ -249,6 +255,7 @@ class Pipeline:
         del F
         cancel()
         _check_finite(F_now, "the net")
+        phi_full = phi
         ix, iy = shown_indices(key.n, most)
         whole = len(ix) * len(iy) == F_now.shape[0] * F_now.shape[1]
         if not whole:
@@ -261,7 +268,11 @@ class Pipeline:
             every = net.surfaces(key.lam, list(range(len(s.chain) + 1)))
             F_stages = tuple(G if whole else G[np.ix_(ix, iy)] for G in every)
         ms = (time.perf_counter() - t) * 1e3
-        return NetFrame(key, shown, prev, phi, F_now, ms, s, F_stages)
+        keep = F_now.shape[0] * F_now.shape[1] <= KEEP_NET_VERTICES
+        return NetFrame(
+            key, shown, prev, phi, F_now, ms, s, F_stages,
+            net if keep else None, phi_full if keep else None,
+        )  # fmt: skip
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
         """The smooth solution (cached per degree). Its elements are sized for
