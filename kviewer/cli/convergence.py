@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import Progress, UserError, load_session, session_args, yes_option
+from .common import Progress, UserError, domain_options, load_session, session_args, yes_option
 
 __all__ = ["parser", "run"]
 
@@ -23,8 +23,9 @@ def parser() -> argparse.ArgumentParser:
         "--r",
         type=float,
         nargs="+",
-        help="one or more domains (default: the session's); the paper uses 1 and 4",
+        help="one or more squares [0, R]^2 (default: the session's domain); the paper uses 1 and 4",
     )
+    domain_options(p, n=False)  # --box X0 X1 Y0 Y1: every side a multiple of 2^-K1
     p.add_argument("--k", nargs=2, type=int, default=(5, 9), metavar=("K1", "K2"))
     p.add_argument("--sampling", choices=("midpoint", "vertex"))
     p.add_argument("--lam", type=float)
@@ -34,30 +35,40 @@ def parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
-    rs = args.r
-    args.r = None
+    rs, box = args.r, getattr(args, "box", None)
+    if rs and box is not None:
+        raise UserError("--box and --r both give the domain: use one of them")
+    args.r = args.box = None  # the study picks its own lattices, not the session's n
     if args.k[0] > args.k[1]:
         raise UserError("--k K1 K2 needs K1 <= K2")
     from ..core.budget import convergence_estimate
+    from ..core.convergence import convergence_grids
     from ..core.files import check_output
+    from ..core.grid import check_box
 
     s = load_session(args)
     ks = range(args.k[0], args.k[1] + 1)
+    if box is not None:
+        domains = [((box[0], box[1]), (box[2], box[3]))]
+    else:
+        domains = rs or [s.r]
     jobs = []
-    for r in rs or [s.r]:
-        prefix = args.out if not rs or len(rs) == 1 else f"{args.out}-r{r:g}"
-        est = convergence_estimate(r, ks).check(args.yes)  # every r before any work
+    for r in domains:  # every domain checked before any work
+        est = convergence_estimate(r, ks).check(args.yes)
+        convergence_grids(r, ks)  # ValueError: which k does not nest, and why
         if est.over:
             print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+        prefix = args.out if len(domains) == 1 else f"{args.out}-r{r:g}"
         check_output(prefix + ".csv")
         check_output(prefix + ".png")
-        jobs.append((r, prefix))
+        b = check_box(r)
+        jobs.append((r, prefix, f"r = {b.x1:g}" if isinstance(r, (int, float)) else str(b)))
 
     from ..core.convergence import convergence_study
-    from ..scene.export import write_convergence
 
-    for r, prefix in jobs:
-        bar = Progress(f"convergence r = {r:g}")
+    results = []
+    for r, prefix, where in jobs:
+        bar = Progress(f"convergence {where}")
         try:
             res = convergence_study(
                 s.a0,
@@ -71,9 +82,16 @@ def run(argv: list[str]) -> int:
             )
         finally:
             bar.end()
+        results.append((res, prefix, where))
+
+    # the plots need the scene layer (VTK's libraries, some 150 MB): loaded after the
+    # studies, so that the peak memory is the larger of the two, not their sum
+    from ..scene.export import write_convergence
+
+    for res, prefix, where in results:
         csv, png = write_convergence(res, prefix)
         print(
-            f"r = {r:g}: slope {res.slope_smooth:.3f} against the smooth surface, "
+            f"{where}: slope {res.slope_smooth:.3f} against the smooth surface, "
             f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s); "
             f"wrote {csv}, {png}"
         )

@@ -7,8 +7,18 @@ Two references, as in the paper and beyond it:
 * ``"finest"``: the net of the finest eps (the paper's choice), compared at the vertices
   the nets share.
 
-All nets are streamed in lock-step, band by band, so memory stays O(n) per net even at
-eps = 2^-11 on [0, 4]^2 (67 million vertices).
+The domain is any box around the origin (a number R, a pair (Rx, Ry) or ((x0, x1),
+(y0, y1))); eps = 2^-k on both axes, so the lattices nest: vertex (i, j) of the net of
+eps = 2^-k is vertex (s i, s j) of the finest net, s = 2^(k_max - k) (the origin's vertex
+too). That is what makes the study cheap:
+
+* all nets are streamed in lock-step, band by band (:func:`iter_surface_rows`), so memory
+  stays O(nx) per net even at eps = 2^-11 on [0, 4]^2 (67 million vertices);
+* the smooth reference is interpolated once, at the finest net's vertices (the x-direction
+  once for the whole study, the y-direction per band as one matrix product), and every
+  coarse net reads it at its own vertices, every s-th row and column;
+* the distances are maxima taken by one compiled loop per band and net, with no
+  temporary arrays.
 """
 
 from __future__ import annotations
@@ -18,14 +28,18 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from .curves import CurveLike, as_curve
-from .net import BacklundChain, check_backlund, check_grid, iter_surface_rows
+from .grid import Box, Grid, check_box, check_grid
+from .net import SAMPLINGS, BacklundChain, check_backlund, iter_surface_rows
 from .smooth import solve_smooth
 
-__all__ = ["ConvergenceResult", "convergence_study", "fit_slope"]
+__all__ = ["ConvergenceResult", "convergence_grids", "convergence_study", "fit_slope"]
 
 Progress = Callable[[float, str], None]
+
+_WHOLE_TOL = 1e-9  # a side / eps may miss a whole number by this (relative) much
 
 
 def fit_slope(eps: np.ndarray, err: np.ndarray) -> float:
@@ -37,11 +51,50 @@ def fit_slope(eps: np.ndarray, err: np.ndarray) -> float:
     return float(np.polyfit(np.log(eps[ok]), np.log(err[ok]), 1)[0])
 
 
+def _whole(v: float) -> int | None:
+    k = round(v)
+    return int(k) if abs(v - k) <= _WHOLE_TOL * max(1.0, abs(v)) else None
+
+
+def convergence_grids(r, ks: Sequence[int]) -> list[Grid]:
+    """The lattices of eps = 2^-k, k in ``ks`` (ascending, repeats dropped), on the domain
+    ``r`` (any form of :func:`~kviewer.core.grid.check_box`).
+
+    Each has n = (width / eps, height / eps) cells and the origin as a vertex; a
+    ValueError says which k and which side of the box fails that (before any work).
+    """
+    box = r if isinstance(r, Box) else check_box(r)
+    ks = sorted(set(int(k) for k in ks))
+    if not ks:
+        raise ValueError("give at least one k")
+    grids = []
+    for k in ks:
+        if not -60 <= k <= 60:
+            raise ValueError(f"k must be between -60 and 60, got {k}")
+        scale = 2.0**k  # 1 / eps
+        cells = []
+        for ax, lo, hi in (("x", box.x0, box.x1), ("y", box.y0, box.y1)):
+            for name, v in ((f"{ax}0", lo), (f"{ax}1", hi)):
+                if _whole(v * scale) is None:
+                    raise ValueError(
+                        f"the box {box} does not nest at eps = 2^-{k}: {name} = {v:g} is not "
+                        f"a multiple of eps = {1 / scale:g} (every side must be, so that the "
+                        "origin is a vertex and the lattices share their vertices)"
+                    )
+            cells.append(_whole(hi * scale) - _whole(lo * scale))  # >= 1: lo < 0 or hi > 0
+        grids.append(check_grid(box.ranges, tuple(cells)))
+    return grids
+
+
 @dataclass
 class ConvergenceResult:
-    """Errors per mesh size. err_finest[-1] is nan (the finest net is the reference)."""
+    """Errors per mesh size. err_finest[-1] is nan (the finest net is the reference).
 
-    r: float
+    ``r`` is the domain in its shortest form (a number R for [0, R]^2, as before; a pair
+    or a box otherwise), ``box`` the same as a :class:`~kviewer.core.grid.Box`.
+    """
+
+    r: float | tuple
     ks: np.ndarray
     sampling: str
     err_smooth: np.ndarray | None
@@ -49,14 +102,30 @@ class ConvergenceResult:
     seconds: float = 0.0
     lam: float = 1.0
     chain: list = field(default_factory=list)
+    box: Box | None = None
+
+    def __post_init__(self) -> None:
+        if self.box is None:
+            self.box = check_box(self.r)
 
     @property
     def eps(self) -> np.ndarray:
         return 2.0 ** -self.ks.astype(float)
 
     @property
+    def nx(self) -> np.ndarray:
+        """Cells along x per k: int (len(ks),)."""
+        return np.rint(self.box.width / self.eps).astype(int)
+
+    @property
+    def ny(self) -> np.ndarray:
+        return np.rint(self.box.height / self.eps).astype(int)
+
+    @property
     def n(self) -> np.ndarray:
-        return np.rint(self.r / self.eps).astype(int)
+        """Cells a side per k, int (len(ks),) when nx = ny; else the pairs, (len(ks), 2)."""
+        nx, ny = self.nx, self.ny
+        return nx if np.array_equal(nx, ny) else np.stack([nx, ny], axis=1)
 
     @property
     def slope_smooth(self) -> float:
@@ -67,19 +136,138 @@ class ConvergenceResult:
         return fit_slope(self.eps, self.err_finest) if self.err_finest is not None else np.nan
 
     def table(self) -> str:
-        """CSV text: k, eps, n, err_smooth, err_finest."""
-        lines = ["k,eps,n,err_smooth,err_finest"]
+        """CSV text: k, eps, n, err_smooth, err_finest (nx, ny instead of n when the box
+        is not square)."""
+        square = np.array_equal(self.nx, self.ny)
+        lines = ["k,eps,n,err_smooth,err_finest" if square else "k,eps,nx,ny,err_smooth,err_finest"]
         for i, k in enumerate(self.ks):
             es = "" if self.err_smooth is None else f"{self.err_smooth[i]:.6e}"
             ef = "" if self.err_finest is None else f"{self.err_finest[i]:.6e}"
-            lines.append(f"{k},{self.eps[i]:.10g},{self.n[i]},{es},{ef}")
+            n = f"{self.nx[i]}" if square else f"{self.nx[i]},{self.ny[i]}"
+            lines.append(f"{k},{self.eps[i]:.10g},{n},{es},{ef}")
         return "\n".join(lines) + "\n"
+
+
+# --- compiled distances ----------------------------------------------------------------
+_OPTS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
+
+
+@njit(**_OPTS)
+def _max_dist2(F, R):
+    """max over the band of |F[i, l] - R[i, :, l]|^2; F float (nx + 1, m, 3), R float
+    (nx + 1, 3, m) (the reference in the layout its matrix product gives). NaN if any."""
+    best = 0.0
+    for i in range(F.shape[0]):
+        for l in range(F.shape[1]):
+            d0 = F[i, l, 0] - R[i, 0, l]
+            d1 = F[i, l, 1] - R[i, 1, l]
+            d2 = F[i, l, 2] - R[i, 2, l]
+            d = d0 * d0 + d1 * d1 + d2 * d2
+            if d > best:
+                best = d
+            elif d != d:
+                return d
+    return best
+
+
+@njit(**_OPTS)
+def _coarse_dist2(C, F, R, s, l0, with_fine, with_ref):
+    """A coarse net's rows against the fine band they fall in: coarse vertex (i, l) is
+    fine vertex (s i, l0 + s l) of the band. C float (nc + 1, mc, 3); F, R as in
+    :func:`_max_dist2`. Returns (max |C - R|^2, max |C - F|^2); a part not asked for is 0."""
+    best_r = 0.0
+    best_f = 0.0
+    nan = False
+    for i in range(C.shape[0]):
+        fi = s * i
+        for l in range(C.shape[1]):
+            fl = l0 + s * l
+            c0, c1, c2 = C[i, l, 0], C[i, l, 1], C[i, l, 2]
+            if with_ref:
+                d0 = c0 - R[fi, 0, fl]
+                d1 = c1 - R[fi, 1, fl]
+                d2 = c2 - R[fi, 2, fl]
+                d = d0 * d0 + d1 * d1 + d2 * d2
+                if d > best_r:
+                    best_r = d
+                elif d != d:
+                    nan = True
+            if with_fine:
+                d0 = c0 - F[fi, fl, 0]
+                d1 = c1 - F[fi, fl, 1]
+                d2 = c2 - F[fi, fl, 2]
+                d = d0 * d0 + d1 * d1 + d2 * d2
+                if d > best_f:
+                    best_f = d
+                elif d != d:
+                    nan = True
+    if nan:
+        return np.nan, np.nan
+    return best_r, best_f
+
+
+_NO_REF = np.zeros((0, 3, 0))
+
+
+def _fmax(a: float, b: float) -> float:
+    """max that keeps NaN (a net that blew up must not read as converged)."""
+    return a if a != a or a >= b else b
+
+
+# --- the smooth reference at the finest net's vertices ---------------------------------
+class _FineReference:
+    """The smooth surface at the finest lattice's vertices, row band by row band.
+
+    The x-interpolation to the nx + 1 vertex columns is done once (float (nx + 1, 3, Ny),
+    contiguous along the y nodes); each band's rows are then one matrix product per
+    element of the y-axis: O(nx m (N + 1)) work, no copies.
+    """
+
+    def __init__(self, sol, values: np.ndarray, grid: Grid) -> None:
+        nodes = np.ascontiguousarray(values.transpose(0, 2, 1))  # (Nx, 3, Ny)
+        self.G = sol.x.interpolate(nodes, grid.xs, 0)  # (nx + 1, 3, Ny), contiguous
+        self.y, self.ys, self.N1 = sol.y, grid.ys, sol.y.nodes.shape[1]
+
+    def rows(self, j: int, m: int) -> np.ndarray:
+        """Reference at the vertex rows j..j + m - 1: float (nx + 1, 3, m)."""
+        nx1 = self.G.shape[0]
+        G2 = self.G.reshape(nx1 * 3, -1)
+        blocks = self.y.interpolation_blocks(self.ys[j : j + m])
+        N1 = self.N1
+        if len(blocks) == 1:
+            e, _, W = blocks[0]
+            return (G2[:, e * N1 : (e + 1) * N1] @ W.T).reshape(nx1, 3, m)
+        out = np.empty((nx1 * 3, m))
+        for e, idx, W in blocks:  # idx: consecutive rows (the ys ascend)
+            out[:, idx[0] : idx[-1] + 1] = G2[:, e * N1 : (e + 1) * N1] @ W.T
+        return out.reshape(nx1, 3, m)
+
+
+class _Coarse:
+    """One coarser net streamed beside the finest: its bands wait here until the fine
+    band that holds their rows comes (the bands of both run upward from the x-axis row,
+    then downward, but no order is assumed)."""
+
+    def __init__(self, rows, grid: Grid, s: int) -> None:
+        self.rows, self.grid, self.s = rows, grid, s
+        self.produced = np.zeros(grid.ny + 1, dtype=bool)
+        self.chunks: list[list] = []  # [first row, F (nx + 1, m, 3), rows not yet used]
+
+    def pull_until(self, lo: int, hi: int) -> int:
+        """Compute bands until rows lo..hi - 1 are all there; returns the vertices made."""
+        made = 0
+        while not self.produced[lo:hi].all():
+            j, F = next(self.rows)
+            self.produced[j : j + F.shape[1]] = True
+            self.chunks.append([j, F, F.shape[1]])
+            made += F.shape[0] * F.shape[1]
+        return made
 
 
 def convergence_study(
     a0: CurveLike,
     b0: CurveLike,
-    r: float,
+    r,
     ks: Sequence[int],
     *,
     sampling: str = "midpoint",
@@ -87,95 +275,87 @@ def convergence_study(
     backlund: BacklundChain = (),
     references: Sequence[str] = ("smooth", "finest"),
     progress: Progress | None = None,
-    band: int = 32,
+    band: int = 64,
 ) -> ConvergenceResult:
-    """Measure max |F^eps - F| for eps = 2^-k, k in ``ks``, on [0, r]^2.
+    """Measure max |F^eps - F| for eps = 2^-k, k in ``ks``, on the domain ``r``.
 
-    r * 2^k must be an integer for every k (the grids must nest). Returns a
-    :class:`ConvergenceResult`; ``progress(fraction, message)`` is called as work proceeds.
+    ``r`` is a number R ([0, R]^2), a pair (Rx, Ry) or a box ((x0, x1), (y0, y1)) around
+    the origin; every side must be a multiple of every eps (the lattices nest, the
+    origin a vertex: :func:`convergence_grids` says why not). ``band`` is the finest
+    net's rows per band. Returns a :class:`ConvergenceResult`; ``progress(fraction,
+    message)`` is called as work proceeds.
     """
     t_start = time.perf_counter()
-    ks = np.array(sorted(set(int(k) for k in ks)))
-    if len(ks) < 1:
-        raise ValueError("give at least one k")
     bad = [name for name in references if name not in ("smooth", "finest")]
     if bad:
         raise ValueError(f"unknown reference {bad[0]!r}: use 'smooth' and/or 'finest'")
-    ns = []
-    for k in ks:
-        n = r * 2.0**k
-        if abs(n - round(n)) > 1e-9 or round(n) < 1:
-            raise ValueError(f"r * 2^k must be a positive integer; r = {r:g}, k = {k}")
-        ns.append(int(round(n)))
-        check_grid(r, ns[-1])
-        check_backlund(backlund, r / ns[-1])
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+    box = check_box(r)
+    grids = convergence_grids(box, ks)
+    ks = np.array(sorted(set(int(k) for k in ks)))
+    for g in grids:
+        check_backlund(backlund, g.eps)
     a0, b0 = as_curve(a0), as_curve(b0)
     report = progress or (lambda f, m: None)
     use_smooth = "smooth" in references
     use_finest = "finest" in references and len(ks) > 1
+    fine = grids[-1]
 
-    rows_ref = []
+    ref = None
     if use_smooth:
         report(0.0, "smooth reference")
-        sol = solve_smooth(a0, b0, r, backlund=backlund, lam_range=(lam,))
-        Fn = sol.surface_nodes(lam)
-        rows_ref = [sol.grid_rows(Fn, n) for n in ns]
+        sol = solve_smooth(a0, b0, box.ranges, backlund=backlund, lam_range=(lam,))
+        ref = _FineReference(sol, sol.surface_nodes(lam), fine)
     err_s = np.zeros(len(ks))
     err_f = np.full(len(ks), np.nan)
     if use_finest:
         err_f[:-1] = 0.0
-    gens = [
-        iter_surface_rows(
-            a0,
-            b0,
-            r,
-            n,
-            lam=lam,
-            backlund=backlund,
-            sampling=sampling,
-            band=max(1, band * n // ns[-1]) if use_finest else band,
-        )
-        for n in ns
-    ]
-    # coarse rows wait in a buffer until the finest net reaches them
-    pending: list[dict[int, np.ndarray]] = [dict() for _ in ns]
-    pulled = [0] * len(ns)  # first row of each coarse net not yet computed
-    work = sum((n + 1) ** 2 for n in ns)
+
+    def stream(g: Grid, rows: int):
+        return iter_surface_rows(
+            a0, b0, box.ranges, (g.nx, g.ny), lam=lam, backlund=backlund,
+            sampling=sampling, band=rows,
+        )  # fmt: skip
+
+    coarse = []
+    for g in grids[:-1]:
+        s = fine.nx // g.nx
+        coarse.append(_Coarse(stream(g, max(8, -(-band // s))), g, s))
+    work = sum(g.vertices for g in grids)
     done = 0
-
-    def consume(i: int, j0: int, F: np.ndarray) -> None:
-        nonlocal done
-        if use_smooth:
-            err_s[i] = max(
-                err_s[i], float(np.max(np.linalg.norm(F - rows_ref[i](j0, F.shape[1]), axis=-1)))
-            )
-        done += F.shape[0] * F.shape[1]
-
-    finest = len(ns) - 1
-    for j0, F in gens[finest]:
-        consume(finest, j0, F)
-        if use_finest:
-            j1 = j0 + F.shape[1]
-            for i in range(finest):
-                s = ns[-1] // ns[i]
-                while pulled[i] * s <= j1 - 1:
-                    cj0, CF = next(gens[i])
-                    consume(i, cj0, CF)
-                    pulled[i] = cj0 + CF.shape[1]
-                    for l in range(CF.shape[1]):
-                        pending[i][cj0 + l] = CF[:, l]
-                for jc in [j for j in pending[i] if j0 <= j * s < j1]:
-                    d = np.linalg.norm(F[::s, jc * s - j0] - pending[i].pop(jc), axis=-1)
-                    err_f[i] = max(err_f[i], float(d.max()))
-        report(done / work, f"eps = 2^-{ks[finest]}: row {j0 + F.shape[1]} of {ns[-1] + 1}")
-    if not use_finest:  # the coarse nets have not been run yet
-        for i in range(finest):
-            for j0, F in gens[i]:
-                consume(i, j0, F)
-            report(done / work, f"eps = 2^-{ks[i]} done")
+    for j, F in stream(fine, band):
+        m = F.shape[1]
+        R = ref.rows(j, m) if ref is not None else None
+        if R is not None:
+            err_s[-1] = _fmax(err_s[-1], float(np.sqrt(_max_dist2(F, R))))
+        done += F.shape[0] * m
+        for i, c in enumerate(coarse):
+            s = c.s
+            lo, hi = -(-j // s), -(-(j + m) // s)  # coarse rows jc with j <= s jc < j + m
+            if lo >= hi:
+                continue
+            done += c.pull_until(lo, hi)
+            for chunk in list(c.chunks):
+                cj, CF, _ = chunk
+                a, b = max(lo, cj), min(hi, cj + CF.shape[1])
+                if a >= b:
+                    continue
+                dr, df = _coarse_dist2(
+                    CF[:, a - cj : b - cj], F, R if R is not None else _NO_REF,
+                    s, s * a - j, use_finest, R is not None,
+                )  # fmt: skip
+                if R is not None:
+                    err_s[i] = _fmax(err_s[i], float(np.sqrt(dr)))
+                if use_finest:
+                    err_f[i] = _fmax(err_f[i], float(np.sqrt(df)))
+                chunk[2] -= b - a
+                if chunk[2] == 0:
+                    c.chunks.remove(chunk)
+        report(done / work, f"eps = 2^-{ks[-1]}: {done / work:.0%} of the vertices")
     report(1.0, "done")
     return ConvergenceResult(
-        r=float(r),
+        r=box.spec(),
         ks=ks,
         sampling=sampling,
         err_smooth=err_s if use_smooth else None,
@@ -183,4 +363,5 @@ def convergence_study(
         seconds=time.perf_counter() - t_start,
         lam=float(lam),
         chain=check_backlund(backlund, None),
+        box=box,
     )
