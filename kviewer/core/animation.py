@@ -82,11 +82,12 @@ def stage_parameters(stages: int, frames: int, mode: str = "loop") -> np.ndarray
 
 @dataclass(frozen=True)
 class FrameSpec:
-    """What one frame shows: lambda, a Baecklund blend parameter, the net's n."""
+    """What one frame shows: lambda, a Baecklund blend parameter, the net's n (cells a
+    side, or (nx, ny))."""
 
     lam: float
     morph: float | None
-    n: int
+    n: int | tuple[int, int]
     label: str
 
 
@@ -187,8 +188,9 @@ def animation_frames(
     ks = tuple(ks)
     if not ks:
         raise ValueError("the convergence animation needs at least one k")
-    ns = [s.r * 2.0**k for k in ks]
-    if any(abs(n - round(n)) > 1e-9 or n < 1 for n in ns):
-        raise ValueError(f"r * 2^k must be a whole number for every k (r = {s.r:g})")
+    from .convergence import convergence_grids  # the study's lattices: eps = 2^-k, nested
+
+    grids = [convergence_grids(s.r, [k])[0] for k in ks]  # ValueError: which k, which side
+    ns = [g.nx if g.nx == g.ny else (g.nx, g.ny) for g in grids]
     idx = np.minimum((sweep(frames, mode) * len(ks)).astype(int), len(ks) - 1)
-    return [FrameSpec(s.lam, None, int(round(ns[i])), f"eps = 2^-{ks[i]}") for i in idx]
+    return [FrameSpec(s.lam, None, ns[i], f"eps = 2^-{ks[i]}") for i in idx]

@@ -185,21 +185,27 @@ def movie_estimate(
     return Estimate(f"{frames} frames of {w} x {h}", frames * per_frame, memory)
 
 
-def convergence_estimate(r: float, ks) -> Estimate:
-    """The streamed convergence study over eps = 2^-k, k in ``ks``, on [0, r]^2: time
-    linear in the vertices of all nets, memory linear in their widths (bands)."""
+def convergence_estimate(r, ks) -> Estimate:
+    """The streamed convergence study over eps = 2^-k, k in ``ks``, on the domain ``r``
+    (a number R for [0, R]^2, a pair (Rx, Ry) or a box ((x0, x1), (y0, y1))): time linear
+    in the vertices of all nets, memory linear in their widths (bands)."""
+    from .grid import check_box
+
     ks = sorted(set(int(k) for k in ks))
     if not ks:
         raise ValueError("give at least one k")
-    r = _number("r", r, 1e-300, 1e300)
+    if isinstance(r, numbers.Real) and not isinstance(r, bool):
+        r = _number("r", r, 1e-300, 1e300)
+    box = check_box(r)
     if max(ks) > 60 or min(ks) < -60:
         raise ValueError(f"k must be between -60 and 60, got {ks[0]}..{ks[-1]}")
-    widths = [r * 2.0**k + 1 for k in ks]
-    vertices = sum(w * w for w in widths)
+    widths = [box.width * 2.0**k + 1 for k in ks]
+    vertices = sum(w * (box.height * 2.0**k + 1) for w, k in zip(widths, ks))
     seconds = 1.0 + vertices * NS_PER_VERTEX_STUDY * 1e-9
     memory = STUDY_BASE_BYTES + STUDY_BYTES_PER_COLUMN * sum(widths)
+    where = f"r = {r:g}" if isinstance(r, float) else str(box)
     return Estimate(
-        f"a convergence study of {_count(vertices)} vertices (k = {ks[0]}..{ks[-1]}, r = {r:g})",
+        f"a convergence study of {_count(vertices)} vertices (k = {ks[0]}..{ks[-1]}, {where})",
         seconds,
         int(min(memory, 2.0**62)),
     )

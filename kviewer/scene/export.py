@@ -270,7 +270,9 @@ def write_convergence(result, prefix: str) -> tuple[str, str]:
     )
     ax.set_xlabel("eps")
     ax.set_ylabel("max |F^eps - F|")
-    ax.set_title(f"r = {result.r:g}, {result.sampling} sampling")
+    box = result.box
+    where = f"r = {box.x1:g}" if box.is_quadrant and box.x1 == box.y1 else str(box)
+    ax.set_title(f"{where}, {result.sampling} sampling")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
