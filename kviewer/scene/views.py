@@ -263,12 +263,13 @@ def _line_legend(
         y -= 1.3 * fs
 
 
-def _quality(plotter: pv.Plotter, peel: bool = True) -> None:
-    """Pictures: anti-aliased, translucency by depth peeling (every renderer)."""
+def _quality(plotter: pv.Plotter, peels: int = 6) -> None:
+    """Pictures: anti-aliased, translucency by depth peeling (every renderer, ``peels``
+    layers: the Gauss map on its sphere has many)."""
     for r in plotter.renderers:
         r.set_background(COLORS["background"])
-        if peel:
-            r.enable_depth_peeling(number_of_peels=6, occlusion_ratio=0.0)
+        if peels:
+            r.enable_depth_peeling(number_of_peels=peels, occlusion_ratio=0.0)
     plotter.enable_anti_aliasing("ssaa")
 
 
@@ -445,7 +446,10 @@ def gauss_view(
     """The Gauss map of the shown stage: the star normals (:func:`star_normals`) as a quad
     net on a translucent unit sphere, coloured by phi, with its two families of lines in
     the net's colours; with ``smooth``, the smooth normals' lines (thin, dark green) at
-    the same vertices. Seen from outside the sphere, along the mean normal."""
+    the same vertices. Seen from outside the sphere, from where most of the image faces
+    the camera. The quads are translucent (where the map covers the sphere twice the
+    sheets blend): give the plotter depth peeling (:func:`render_view` uses 16 layers).
+    ``result.numbers["max_normal_error"]`` is max |N^eps - N| at the shown vertices."""
     pipe = pipeline or Pipeline()
     _, F, phi, _ = _stage_arrays(s, pipe)
     check_finite(F, "the net")
@@ -493,8 +497,9 @@ def gauss_view(
         cmap=CMAPS["phi"],
         clim=(0, np.pi),
         show_scalar_bar=False,
-        ambient=0.35,
-        diffuse=0.65,
+        # unlit: a sheet of the map that folds back (its squares turn over near the
+        # singular curves) keeps its colour instead of going dark
+        lighting=False,
         smooth_shading=False,
         # translucent: where the map covers the sphere more than once its sheets blend
         # (darker) instead of fighting in depth
@@ -790,7 +795,8 @@ def bianchi_view(
     layout "grid": a ``Plotter(shape=(2, 2))`` (see :func:`make_plotter`), one surface
     a panel (F, F1 / F2, F12), all seen from one camera; "overlay": the four surfaces in
     one view, translucent, with the quadrilateral F -> F1 -> F12 -> F2 -> F joined at
-    every ``join``-th vertex (default 16 a side). The closing error max |F12 - F21| is in
+    every ``join``-th vertex (default 8 a side: more is a tangle). The closing error
+    max |F12 - F21| is in
     the caption and in ``result.numbers["closing"]``.
     """
     if layout not in BIANCHI_LAYOUTS:
@@ -875,7 +881,7 @@ def bianchi_view(
                 lines=False,
                 opacity=0.55,
             )
-        k = join or max(1, -(-(max(F.shape[:2]) - 1) // 16))
+        k = join or max(1, -(-(max(F.shape[:2]) - 1) // 8))
         sel = (slice(None, None, k), slice(None, None, k))
         quad = np.stack([surfaces[n][sel].reshape(-1, 3) for n in ("F", "F1", "F12", "F2")], 1)
         m = len(quad)
@@ -1205,7 +1211,7 @@ def render_view(
     plotter = make_plotter(view, size, layout=options.get("layout", "grid"))
     try:
         if view != "surface":
-            _quality(plotter)
+            _quality(plotter, 0 if view == "gauss" else 6)
         fn = {
             "surface": surface_view,
             "gauss": gauss_view,
