@@ -1,7 +1,9 @@
 """Benchmark of the core: ``python -m kviewer.bench``.
 
-Prints milliseconds per operation for n = 64 ... 2048 (best of a few runs) and the
-peak resident memory. Not a test: the numbers depend on the machine.
+Prints milliseconds per operation for n = 64 ... 2048 (best of a few runs), then the
+net on other domains against the square [0, r]^2 of the same vertex count (a box
+around the origin, solved outward into four quadrants; a lattice with eps_x != eps_y),
+and the peak resident memory. Not a test: the numbers depend on the machine.
 """
 
 from __future__ import annotations
@@ -52,8 +54,29 @@ def main(argv: list[str] | None = None) -> None:
         )
         ns = t_full * 1e6 / (n + 1) ** 2
         print(f"{n:>6} {t_full:>17.2f} {ns:>10.1f} {t_lam:>14.2f} {t_bt:>13.2f} {t_ref:>11.1f}")
+    _domains(a0, b0, r, args)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory: {peak:.0f} MiB")
+
+
+def _domains(a0, b0, r: float, args) -> None:
+    """ns per vertex of solve_net(...).surface() on [0, r]^2, on the box [-r/2, r/2]^2
+    and on [-r/2, r/2] x [-r/4, r/4] (eps_x = 2 eps_y), all with n x n cells."""
+    h = r / 2
+    domains = (
+        ("square [0, r]^2", r),
+        (f"box [-{h:g}, {h:g}]^2", ((-h, h), (-h, h))),
+        ("eps_x = 2 eps_y", ((-h, h), (-h / 2, h / 2))),
+    )
+    print("\nns per vertex of discrete_surface on other domains, n x n cells (same vertices)")
+    print(f"{'n':>6} " + " ".join(f"{name:>19}" for name, _ in domains))
+    for n in [v for v in args.sizes if v >= 256]:
+        rep = args.repeat if n <= 1024 else max(2, args.repeat // 2)
+        ns = [
+            _best(lambda: solve_net(a0, b0, dom, n).surface(), rep) * 1e6 / (n + 1) ** 2
+            for _, dom in domains
+        ]
+        print(f"{n:>6} " + " ".join(f"{v:>19.1f}" for v in ns))
 
 
 if __name__ == "__main__":

@@ -352,7 +352,7 @@ def convergence_study(
                 chunk[2] -= b - a
                 if chunk[2] == 0:
                     c.chunks.remove(chunk)
-        report(done / work, f"eps = 2^-{ks[-1]}: {done / work:.0%} of the vertices")
+        report(done / work, f"nets of eps = 2^-{ks[0]} .. 2^-{ks[-1]}, streamed together")
     report(1.0, "done")
     return ConvergenceResult(
         r=box.spec(),
