@@ -271,8 +271,8 @@ class KScene:
 
     @property
     def highlight_width(self) -> float:
-        """The highlighted curves x = 0, y = 0: four times as wide as the other lines."""
-        return 4.0 * max(self.line_width, 1.0)
+        """The highlighted curves x = 0, y = 0: six times as wide as the other lines."""
+        return 6.0 * max(self.line_width, 1.0)
 
     # --- the chain together -----------------------------------------------------------
     def update_chain(
