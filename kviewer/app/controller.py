@@ -271,7 +271,9 @@ class FrameController(QObject):
         parts = []
         net, smooth = self._jobs["net"], self._jobs["smooth"]
         if net is not None:
-            parts.append(f"solving the net, n = {net.key.n}")
+            n = net.key.n
+            cells = f"{n}" if isinstance(n, int) else f"{n[0]} x {n[1]}"
+            parts.append(f"solving the net, n = {cells}")
         if smooth is not None:
             parts.append("computing the smooth surface")
         busy = ", ".join(parts)

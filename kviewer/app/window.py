@@ -418,7 +418,11 @@ class MainWindow(QMainWindow):
         note = "" if (mx, my) == (g.nx, g.ny) else f"   (shown {mx} x {my})"
         over = self.controller.override
         if over:
-            what = ", ".join(f"{'stage' if k == 'morph' else k} = {v:.4g}" for k, v in over.items())
+            what = ", ".join(
+                f"{'stage' if k == 'morph' else k} = "
+                + (f"{v[0]} x {v[1]}" if isinstance(v, tuple) else f"{v:.4g}")
+                for k, v in over.items()
+            )
             note += f"   animation frame: {what} (not in the session)"
         self.status_grid.setText(f"{cells}   {eps}{note}")
         self.status_time.setText(f"solve {f.solve_ms:.1f} ms")

@@ -295,3 +295,62 @@ def test_the_drag_preview_on_a_box_keeps_the_origin_a_vertex(window, qtbot):
     qtbot.mouseRelease(g, Qt.LeftButton, pos=(start + QPointF(0, -12)).toPoint())
     wait_current(qtbot, window)
     assert window.net_frame.key.n == (256, 512)
+
+
+# --- animations on a box ------------------------------------------------------------------
+def box_window(make_window, r, n):
+    return make_window(Session.from_preset("generic").replace(r=r, n=n))
+
+
+def test_the_convergence_animation_on_a_box_keeps_eps_x_eps_y_and_the_origin(make_window, qtbot):
+    w = box_window(make_window, ((-1.0, 3.0), (-1.0, 1.0)), (64, 32))
+    w.animation.kind.setCurrentText("convergence")
+    w.animation.k1.setValue(3)
+    w.animation.k2.setValue(4)
+    qtbot.mouseClick(w.animation.play, Qt.LeftButton)
+    seen = set()
+
+    def frame_seen():
+        f = w.net_frame
+        if f is not None and f.key.n in ((32, 16), (64, 32)):
+            i0, j0 = origin_vertex(f)
+            assert f.F.shape == (f.grid.nx + 1, f.grid.ny + 1, 3)
+            assert f.grid.eps == (2.0 ** -np.log2(f.grid.nx / 4),) * 2
+            assert np.abs(f.F[i0, j0]).max() == 0.0
+            seen.add(f.key.n)
+        return len(seen) == 2
+
+    qtbot.waitUntil(frame_seen, timeout=30000)
+    w.play_action.trigger()
+    qtbot.waitUntil(w.is_current, timeout=20000)
+    shown = w.net_frame.key.n
+    assert f"animation frame: n = {shown[0]} x {shown[1]}" in w.status_grid.text()
+    w.keep_frame_action.trigger()  # one undoable edit: the frame's nx and ny
+    assert w.model.session.n == shown and w.controls.ny.value() == shown[1]
+
+
+def test_the_convergence_study_dialog_on_a_box(make_window, qtbot):
+    w = box_window(make_window, ((-2.0, 2.0), (-1.0, 1.0)), 64)
+    w.animation.k1.setValue(2)
+    w.animation.k2.setValue(5)
+    dlg = w.open_convergence_study()
+    qtbot.waitUntil(lambda: dlg.result is not None, timeout=60000)
+    assert dlg.result.box == Box(-2.0, 2.0, -1.0, 1.0)
+    assert 1.8 < dlg.result.slope_smooth < 2.2  # midpoint sampling: second order
+    dlg.close()
+
+
+def test_the_large_solve_question_counts_nx_times_ny_vertices(window, qtbot, monkeypatch):
+    from kviewer.app import document
+
+    questions = []
+    monkeypatch.setattr(document, "answer", lambda kind, text: questions.append(text) or False)
+    c = window.controls
+    c.same_n.click()
+    type_into_spinbox(qtbot, c.n, "8192")  # 8193 x 129 vertices: a quick solve, not asked
+    assert not questions and window.model.session.n == (8192, 128)
+    wait_current(qtbot, window)
+    type_into_spinbox(qtbot, c.ny, "6144")  # 50 million vertices: asked first
+    assert questions and "8192 x 6144 cells" in questions[0] and "GiB" in questions[0]
+    assert window.model.session.n == (8192, 128) and c.ny.value() == 128  # declined
+    assert not window.controller.running_jobs()
