@@ -354,3 +354,18 @@ def test_the_large_solve_question_counts_nx_times_ny_vertices(window, qtbot, mon
     assert questions and "8192 x 6144 cells" in questions[0] and "GiB" in questions[0]
     assert window.model.session.n == (8192, 128) and c.ny.value() == 128  # declined
     assert not window.controller.running_jobs()
+
+
+def test_the_k_box_on_a_box_sets_eps_along_both_axes(make_window, qtbot):
+    w = box_window(make_window, ((-1.0, 3.0), (-1.0, 1.0)), (64, 32))
+    c = w.controls
+    assert c.k.text() == "k = 4" and c.eps.text() == "eps = 0.0625"  # eps_x = eps_y
+    assert not c.same_n.isChecked() and c.ny.isVisible()
+    c.k.setFocus()
+    qtbot.keyClick(c.k, Qt.Key_Up)
+    assert w.model.session.n == (128, 64) and c.k.text() == "k = 5"
+    type_into_spinbox(qtbot, c.ny, "48")  # eps_y = 1/24: no k to claim
+    assert w.model.session.n == (128, 48) and c.k.text() == "k = -"
+    assert c.eps.text() == "eps_x = 0.03125, eps_y = 0.04167"
+    wait_current(qtbot, w)
+    assert w.net_frame.F.shape == (129, 49, 3)
