@@ -210,8 +210,9 @@ def test_presets_menu_loads_amsler_with_its_lines(window, qtbot):
     window.controls.amsler.setValue(90)  # the slider, in hundredths of a radian
     wait_current(qtbot, window)
     assert window.model.session.b0.value == pytest.approx(0.9)
-    F = window.net_frame.F
-    e1, e2 = F[1, 0] - F[0, 0], F[0, 1] - F[0, 0]
+    F, g = window.net_frame.F, window.net_frame.grid  # the lines cross at the origin
+    i, j = g.i0, g.j0
+    e1, e2 = F[i + 1, j] - F[i, j], F[i, j + 1] - F[i, j]
     angle = np.arccos(np.dot(e1, e2) / np.linalg.norm(e1) / np.linalg.norm(e2))
     assert angle == pytest.approx(0.9, abs=0.02)  # the angle between the two lines
 

@@ -44,5 +44,8 @@ def kabsch_distance(P, Q):
 
 
 def grid(r, n):
-    t = np.arange(n + 1) * (r / n)
-    return np.meshgrid(t, t, indexing="ij")
+    """X, Y of the lattice's vertices (any domain form of the API)."""
+    from kviewer.core.grid import check_grid
+
+    g = check_grid(r, n)
+    return np.meshgrid(g.xs, g.ys, indexing="ij")
