@@ -44,6 +44,41 @@ def test_render_with_lambda_and_transparent_background(tmp_path):
     assert img.shape[2] == 4 and img[0, 0, 3] == 0  # corner transparent
 
 
+@pytest.mark.parametrize("view", ["gauss", "domain", "bianchi"])
+def test_render_each_teaching_view(tmp_path, view):
+    """``--view``: a picture carrying its session, different from the 3D surface view."""
+    out, surface = tmp_path / f"{view}.png", tmp_path / "surface.png"
+    assert run(f"render --preset two-soliton --n 32 --size 320 240 --view {view}", out) == 0
+    assert run("render --preset two-soliton --n 32 --size 320 240", surface) == 0
+    img, ref = iio.imread(out)[..., :3].astype(float), iio.imread(surface)[..., :3].astype(float)
+    assert img.shape == (240, 320, 3) and img.std() > 10
+    assert np.abs(img - ref).mean() > 5
+    assert Session.load(out) == Session.load(surface)  # the same session, another view
+
+
+def test_a_teaching_view_is_a_png(tmp_path, capsys):
+    assert run("render --preset generic --view gauss", tmp_path / "g.svg") == 2
+    assert "--view gauss writes a PNG" in capsys.readouterr().err
+    assert not (tmp_path / "g.svg").exists()
+
+
+def test_the_build_movie_fills_the_net_from_the_axes(tmp_path):
+    """``--animate build``: the first frame shows only the axes, the last the whole net,
+    and the finished net is held at the end."""
+    out = tmp_path / "build.mp4"
+    assert (
+        run("movie --preset two-soliton --animate build --fps 6 --seconds 1 --size 240 180", out)
+        == 0
+    )
+    frames = [f[..., :3].astype(float) for f in iio.imiter(out)]
+    assert len(frames) == 6 + 6  # fps x seconds frames of the build, then 1 s held
+    bg = frames[-1][0, 0]
+    drawn = [np.abs(f - bg).sum(axis=-1).__gt__(30).mean() for f in frames]
+    assert drawn[0] < drawn[5]  # (the finished surface is there, ghosted, from the start)
+    assert np.abs(frames[-1] - frames[-2]).mean() < 1.0  # held (up to the MP4 encoding)
+    assert np.abs(frames[0] - frames[5]).mean() > 3 * np.abs(frames[-1] - frames[-2]).mean()
+
+
 @pytest.mark.parametrize("ext,fps,seconds", [("gif", 5, 1.2), ("mp4", 8, 1.0)])
 def test_a_movie_has_exactly_the_requested_frames(tmp_path, ext, fps, seconds):
     out = tmp_path / f"family.{ext}"

@@ -22,7 +22,13 @@ def parser() -> argparse.ArgumentParser:
         prog="kviewer movie", description="Write an MP4 or GIF of an animation."
     )
     session_args(p)
-    p.add_argument("--animate", required=True, choices=("family", "backlund", "convergence"))
+    p.add_argument(
+        "--animate",
+        required=True,
+        choices=("family", "backlund", "convergence", "build"),
+        help="build: the net filled in diagonal by diagonal from the two axes (Hirota), "
+        "then each Baecklund step along the x-axis and the columns",
+    )
     p.add_argument("--out", required=True, metavar="FILE.mp4|.gif")
     p.add_argument("--fps", type=float, default=24.0, help="frames a second, 1 to 120")
     p.add_argument(
@@ -76,6 +82,8 @@ def settings_of(args: argparse.Namespace):
 
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
+    if args.animate == "build":
+        return _build(args)
     settings = settings_of(args)
     s = load_session(args)
     headless()
@@ -91,6 +99,28 @@ def run(argv: list[str]) -> int:
             settings,
             args.out,
             size=tuple(args.size),
+            progress=lambda i, n: bar(i, n, f"frame {i} of {n}"),
+            yes=args.yes,
+        )
+    finally:
+        bar.end()
+    print(f"wrote {args.out} ({frames} frames)")
+    return 0
+
+
+def _build(args: argparse.Namespace) -> int:
+    s = load_session(args)
+    headless()
+    from ..scene.movie import write_build_movie
+
+    bar = Progress(f"movie {args.out}")
+    try:
+        frames = write_build_movie(
+            s,
+            args.out,
+            size=tuple(args.size),
+            fps=args.fps,
+            seconds=args.seconds,
             progress=lambda i, n: bar(i, n, f"frame {i} of {n}"),
             yes=args.yes,
         )

@@ -25,6 +25,15 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--transparent", action="store_true", help="transparent background")
     p.add_argument("--background", metavar="COLOUR", help="background colour (name or #rrggbb)")
+    p.add_argument(
+        "--view",
+        choices=("surface", "gauss", "domain", "bianchi"),
+        default="surface",
+        help="surface: the 3D view (default); gauss: the Gauss map on the unit sphere; "
+        "domain: the parameter plane coloured by phi with the singular curves sin phi = 0 "
+        "and the Goursat axes; bianchi: the Bianchi quadrilateral F, F1, F2, F12 of the "
+        "chain's first two steps (or two default steps) with its closing error (PNG only)",
+    )
     session_overrides(p)
     yes_option(p)
     return p
@@ -37,10 +46,20 @@ def run(argv: list[str]) -> int:
     from ..core.budget import picture_estimate
     from ..core.files import check_output
 
+    if args.view != "surface" and (
+        not args.out.lower().endswith(".png") or args.scale != 1 or args.transparent
+    ):
+        raise UserError(f"--view {args.view} writes a PNG, without --scale or --transparent")
     picture_estimate(tuple(args.size), args.scale).check(args.yes)  # before any work
     check_output(args.out)
     session = load_session(args)
     headless()
+    if args.view != "surface":
+        from ..scene.views import render_view
+
+        render_view(session, args.view, args.out, size=tuple(args.size), background=args.background)
+        print(f"wrote {args.out}")
+        return 0
     from ..scene.render import render_session
 
     render_session(

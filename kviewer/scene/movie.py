@@ -1,4 +1,4 @@
-"""Movies of the three animations, rendered off-screen frame by frame.
+"""Movies of the animations, rendered off-screen frame by frame.
 
 The number of frames is exactly round(fps x seconds); each frame is computed and rendered
 on its own (never screen-recorded), so a movie is deterministic. What a movie is comes
@@ -43,6 +43,7 @@ __all__ = [
     "FrameSpec",
     "animation_frames",
     "check_movie",
+    "write_build_movie",
     "write_movie",
 ]
 
@@ -169,6 +170,72 @@ def write_movie(
     if isinstance(sink, _GifSink):
         write_atomic(path, sink.data)
     return count
+
+
+BUILD_HOLD_S = 1.0  # the finished net stays this long at the end of a build movie
+
+
+def build_movie_frames(anim_len: int, fps: float, seconds: float) -> list[int]:
+    """The build frames t a movie of ``seconds`` at ``fps`` shows: evenly spaced over the
+    build (every diagonal if there are few), then the finished net held BUILD_HOLD_S."""
+    count = max(2, int(round(fps * seconds)))
+    ts = np.unique(np.round(np.linspace(0, anim_len - 1, min(count, anim_len))).astype(int))
+    return [int(t) for t in ts] + [anim_len - 1] * int(round(fps * BUILD_HOLD_S))
+
+
+def write_build_movie(
+    s: Session,
+    path: str,
+    *,
+    size: tuple[int, int] = (960, 720),
+    fps: float = 24.0,
+    seconds: float = 5.0,
+    progress: Callable[[int, int], None] | None = None,
+    cancelled: Callable[[], bool] | None = None,
+    yes: bool = False,
+) -> int:
+    """An MP4 or GIF of the net being built (:func:`kviewer.scene.views.build_frames`):
+    Hirota's equation filling the net diagonal by diagonal from the two axes, then each
+    Baecklund step along the x-axis and up and down the columns. Checked and written like
+    :func:`write_movie` (no partial file); returns the number of frames."""
+    from .views import build_frames
+
+    path = os.fspath(path)
+    ext = _ext(path)
+    AnimationSettings(kind="family", fps=fps, seconds=seconds).validate()  # fps, seconds
+    w, h = movie_size(size, ext)
+    anim = build_frames(s)
+    ts = build_movie_frames(len(anim), fps, seconds)
+    est = movie_estimate(len(ts), size, ext, n=64)
+    if ext == "gif":
+        est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(ts))
+    est.check(yes)
+    check_output(path)
+    note = provenance_text(s)
+    sink = _GifSink(float(fps), note) if ext == "gif" else None
+    with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
+        if sink is None:
+            sink = _Mp4Sink(tmp, w, h, float(fps), len(ts), note)
+        plotter = pv.Plotter(off_screen=True, window_size=[w, h])
+        try:
+            for i, t in enumerate(ts):
+                if cancelled is not None and cancelled():
+                    raise Cancelled
+                anim.show(plotter, t)
+                plotter.render()
+                img = plotter.screenshot(None)
+                if img is None or img.shape[:2] != (h, w):
+                    raise RuntimeError(f"the renderer gave a frame of the wrong size ({w} x {h})")
+                sink.add(np.ascontiguousarray(img[..., :3]))
+                if progress is not None:
+                    progress(i + 1, len(ts))
+            sink.close()
+        finally:
+            plotter.close()
+            sink.abort()
+    if isinstance(sink, _GifSink):
+        write_atomic(path, sink.data)
+    return len(ts)
 
 
 class _GifSink:
