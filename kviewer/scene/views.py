@@ -16,6 +16,15 @@ Each view draws into a pyvista Plotter (off-screen or pyvistaqt's, no Qt here) f
 * :class:`BuildAnimation` -- the net filled in diagonal by diagonal from the origin, then
   each Baecklund step: theta along the x-axis (dBTx), then up and down the columns (dBTy).
 
+Each view comes in two halves, so that a window never waits for one: ``prepare_<view>(s,
+*, pipeline, cancel, **options)`` does everything slow (solves, normals, contours, the
+Bianchi surfaces) with numpy only and may run on a worker thread; ``draw_<view>(plotter,
+data, ...)`` only builds VTK meshes from those arrays (tens of milliseconds).
+:func:`prepare_view` / :func:`draw_view` dispatch on the view's name, :func:`mark_pick`
+marks a picked vertex in a drawn view, :func:`domain_vertex_at` finds the vertex under a
+click in the parameter plane, :func:`clear_view` empties a plotter for the next view.
+``<view>_view(plotter, s, ...)`` does both halves at once.
+
 :func:`render_view` writes any of the four views to a PNG (carrying its session, like
 every picture kviewer writes). :data:`NOTES` holds the "what you see" note of each view,
 for a tooltip or a side panel (``note=True`` also draws it under the caption).
@@ -25,7 +34,10 @@ from __future__ import annotations
 
 import math
 import textwrap
-from collections.abc import Sequence
+import threading
+import weakref
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,11 +53,18 @@ from ..core.instruments import (
     star_normals,
     zero_contours,
 )
-from ..core.pipeline import DISPLAY_MAX, Pipeline, display_indices, needs_smooth
+from ..core.pipeline import (
+    DISPLAY_MAX,
+    NetFrame,
+    Pipeline,
+    SmoothFrame,
+    display_indices,
+    needs_smooth,
+)
 from ..core.session import Session
 from .camera import BOX, best_direction, fit_view
 from .legend import FONT_FILE, ColorLegend, sci, text_property
-from .meshes import grid_mesh, polylines, stride_for
+from .meshes import grid_mesh, grid_points, polylines, stride_for
 from .render import check_background, check_finite, save_png, show_frames
 from .scene import CMAPS, COLORS, KScene, _push_back
 
@@ -53,17 +72,38 @@ __all__ = [
     "BIANCHI_COLORS",
     "BIANCHI_LAYOUTS",
     "DEFAULT_STEPS",
+    "DRAW_OPTIONS",
+    "KEEP_VERTICES",
     "NOTES",
+    "PREPARE_OPTIONS",
     "VIEWS",
+    "BianchiData",
     "BuildAnimation",
     "BuildFrame",
+    "DomainData",
+    "GaussData",
+    "SurfaceData",
     "ViewResult",
     "bianchi_steps",
     "bianchi_view",
     "build_frames",
+    "check_pick",
+    "clear_view",
+    "domain_vertex_at",
     "domain_view",
+    "draw_bianchi",
+    "draw_domain",
+    "draw_gauss",
+    "draw_surface",
+    "draw_view",
     "gauss_view",
     "make_plotter",
+    "mark_pick",
+    "prepare_bianchi",
+    "prepare_domain",
+    "prepare_gauss",
+    "prepare_surface",
+    "prepare_view",
     "render_view",
     "surface_view",
 ]
@@ -129,6 +169,10 @@ _SINGULAR = "#111111"
 _PICK = "#ff9f1c"  # the picked vertex: orange, clear of the phi colour map's ends
 
 
+def _nothing() -> None:
+    return None
+
+
 # --- shared pieces ---------------------------------------------------------------------
 
 
@@ -143,6 +187,8 @@ class ViewResult:
     caption: str = ""
     note: str = ""
     numbers: dict[str, float] = field(default_factory=dict)
+    actors: dict[str, list] = field(default_factory=dict)  # e.g. "pick": the mark's
+    legends: list[ColorLegend] = field(default_factory=list)
 
 
 def _ascii() -> bool:
@@ -355,6 +401,7 @@ def _net_actors(
         opacity=opacity,
         show_scalar_bar=False,
         reset_camera=False,
+        render=False,
     )
     if phi is None:
         actor = plotter.add_mesh(mesh, color=color or COLORS["plain"], **style)
@@ -368,11 +415,68 @@ def _net_actors(
         for axis, family in ((0, "x_lines"), (1, "y_lines")):
             lc = (line_color or COLORS)[family]
             m = _lines(F, axis, k, origin)
-            plotter.add_mesh(m, color=lc, line_width=lw, reset_camera=False)
+            plotter.add_mesh(m, color=lc, line_width=lw, reset_camera=False, render=False)
             result.meshes[f"{name}_{family}"] = m
 
 
 # --- the surface -----------------------------------------------------------------------
+
+
+@dataclass
+class SurfaceData:
+    """What :func:`draw_surface` shows: the session's net frame and its smooth frame (None
+    when the display does not ask for it)."""
+
+    session: Session
+    net: NetFrame
+    smooth: SmoothFrame | None
+    view: str = "surface"
+
+
+def prepare_surface(
+    s: Session, *, pipeline: Pipeline | None = None, cancel: Callable[[], None] = _nothing
+) -> SurfaceData:
+    """The solves of the 3D view (net frame, smooth frame): numpy only, thread-safe."""
+    pipe = pipeline or Pipeline()
+    net = pipe.net_frame(s, most=DISPLAY_MAX, stages=s.display.show_chain, cancel=cancel)
+    check_finite(net.F, "the net")
+    cancel()
+    smooth = (
+        pipe.smooth_frame(s, net=net, most=DISPLAY_MAX, cancel=cancel) if needs_smooth(s) else None
+    )
+    return SurfaceData(s, net, smooth)
+
+
+def draw_surface(
+    plotter: pv.Plotter,
+    data: SurfaceData,
+    *,
+    caption: bool = True,
+    note: bool = False,
+    fit: bool = True,
+) -> ViewResult:
+    """The window's 3D view of the session (net, lines, smooth surface as the session's
+    display options say) in ``plotter``, framed for its size."""
+    s = data.session
+    scene = KScene(plotter)
+    scene.set_quality(export=True)
+    show_frames(scene, s, data.net, data.smooth)
+    title = "The discrete K-surface and the smooth one" if caption else ""
+    top = _caption(plotter.renderer, title, NOTES["surface"] if note else None)
+    if fit:
+        scene.set_view(
+            fit_view(
+                scene.frame_points(),
+                *best_direction(scene.frame_points(), scene.aspect()),
+                scene.aspect(),
+                box=scene.box(top=top),
+            )
+        )
+    result = ViewResult("surface", dict(scene.meshes), title, NOTES["surface"])
+    smooth = data.smooth
+    if smooth is not None and smooth.max_distance is not None:
+        result.numbers["max_distance"] = float(smooth.max_distance)
+    return result
 
 
 def surface_view(
@@ -383,55 +487,314 @@ def surface_view(
     caption: bool = True,
     note: bool = False,
 ) -> ViewResult:
-    """The window's 3D view of the session (net, lines, smooth surface as the session's
-    display options say) in ``plotter``, framed for its size."""
-    pipe = pipeline or Pipeline()
-    net = pipe.net_frame(s, most=DISPLAY_MAX, stages=s.display.show_chain)
-    smooth = pipe.smooth_frame(s, net=net, most=DISPLAY_MAX) if needs_smooth(s) else None
-    check_finite(net.F, "the net")
-    scene = KScene(plotter)
-    scene.set_quality(export=True)
-    show_frames(scene, s, net, smooth)
-    title = "The discrete K-surface and the smooth one" if caption else ""
-    top = _caption(plotter.renderer, title, NOTES["surface"] if note else None)
-    scene.set_view(
-        fit_view(
-            scene.frame_points(),
-            *best_direction(scene.frame_points(), scene.aspect()),
-            scene.aspect(),
-            box=scene.box(top=top),
-        )
-    )
-    result = ViewResult("surface", dict(scene.meshes), title, NOTES["surface"])
-    if smooth is not None and smooth.max_distance is not None:
-        result.numbers["max_distance"] = float(smooth.max_distance)
-    return result
+    """:func:`prepare_surface` and :func:`draw_surface` in one."""
+    return draw_surface(plotter, prepare_surface(s, pipeline=pipeline), caption=caption, note=note)
 
 
 # --- the Gauss map ---------------------------------------------------------------------
+
+
+@dataclass
+class GaussData:
+    """The Gauss map of the shown stage at the shown vertices ix, iy (at most
+    DISPLAY_MAX cells a side): ``normals`` float (mx, my, 3) (NaN where the star spans no
+    plane), ``phi`` folded into [0, pi] (mx, my), the quads with four finite corners
+    (``faces``, VTK's cell array on the points in grid order), the line families as
+    (points, cells), the smooth normals (or None) and max |N^eps - N|, the camera
+    direction and up, the points to frame; ``full``: the star normals at every vertex
+    (kept up to :data:`KEEP_VERTICES`, else None) for a picked vertex."""
+
+    session: Session
+    ix: np.ndarray
+    iy: np.ndarray
+    normals: np.ndarray
+    phi: np.ndarray
+    faces: np.ndarray
+    lines: dict[str, tuple[np.ndarray, np.ndarray]]
+    smooth: np.ndarray | None
+    smooth_lines: dict[str, tuple[np.ndarray, np.ndarray]]
+    max_normal_error: float | None
+    direction: np.ndarray
+    up: np.ndarray
+    frame_points: np.ndarray
+    full: np.ndarray | None
+    view: str = "gauss"
+
+    def normal_at(self, i: int, j: int) -> np.ndarray | None:
+        """The star normal of the full-resolution vertex (i, j) (the nearest shown one
+        when the full map is not kept); None where the star spans no plane."""
+        if self.full is not None:
+            N = self.full[i, j]
+        else:
+            a = int(np.argmin(np.abs(self.ix - i)))
+            b = int(np.argmin(np.abs(self.iy - j)))
+            N = self.normals[a, b]
+        return None if not np.all(np.isfinite(N)) else np.asarray(N, float)
+
+
+KEEP_VERTICES = 1025**2
+"""Up to this many vertices a view's data keeps its per-vertex arrays at full resolution
+(for a picked vertex); beyond, the nearest shown vertex stands in."""
 
 
 def _smooth_normals(s: Session, pipe: Pipeline, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
     """The smooth frame's normal N = Phi^-1 (-i sigma_3) Phi of the shown stage at the
     vertices (ix, iy) of the session's lattice: float (len(ix), len(iy), 3)."""
     sol = pipe.smooth(s, (s.lam, 1.0))
-    (psi,) = sol.frames(s.lam, [s.shown_stage])
+    key = (id(sol), s.lam, s.shown_stage)
+    with _NODE_NORMALS_LOCK:
+        nodes = _NODE_NORMALS.get(key)
+    if nodes is None or nodes[0]() is not sol:
+        (psi,) = sol.frames(s.lam, [s.shown_stage])  # the frame march: seconds
+        nodes = (weakref.ref(sol), frame_normals(psi))  # the cache keeps no solution
+        with _NODE_NORMALS_LOCK:
+            _NODE_NORMALS[key] = nodes
+            while len(_NODE_NORMALS) > 4:
+                _NODE_NORMALS.popitem(last=False)
     g = s.grid
-    N = sol.y.interpolate(sol.x.interpolate(frame_normals(psi), g.xs[ix], 0), g.ys[iy], 1)
+    N = sol.y.interpolate(sol.x.interpolate(nodes[1], g.xs[ix], 0), g.ys[iy], 1)
     return N / np.linalg.norm(N, axis=-1, keepdims=True)
 
 
-def _drop_nan(mesh: pv.StructuredGrid) -> pv.DataSet:
-    """The cells of a grid whose corners are all finite (a vertex star on a line has no
-    normal); the grid itself when all are."""
-    bad = ~np.all(np.isfinite(mesh.points), axis=1)
-    if not bad.any():
-        return mesh
-    pts = np.asarray(mesh.points).copy()
-    pts[bad] = 0.0
-    mesh.points = pts
-    keep = np.flatnonzero(~np.any(bad[mesh.cells_dict[vtk.VTK_QUAD]], axis=1))  # type: ignore[index]
-    return mesh.extract_cells(keep).clean()
+# the smooth normals at the solution's nodes, by (solution, lambda, stage): a change of n,
+# of the sampling or of the display does not march the frame again
+_NODE_NORMALS: OrderedDict = OrderedDict()
+_NODE_NORMALS_LOCK = threading.Lock()
+
+
+def _grid_faces(ok: np.ndarray) -> np.ndarray:
+    """VTK's cell array of the quads (i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1) of a
+    grid of vertices (mx, my) whose four corners are ``ok``, on the points in grid order
+    (:func:`~kviewer.scene.meshes.grid_points`: i fastest)."""
+    mx, my = ok.shape
+    q = ok[:-1, :-1] & ok[1:, :-1] & ok[1:, 1:] & ok[:-1, 1:]
+    ii, jj = np.nonzero(q)
+    p = jj * mx + ii
+    return np.c_[np.full(len(p), 4), p, p + 1, p + 1 + mx, p + mx].ravel()
+
+
+def _line_runs(
+    F: np.ndarray, axis: int, k: int, start: int, ok: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every k-th line along ``axis`` (0: the x-lines j = start, start + k, ...) of a grid
+    of points (mx, my, 3), broken where ``ok`` is False (runs of one point dropped):
+    points (N, 3) and VTK's cell array of polylines."""
+    P = F[:, start::k].transpose(1, 0, 2) if axis == 0 else F[start::k, :]
+    good = (
+        np.ones(P.shape[:2], bool)
+        if ok is None
+        else (ok[:, start::k].T if axis == 0 else ok[start::k, :])
+    )
+    padded = np.pad(good, ((0, 0), (1, 1)))
+    d = np.diff(padded.astype(np.int8), axis=1)
+    (r0, c0), (_, c1) = np.nonzero(d == 1), np.nonzero(d == -1)
+    n = c1 - c0
+    keep = n >= 2
+    r0, c0, n = r0[keep], c0[keep], n[keep]
+    if not len(n):
+        return np.zeros((0, 3)), np.zeros(0, np.int64)
+    pts = np.concatenate([P[r, c : c + m] for r, c, m in zip(r0, c0, n)])
+    first = np.concatenate([[0], np.cumsum(n)[:-1]])
+    cells = np.concatenate([np.r_[m, np.arange(f, f + m)] for f, m in zip(first, n)])
+    return np.ascontiguousarray(pts), cells
+
+
+def _facing(N: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The unit direction d (towards the camera) from which the largest area of the map's
+    quads faces the camera: the maximum of sum area * max(0, centre . d) over 400
+    directions (the image may wrap around the sphere, so its mean can point nowhere)."""
+    from .camera import _fibonacci
+
+    P = N.transpose(1, 0, 2).reshape(-1, 3)
+    q = faces.reshape(-1, 5)[:, 1:]
+    if not len(q):
+        return np.array([0.0, 0.0, 1.0])
+    q = q[:: max(1, len(q) // 4096)]  # a sample of the quads is enough to choose a view
+    a, b, c, d = (P[q[:, k]] for k in range(4))
+    A = 0.5 * np.linalg.norm(np.cross(c - a, d - b), axis=1)
+    C = (a + b + c + d) / 4
+    C = C / np.maximum(np.linalg.norm(C, axis=1, keepdims=True), 1e-12)
+    cands = _fibonacci(200)
+    cands = np.concatenate([cands, -cands])
+    score = np.maximum(C @ cands.T, 0.0).T @ A
+    return cands[int(np.argmax(score))]
+
+
+def prepare_gauss(
+    s: Session,
+    *,
+    pipeline: Pipeline | None = None,
+    smooth: bool = True,
+    cancel: Callable[[], None] = _nothing,
+) -> GaussData:
+    """The star normals (:func:`star_normals`) of the shown stage, the quads and lines of
+    their net on the sphere, the smooth normals (with ``smooth``) and the camera: numpy
+    only, thread-safe (``pipeline`` used by this thread only)."""
+    pipe = pipeline or Pipeline()
+    _, F, phi, _ = _stage_arrays(s, pipe)
+    check_finite(F, "the net")
+    cancel()
+    N = star_normals(F, phi)
+    ix, iy = _shown(phi.shape)
+    sub = np.ix_(ix, iy)
+    Ns, phis = N[sub], phi[sub]
+    finite = np.all(np.isfinite(Ns), axis=-1)
+    faces = _grid_faces(finite)
+    Nclean = np.where(finite[..., None], Ns, 0.0)
+    k = stride_for(max(Ns.shape[:2]) - 1, 12)  # fewer lines than on the surface: it is small
+    origin = _origin(s, ix, iy)
+    lines = {
+        family: _line_runs(1.003 * Nclean, axis, k, origin[1 - axis] % k, finite)
+        for axis, family in ((0, "x_lines"), (1, "y_lines"))
+    }
+    cancel()
+    Nsm, smooth_lines, err = None, {}, None
+    if smooth:
+        Nsm = _smooth_normals(s, pipe, ix, iy)
+        smooth_lines = {
+            family: _line_runs(1.0015 * Nsm, axis, k, origin[1 - axis] % k)
+            for axis, family in ((0, "smooth_x"), (1, "smooth_y"))
+        }
+        err = float(np.nanmax(np.linalg.norm(Nsm - Ns, axis=-1)))
+    # look at the image from outside the sphere, from where most of it faces the camera;
+    # frame the image's front part and a rim of sphere around it
+    d = _facing(Nclean, faces)
+    P = Ns[finite]
+    front = P[P @ d >= 0.05]
+    reach = float(np.arccos(np.clip(front @ d, -1, 1)).max()) if len(front) else math.pi / 2
+    reach = min(reach + math.radians(12), math.pi / 2)
+    sph = _sphere_points()
+    pts = np.concatenate([front, sph[sph @ d >= math.cos(reach)]])
+    z = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.95 else np.array([0.0, 1.0, 0.0])
+    up = z - (z @ d) * d
+    full = N if N.shape[0] * N.shape[1] <= KEEP_VERTICES else None
+    return GaussData(
+        s, ix, iy, Ns, np.arccos(np.cos(phis)), faces, lines, Nsm, smooth_lines, err,
+        d, up / np.linalg.norm(up), pts, full,
+    )  # fmt: skip
+
+
+def _sphere_points() -> np.ndarray:
+    """Points of the unit sphere, for framing (a 48 x 24 latitude-longitude grid)."""
+    t, p = np.meshgrid(np.linspace(0, 2 * np.pi, 48), np.linspace(0, np.pi, 24))
+    return np.stack([np.sin(p) * np.cos(t), np.sin(p) * np.sin(t), np.cos(p)], -1).reshape(-1, 3)
+
+
+_SPHERE_MESHES: dict[str, pv.PolyData] = {}
+
+
+def _sphere_meshes() -> tuple[pv.PolyData, pv.PolyData]:
+    """The sphere (a little inside the unit sphere, so the map on it is never hidden by
+    it) and its parallels and meridians as one polyline mesh; made once."""
+    if not _SPHERE_MESHES:
+        _SPHERE_MESHES["sphere"] = pv.Sphere(radius=0.992, theta_resolution=96, phi_resolution=64)
+        t = np.linspace(0, 2 * np.pi, 181)
+        rings = []
+        for lat in np.radians([-60, -30, 0, 30, 60]):
+            rings.append(np.stack([np.cos(lat) * np.cos(t), np.cos(lat) * np.sin(t),
+                                   np.full_like(t, np.sin(lat))], 1))  # fmt: skip
+        for lon in np.radians(np.arange(0, 180, 30)):
+            rings.append(np.stack([np.cos(t) * np.cos(lon), np.cos(t) * np.sin(lon), np.sin(t)], 1))
+        m = len(t)
+        cells = np.concatenate([np.r_[m, np.arange(r * m, (r + 1) * m)] for r in range(len(rings))])
+        _SPHERE_MESHES["graticule"] = pv.PolyData(0.993 * np.concatenate(rings), lines=cells)
+    return _SPHERE_MESHES["sphere"], _SPHERE_MESHES["graticule"]
+
+
+def _polydata(points: np.ndarray, cells: np.ndarray) -> pv.PolyData:
+    return pv.PolyData(points, lines=cells) if len(cells) else pv.PolyData(np.zeros((1, 3)))
+
+
+def draw_gauss(
+    plotter: pv.Plotter,
+    data: GaussData,
+    *,
+    pick: tuple[int, int] | None = None,
+    caption: bool = True,
+    note: bool = False,
+    fit: bool = True,
+) -> ViewResult:
+    """The Gauss map of :func:`prepare_gauss` in ``plotter``: the star normals as a quad
+    net on the unit sphere, coloured by phi, with its two families of lines in the net's
+    colours; the smooth normals' lines (thin, dark green) when prepared; the normal of a
+    picked vertex (i, j) as an orange marker. Seen from outside the sphere, from where most
+    of the image faces the camera (``fit``).
+
+    The sphere is opaque and hides the far side of the map: a translucent sphere without
+    depth peeling composites its own far and near triangles in mesh order, which showed
+    as grey saw teeth over the map. The map's quads are unlit (a sheet that folds back
+    near sin phi = 0, where the Gauss map folds, keeps its colour) and translucent (where
+    the map covers the sphere twice, near its folds, both sheets show, darker), so they
+    need no depth peeling either. ``result.numbers["max_normal_error"]`` is
+    max |N^eps - N| at the shown vertices."""
+    s = data.session
+    result = ViewResult("gauss", note=NOTES["gauss"])
+    lw = _line_width(plotter)
+    sphere, graticule = _sphere_meshes()
+    plotter.add_mesh(
+        sphere, color=_SPHERE, specular=0.3, specular_power=30, smooth_shading=True,
+        reset_camera=False, render=False,
+    )  # fmt: skip
+    plotter.add_mesh(
+        graticule, color="#b7c0ca", line_width=max(1.0, 0.6 * lw), reset_camera=False, render=False
+    )
+    pts = grid_points(np.where(np.isfinite(data.normals), data.normals, 0.0))
+    mesh = pv.PolyData(pts, faces=data.faces) if len(data.faces) else pv.PolyData(pts)
+    mesh.point_data["phi"] = np.ascontiguousarray(data.phi.T).ravel()
+    actor = plotter.add_mesh(
+        mesh, scalars="phi", cmap=CMAPS["phi"], clim=(0, np.pi), show_scalar_bar=False,
+        lighting=False, smooth_shading=False, opacity=0.6, reset_camera=False, render=False,
+    )  # fmt: skip
+    _push_back(actor.mapper, 1.0)
+    result.meshes["gauss"] = mesh
+    for family, (P, cells) in data.lines.items():
+        m = _polydata(P, cells)
+        plotter.add_mesh(
+            m, color=COLORS[family], line_width=1.6 * lw, reset_camera=False, render=False
+        )
+        result.meshes[f"gauss_{family}"] = m
+    entries = [
+        ("x-lines (a₀ family)" if not _ascii() else "x-lines (a0 family)", COLORS["x_lines"]),
+        ("y-lines (b₀ family)" if not _ascii() else "y-lines (b0 family)", COLORS["y_lines"]),
+    ]
+    if data.smooth is not None:
+        for family, (P, cells) in data.smooth_lines.items():
+            m = _polydata(P, cells)
+            plotter.add_mesh(
+                m,
+                color=_SMOOTH_LINES,
+                line_width=max(1.0, 0.7 * lw),
+                reset_camera=False,
+                render=False,
+            )
+            result.meshes[f"gauss_{family}"] = m
+        result.meshes["smooth"] = pv.PolyData(grid_points(data.smooth))
+        result.numbers["max_normal_error"] = float(data.max_normal_error)
+        entries.append(("smooth normals N", _SMOOTH_LINES))
+    legend = _phi_legend(plotter.renderer)
+    result.legends.append(legend)
+    title = ""
+    if caption:
+        stage = f", stage {s.shown_stage}" if s.chain else ""
+        title = f"Gauss map: unit normals of the vertex stars{stage}"
+        if data.smooth is not None:
+            diff = _abs("Nᵋ − N") if not _ascii() else _abs("N_eps - N")
+            title += f"  (max {diff} = {sci(result.numbers['max_normal_error'])})"
+    top = _caption(plotter.renderer, title, NOTES["gauss"] if note else None)
+    _line_legend(plotter.renderer, entries, top)
+    if fit:
+        _fit_3d(
+            plotter,
+            data.frame_points,
+            top=top + 0.02,
+            bottom=legend.top_fraction(plotter.renderer.GetSize()[1]),
+            direction=data.direction,
+            up=data.up,
+        )
+    result.caption = title
+    if pick is not None:
+        mark_pick(plotter, data, result, pick)
+    return result
 
 
 def gauss_view(
@@ -443,152 +806,9 @@ def gauss_view(
     caption: bool = True,
     note: bool = False,
 ) -> ViewResult:
-    """The Gauss map of the shown stage: the star normals (:func:`star_normals`) as a quad
-    net on a translucent unit sphere, coloured by phi, with its two families of lines in
-    the net's colours; with ``smooth``, the smooth normals' lines (thin, dark green) at
-    the same vertices. Seen from outside the sphere, from where most of the image faces
-    the camera. The quads are translucent (where the map covers the sphere twice the
-    sheets blend): give the plotter depth peeling (:func:`render_view` uses 16 layers).
-    ``result.numbers["max_normal_error"]`` is max |N^eps - N| at the shown vertices."""
-    pipe = pipeline or Pipeline()
-    _, F, phi, _ = _stage_arrays(s, pipe)
-    check_finite(F, "the net")
-    N = star_normals(F, phi)
-    ix, iy = _shown(phi.shape)
-    sub = np.ix_(ix, iy)
-    Ns, phis = N[sub], phi[sub]
-    result = ViewResult("gauss", note=NOTES["gauss"])
-    lw = _line_width(plotter)
-    # the sphere, a little inside so the net on it is never hidden by it
-    sphere = pv.Sphere(radius=0.992, theta_resolution=96, phi_resolution=64)
-    plotter.add_mesh(
-        sphere,
-        color=_SPHERE,
-        opacity=0.75,
-        specular=0.4,
-        specular_power=30,
-        smooth_shading=True,
-        reset_camera=False,
-    )
-    for lat in np.radians([-60, -30, 0, 30, 60]):  # faint parallels and meridians
-        t = np.linspace(0, 2 * np.pi, 181)
-        c = np.stack(
-            [np.cos(lat) * np.cos(t), np.cos(lat) * np.sin(t), np.full_like(t, np.sin(lat))], 1
-        )
-        plotter.add_mesh(
-            pv.lines_from_points(0.993 * c),
-            color="#b7c0ca",
-            line_width=max(1.0, 0.6 * lw),
-            reset_camera=False,
-        )
-    for lon in np.radians(np.arange(0, 180, 30)):
-        t = np.linspace(0, 2 * np.pi, 181)
-        c = np.stack([np.cos(t) * np.cos(lon), np.cos(t) * np.sin(lon), np.sin(t)], 1)
-        plotter.add_mesh(
-            pv.lines_from_points(0.993 * c),
-            color="#b7c0ca",
-            line_width=max(1.0, 0.6 * lw),
-            reset_camera=False,
-        )
-    mesh = _drop_nan(grid_mesh(Ns, phi=np.arccos(np.cos(phis))))
-    actor = plotter.add_mesh(
-        mesh,
-        scalars="phi",
-        cmap=CMAPS["phi"],
-        clim=(0, np.pi),
-        show_scalar_bar=False,
-        # unlit: a sheet of the map that folds back (its squares turn over near the
-        # singular curves) keeps its colour instead of going dark
-        lighting=False,
-        smooth_shading=False,
-        # translucent: where the map covers the sphere more than once its sheets blend
-        # (darker) instead of fighting in depth
-        opacity=0.6,
-        reset_camera=False,
-    )
-    _push_back(actor.mapper, 1.0)
-    result.meshes["gauss"] = mesh
-    k = stride_for(max(Ns.shape[:2]) - 1, 12)  # fewer lines than on the surface: it is small
-    origin = _origin(s, ix, iy)
-    finite = np.all(np.isfinite(Ns), axis=-1)
-    Nl = np.where(finite[..., None], Ns, np.nan)
-    for axis, family in ((0, "x_lines"), (1, "y_lines")):
-        start = origin[1 - axis] % k
-        sl = (slice(None), slice(start, None)) if axis == 0 else (slice(start, None), slice(None))
-        m = _drop_nan_lines(polylines(1.003 * np.nan_to_num(Nl[sl]), axis, k), finite[sl], axis, k)
-        plotter.add_mesh(m, color=COLORS[family], line_width=1.6 * lw, reset_camera=False)
-        result.meshes[f"gauss_{family}"] = m
-    entries = [
-        ("x-lines (a₀ family)" if not _ascii() else "x-lines (a0 family)", COLORS["x_lines"]),
-        ("y-lines (b₀ family)" if not _ascii() else "y-lines (b0 family)", COLORS["y_lines"]),
-    ]
-    if smooth:
-        Nsm = _smooth_normals(s, pipe, ix, iy)
-        for axis, family in ((0, "smooth_x"), (1, "smooth_y")):
-            m = _lines(1.0015 * Nsm, axis, k, origin)
-            plotter.add_mesh(
-                m, color=_SMOOTH_LINES, line_width=max(1.0, 0.7 * lw), reset_camera=False
-            )
-            result.meshes[f"gauss_{family}"] = m
-        result.meshes["smooth"] = grid_mesh(Nsm)
-        err = float(np.nanmax(np.linalg.norm(Nsm - Ns, axis=-1)))
-        result.numbers["max_normal_error"] = err
-        entries.append(("smooth normals N", _SMOOTH_LINES))
-    legend = _phi_legend(plotter.renderer)
-    title = ""
-    if caption:
-        stage = f", stage {s.shown_stage}" if s.chain else ""
-        title = f"Gauss map: unit normals of the vertex stars{stage}"
-        if smooth:
-            diff = _abs("Nᵋ − N") if not _ascii() else _abs("N_eps - N")
-            title += f"  (max {diff} = {sci(result.numbers['max_normal_error'])})"
-    top = _caption(plotter.renderer, title, NOTES["gauss"] if note else None)
-    _line_legend(plotter.renderer, entries, top)
-    # look at the image from outside the sphere, from where most of it faces the camera;
-    # frame the image's front part and a rim of sphere around it
-    d = _facing_direction(mesh)
-    P = np.asarray(mesh.points)
-    front = P[P @ d >= 0.05]
-    reach = float(np.arccos(np.clip(front @ d, -1, 1)).max()) if len(front) else math.pi / 2
-    reach = min(reach + math.radians(12), math.pi / 2)
-    pts = np.asarray(sphere.points)
-    pts = np.concatenate([front, pts[pts @ d >= math.cos(reach)]])
-    z = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.95 else np.array([0.0, 1.0, 0.0])
-    up = z - (z @ d) * d
-    _fit_3d(
-        plotter,
-        pts,
-        top=top + 0.02,
-        bottom=legend.top_fraction(plotter.renderer.GetSize()[1]),
-        direction=d,
-        up=up,
-    )
-    result.caption = title
-    return result
-
-
-def _facing_direction(mesh: pv.DataSet) -> np.ndarray:
-    """The unit direction d (towards the camera) from which the largest area of a mesh on
-    the unit sphere faces the camera: the maximum of sum area * max(0, centre . d) over
-    400 directions (the image may wrap around the sphere, so its mean can point nowhere)."""
-    from .camera import _fibonacci
-
-    sizes = mesh.compute_cell_sizes(length=False, volume=False)
-    A = np.asarray(sizes.cell_data["Area"])
-    C = np.asarray(mesh.cell_centers().points)
-    C = C / np.maximum(np.linalg.norm(C, axis=1, keepdims=True), 1e-12)
-    cands = _fibonacci(200)
-    cands = np.concatenate([cands, -cands])
-    score = np.maximum(C @ cands.T, 0.0).T @ A
-    return cands[int(np.argmax(score))]
-
-
-def _drop_nan_lines(m: pv.PolyData, finite: np.ndarray, axis: int, k: int) -> pv.PolyData:
-    """The polylines of :func:`polylines` without their points where the normal is NaN."""
-    if finite.all():
-        return m
-    ok = (finite[:, ::k].T if axis == 0 else finite[::k, :]).ravel()
-    return m.extract_points(np.flatnonzero(ok), adjacent_cells=False).extract_surface()
+    """:func:`prepare_gauss` and :func:`draw_gauss` in one."""
+    data = prepare_gauss(s, pipeline=pipeline, smooth=smooth)
+    return draw_gauss(plotter, data, caption=caption, note=note)
 
 
 # --- the parameter plane ---------------------------------------------------------------
@@ -608,22 +828,42 @@ def _fmt_tick(v: float) -> str:
     return text.replace("-", "−") if not _ascii() else text
 
 
-def domain_view(
-    plotter: pv.Plotter,
+@dataclass
+class DomainData:
+    """The parameter plane: phi (``which``: "net" or "smooth") of the shown stage at the
+    shown vertices xs, ys, and the curves sin phi = 0 (each float (m, 2))."""
+
+    session: Session
+    which: str
+    xs: np.ndarray
+    ys: np.ndarray
+    values: np.ndarray
+    curves: list[np.ndarray]
+    view: str = "domain"
+
+
+def check_pick(s: Session, pick) -> tuple[int, int] | None:
+    """A picked vertex (i, j) of the session's net, checked: ValueError with the reason."""
+    if pick is None:
+        return None
+    if not isinstance(pick, (tuple, list)) or len(pick) != 2:
+        raise ValueError(f"pick must be a vertex (i, j), got {pick!r}")
+    pi, pj = (check_integer(v, "a picked vertex index") for v in pick)
+    g = s.grid
+    if not (0 <= pi <= g.nx and 0 <= pj <= g.ny):
+        raise ValueError(f"vertex ({pi}, {pj}) is outside the net 0..{g.nx} x 0..{g.ny}")
+    return pi, pj
+
+
+def prepare_domain(
     s: Session,
     *,
     pipeline: Pipeline | None = None,
     phi: str = "net",
-    pick: tuple[int, int] | None = None,
-    caption: bool = True,
-    note: bool = False,
-) -> ViewResult:
-    """The parameter plane (x, y) of the session's box, coloured by phi of the shown stage
-    (``phi="net"``: the net's; ``"smooth"``: the smooth solution's at the same vertices),
-    with the curves sin phi = 0 (black), the Goursat axes y = 0 (red: a0) and x = 0 (blue:
-    b0), the box's ticks and an optional picked vertex (i, j) of the net. Parallel
-    projection straight from above; ``result.numbers`` has the pixel scale and focal point
-    (pixel = centre + (point - focal) * pixels_per_unit)."""
+    cancel: Callable[[], None] = _nothing,
+) -> DomainData:
+    """phi on the parameter plane (the net's, or the smooth solution's at the same
+    vertices) and its curves sin phi = 0 (:func:`zero_contours`): numpy only."""
     if phi not in ("net", "smooth"):
         raise ValueError(f"phi must be 'net' or 'smooth', got {phi!r}")
     pipe = pipeline or Pipeline()
@@ -636,65 +876,76 @@ def domain_view(
         values = sol.y.interpolate(
             sol.x.interpolate(sol.b[s.shown_stage], g.xs[ix], 0), g.ys[iy], 1
         )
-    if pick is not None:
-        if not isinstance(pick, (tuple, list)) or len(pick) != 2:
-            raise ValueError(f"pick must be a vertex (i, j), got {pick!r}")
-        pi, pj = (check_integer(v, "a picked vertex index") for v in pick)
-        if not (0 <= pi <= g.nx and 0 <= pj <= g.ny):
-            raise ValueError(f"vertex ({pi}, {pj}) is outside the net 0..{g.nx} x 0..{g.ny}")
+    cancel()
     xs, ys = g.xs[ix], g.ys[iy]
-    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    return DomainData(s, phi, xs, ys, values, zero_contours(np.sin(values), xs, ys))
+
+
+def draw_domain(
+    plotter: pv.Plotter,
+    data: DomainData,
+    *,
+    pick: tuple[int, int] | None = None,
+    caption: bool = True,
+    note: bool = False,
+    fit: bool = True,
+) -> ViewResult:
+    """The parameter plane (x, y) of the session's box, coloured by phi of the shown stage
+    (the net's or the smooth solution's), with the curves sin phi = 0 (black), the Goursat
+    axes y = 0 (red: a0) and x = 0 (blue: b0), the box's ticks and an optional picked
+    vertex (i, j) of the net. Parallel projection straight from above, laid out in pixels
+    for the renderer's size (always: ``fit`` is ignored); ``result.numbers`` has the pixel
+    scale and focal point (pixel = centre + (point - focal) * pixels_per_unit)."""
+    del fit
+    s = data.session
+    g = s.grid
+    pick = check_pick(s, pick)
+    X, Y = np.meshgrid(data.xs, data.ys, indexing="ij")
     plane = np.stack([X, Y, np.zeros_like(X)], axis=-1)
     result = ViewResult("domain", note=NOTES["domain"])
-    mesh = grid_mesh(plane, phi=np.arccos(np.cos(values)))
+    mesh = grid_mesh(plane, phi=np.arccos(np.cos(data.values)))
     plotter.add_mesh(
-        mesh,
-        scalars="phi",
-        cmap=CMAPS["phi"],
-        clim=(0, np.pi),
-        show_scalar_bar=False,
-        lighting=False,
-        reset_camera=False,
-    )
+        mesh, scalars="phi", cmap=CMAPS["phi"], clim=(0, np.pi), show_scalar_bar=False,
+        lighting=False, reset_camera=False, render=False,
+    )  # fmt: skip
     result.meshes["plane"] = mesh
     lw = _line_width(plotter)
     b = g.box
     ext = max(b.width, b.height)
     z = 1e-3 * ext  # lines over the plane (no parallax: the projection is parallel)
-    curves = zero_contours(np.sin(values), xs, ys)
+    curves = data.curves
     if curves:
         pts = np.concatenate([np.c_[c, np.full(len(c), 2 * z)] for c in curves])
-        cells, off = [], 0
-        for c in curves:
-            cells += [len(c), *range(off, off + len(c))]
-            off += len(c)
-        sing = pv.PolyData(pts, lines=np.array(cells))
+        lens = np.array([len(c) for c in curves])
+        first = np.concatenate([[0], np.cumsum(lens)[:-1]])
+        cells = np.concatenate([np.r_[m, np.arange(f, f + m)] for f, m in zip(first, lens)])
+        sing = pv.PolyData(pts, lines=cells)
         # black on a white halo: it reads on both saturated ends of the colour map
-        plotter.add_mesh(sing.copy(), color="white", line_width=7.0 * lw, reset_camera=False)
-        plotter.add_mesh(sing, color=_SINGULAR, line_width=3.5 * lw, reset_camera=False)
+        plotter.add_mesh(
+            sing.copy(), color="white", line_width=7.0 * lw, reset_camera=False, render=False
+        )
+        plotter.add_mesh(
+            sing, color=_SINGULAR, line_width=3.5 * lw, reset_camera=False, render=False
+        )
         result.meshes["singular"] = sing
     for name, a, c in (
         ("axis_y0", [[b.x0, 0, 3 * z], [b.x1, 0, 3 * z]], COLORS["x_lines"]),
         ("axis_x0", [[0, b.y0, 3 * z], [0, b.y1, 3 * z]], COLORS["y_lines"]),
     ):
         line = pv.Line(a[0], a[1])
-        plotter.add_mesh(line, color=c, line_width=6.0 * lw, reset_camera=False)
+        plotter.add_mesh(line, color=c, line_width=6.0 * lw, reset_camera=False, render=False)
         result.meshes[name] = line
-    outline = pv.PolyData(
-        np.array([[b.x0, b.y0, z], [b.x1, b.y0, z], [b.x1, b.y1, z], [b.x0, b.y1, z]]),
-        lines=[5, 0, 1, 2, 3, 0],
-    )
-    plotter.add_mesh(outline, color="#555555", line_width=lw, reset_camera=False)
     # the layout in pixels: legend at the bottom, caption at the top, tick labels left and below
     ren = plotter.renderer
     w, h = ren.GetSize()
     fs = _font(ren)
     legend = _phi_legend(ren)
+    result.legends.append(legend)
     title = ""
     if caption:
         stage = f", stage {s.shown_stage}" if s.chain else ""
         which = "the net's φ" if not _ascii() else "the net's phi"
-        if phi == "smooth":
+        if data.which == "smooth":
             which = which.replace("the net's", "the smooth")
         title = f"Parameter plane (x, y), coloured by {which}{stage}"
     top = _caption(ren, title, NOTES["domain"] if note else None)
@@ -708,6 +959,7 @@ def domain_view(
     top_px = top * h + 1.2 * fs
     left_px, right_px = 4.2 * fs, 8.5 * fs  # the line legend sits right of the plane
     scale = min((w - left_px - right_px) / b.width, (h - bottom_px - top_px) / b.height)
+    scale = max(scale, 1e-6 / ext)  # a tiny window: still a valid camera
     cx = left_px + (w - left_px - right_px) / 2  # the box's centre in pixels
     cy = bottom_px + (h - bottom_px - top_px) / 2
     fx = (b.x0 + b.x1) / 2 - (cx - w / 2) / scale
@@ -725,7 +977,7 @@ def domain_view(
         return w / 2 + (x - fx) * scale, h / 2 + (y - fy) * scale
 
     tick = 0.45 * fs / scale
-    marks = []
+    marks = [[b.x0, b.y0, z], [b.x1, b.y0, z], [b.x1, b.y1, z], [b.x0, b.y1, z]]  # outline
     for t in _nice_ticks(b.x0, b.x1):
         marks += [[t, b.y0, z], [t, b.y0 - tick, z]]
         x, y = px(t, b.y0 - tick)
@@ -734,37 +986,126 @@ def domain_view(
         marks += [[b.x0, t, z], [b.x0 - tick, t, z]]
         x, y = px(b.x0 - tick, t)
         _text(ren, _fmt_tick(t), x - 0.3 * fs, y, round(0.85 * fs), halign="right", valign="center")
-    m = len(marks) // 2
+    m = (len(marks) - 4) // 2
+    cells = np.r_[
+        5, 0, 1, 2, 3, 0, np.c_[np.full(m, 2), 4 + np.arange(2 * m).reshape(m, 2)].ravel()
+    ]
     plotter.add_mesh(
-        pv.PolyData(
-            np.array(marks, float),
-            lines=np.c_[np.full(m, 2), np.arange(2 * m).reshape(m, 2)].ravel(),
-        ),
+        pv.PolyData(np.array(marks, float), lines=cells),
         color="#555555",
         line_width=lw,
         reset_camera=False,
+        render=False,
     )
     x, y = px((b.x0 + b.x1) / 2, b.y0 - tick)
     _text(ren, "x", x, y - 1.5 * fs, fs, halign="center", valign="top", bold=True)
     x, y = px(b.x0 - tick, (b.y0 + b.y1) / 2)
     _text(ren, "y", x - 2.9 * fs, y, fs, halign="right", valign="center", bold=True)
-    if pick is not None:
-        P = np.array([[g.xs[pi], g.ys[pj], 4 * z]])
-        rad = 0.4 * fs / scale
-        ring = pv.Disc(center=P[0], inner=0.0, outer=rad, c_res=24)
-        plotter.add_mesh(ring, color=_PICK, lighting=False, reset_camera=False)
-        rim = pv.Circle(radius=rad, resolution=48).translate(P[0], inplace=False)
-        plotter.add_mesh(
-            rim.extract_feature_edges(), color=_SINGULAR, line_width=lw, reset_camera=False
-        )
-        result.meshes["pick"] = ring
-        x, y = px(*P[0, :2])
-        label = _text(ren, f"({pi}, {pj})", x + 0.7 * fs, y + 0.3 * fs, round(0.85 * fs), bold=True)
-        label.GetTextProperty().SetBackgroundColor(1.0, 1.0, 1.0)
-        label.GetTextProperty().SetBackgroundOpacity(0.8)
     result.caption = title
     result.numbers.update(pixels_per_unit=scale, focal_x=fx, focal_y=fy)
+    if pick is not None:
+        mark_pick(plotter, data, result, pick)
     return result
+
+
+def domain_vertex_at(renderer, data: DomainData, x: float, y: float) -> tuple[int, int] | None:
+    """The vertex (i, j) of the net (full resolution) nearest to the point of the
+    parameter plane under the display position (x, y) (VTK's: pixels, origin at the
+    bottom left) of the domain view drawn in ``renderer``; None outside the box (by more
+    than half a cell)."""
+    renderer.SetDisplayPoint(float(x), float(y), 0.0)
+    renderer.DisplayToWorld()
+    X, Y, _, W = renderer.GetWorldPoint()
+    if W == 0:
+        return None
+    X, Y = X / W, Y / W
+    g = data.session.grid
+    i = int(np.argmin(np.abs(g.xs - X)))
+    j = int(np.argmin(np.abs(g.ys - Y)))
+    if abs(g.xs[i] - X) > 0.5 * g.eps_x + 1e-12 or abs(g.ys[j] - Y) > 0.5 * g.eps_y + 1e-12:
+        return None
+    return i, j
+
+
+def domain_view(
+    plotter: pv.Plotter,
+    s: Session,
+    *,
+    pipeline: Pipeline | None = None,
+    phi: str = "net",
+    pick: tuple[int, int] | None = None,
+    caption: bool = True,
+    note: bool = False,
+) -> ViewResult:
+    """:func:`prepare_domain` and :func:`draw_domain` in one."""
+    check_pick(s, pick)
+    data = prepare_domain(s, pipeline=pipeline, phi=phi)
+    return draw_domain(plotter, data, pick=pick, caption=caption, note=note)
+
+
+# --- a picked vertex -------------------------------------------------------------------
+
+
+def mark_pick(plotter: pv.Plotter, data, result: ViewResult, pick) -> None:
+    """Mark the vertex ``pick`` (i, j) of the net (full-resolution indices; None: no
+    mark) in a drawn view, replacing its earlier mark: an orange disc with its (i, j) in
+    the parameter plane, an orange ball at the vertex's normal on the Gauss map (none
+    where the star spans no plane); other views have no mark. The mark's actors are
+    ``result.actors["pick"]``."""
+    for actor in result.actors.pop("pick", []):
+        plotter.renderer.RemoveActor(actor)
+    result.meshes.pop("pick", None)
+    result.numbers.pop("pick_i", None)
+    result.numbers.pop("pick_j", None)
+    if pick is None or data.view not in ("gauss", "domain"):
+        return
+    pi, pj = check_pick(data.session, pick)
+    ren = plotter.renderer
+    fs = _font(ren)
+    lw = _line_width(plotter)
+    actors = []
+    if data.view == "domain":
+        g = data.session.grid
+        scale = result.numbers["pixels_per_unit"]
+        z = 4e-3 * max(g.box.width, g.box.height)
+        P = np.array([g.xs[pi], g.ys[pj], z])
+        rad = 0.4 * fs / scale
+        disc = pv.Disc(center=P, inner=0.0, outer=rad, c_res=24)
+        actors.append(
+            plotter.add_mesh(disc, color=_PICK, lighting=False, reset_camera=False, render=False)
+        )
+        rim = pv.Circle(radius=rad, resolution=48).translate(P, inplace=False)
+        actors.append(
+            plotter.add_mesh(
+                rim.extract_feature_edges(),
+                color=_SINGULAR,
+                line_width=lw,
+                reset_camera=False,
+                render=False,
+            )
+        )
+        result.meshes["pick"] = disc
+        label = vtk.vtkBillboardTextActor3D()  # stays beside the mark, in pixels
+        label.SetInput(f"({pi}, {pj})")
+        label.SetPosition(*map(float, P))
+        label.SetDisplayOffset(int(0.7 * fs), int(0.3 * fs))
+        prop = label.GetTextProperty()
+        text_property(prop, round(0.85 * fs), _INK)
+        prop.SetBold(True)
+        prop.SetBackgroundColor(1.0, 1.0, 1.0)
+        prop.SetBackgroundOpacity(0.8)
+        ren.AddActor(label)
+        actors.append(label)
+    else:
+        N = data.normal_at(pi, pj)
+        if N is not None:
+            ball = pv.Sphere(radius=0.035, center=1.01 * N, theta_resolution=16, phi_resolution=12)
+            actors.append(
+                plotter.add_mesh(ball, color=_PICK, specular=0.3, reset_camera=False, render=False)
+            )
+            result.meshes["pick"] = ball
+    result.actors["pick"] = actors
+    result.numbers.update(pick_i=pi, pick_j=pj)
 
 
 # --- the Bianchi quadrilateral ---------------------------------------------------------
@@ -778,26 +1119,68 @@ def bianchi_steps(s: Session) -> tuple[tuple[float, float], tuple[float, float]]
     return DEFAULT_STEPS
 
 
-def bianchi_view(
-    plotter: pv.Plotter,
+@dataclass
+class BianchiData:
+    """F, F1, F2, F12 of the Bianchi quadrilateral at the shown vertices (each float
+    (mx, my, 3)), the two steps (alpha, theta0), the closing error max |F12 - F21| and the
+    origin's shown vertex."""
+
+    session: Session
+    surfaces: dict[str, np.ndarray]
+    steps: tuple[tuple[float, float], tuple[float, float]]
+    closing: float
+    origin: tuple[int, int]
+    direction: np.ndarray  # the camera's, for all four
+    up: np.ndarray
+    view: str = "bianchi"
+
+
+def prepare_bianchi(
     s: Session,
     *,
     pipeline: Pipeline | None = None,
     steps=None,
+    aspect: float = 4 / 3,
+    cancel: Callable[[], None] = _nothing,
+) -> BianchiData:
+    """The four surfaces of :func:`bianchi_quadrilateral` of the session's net (seed:
+    a0, b0) and two Baecklund steps (``steps``, default :func:`bianchi_steps`): numpy
+    only (the quadrilateral solves its own two nets, chains [1, 12] and [2, 21]). The
+    camera direction is chosen for a view (or each of the grid's panels) of ``aspect``
+    (width / height)."""
+    del pipeline
+    step1, step2 = bianchi_steps(s) if steps is None else steps
+    g = s.grid
+    ix, iy = display_indices(g.nx), display_indices(g.ny)
+    cancel()
+    q = bianchi_quadrilateral(s.a0, s.b0, s.r, s.n, step1, step2, lam=s.lam, sampling=s.sampling)
+    cancel()
+    sub = np.ix_(ix, iy)
+    surfaces = {"F": q.F[sub], "F1": q.F1[sub], "F2": q.F2[sub], "F12": q.F12[sub]}
+    for name, F in surfaces.items():
+        check_finite(F, f"the surface {name}")
+    pooled = np.concatenate([F.reshape(-1, 3) for F in surfaces.values()])
+    d, up = best_direction(pooled, float(aspect))
+    return BianchiData(s, surfaces, q.steps, float(q.closing), _origin(s, ix, iy), d, up)
+
+
+def draw_bianchi(
+    plotter: pv.Plotter,
+    data: BianchiData,
+    *,
     layout: str = "grid",
     join: int | None = None,
     caption: bool = True,
     note: bool = False,
+    fit: bool = True,
 ) -> ViewResult:
-    """F, F1, F2, F12 of the Bianchi quadrilateral of the session's net (seed: a0, b0)
-    and two Baecklund steps (``steps``, default :func:`bianchi_steps`).
+    """F, F1, F2, F12 of :func:`prepare_bianchi`.
 
     layout "grid": a ``Plotter(shape=(2, 2))`` (see :func:`make_plotter`), one surface
     a panel (F, F1 / F2, F12), all seen from one camera; "overlay": the four surfaces in
     one view, translucent, with the quadrilateral F -> F1 -> F12 -> F2 -> F joined at
-    every ``join``-th vertex (default 8 a side: more is a tangle). The closing error
-    max |F12 - F21| is in
-    the caption and in ``result.numbers["closing"]``.
+    every ``join``-th vertex (default 8 a side: more is a tangle; 0: not joined). The
+    closing error max |F12 - F21| is in the caption and in ``result.numbers["closing"]``.
     """
     if layout not in BIANCHI_LAYOUTS:
         raise ValueError(f"layout must be one of {BIANCHI_LAYOUTS}, got {layout!r}")
@@ -805,25 +1188,16 @@ def bianchi_view(
         raise ValueError("the grid layout needs a Plotter with shape=(2, 2) (make_plotter)")
     if join is not None:
         join = check_integer(join, "join")
-        if join < 1:
-            raise ValueError(f"join must be at least 1, got {join}")
-    pipe = pipeline or Pipeline()
-    step1, step2 = bianchi_steps(s) if steps is None else steps
-    g = s.grid
-    ix, iy = display_indices(g.nx), display_indices(g.ny)
-    q = bianchi_quadrilateral(s.a0, s.b0, s.r, s.n, step1, step2, lam=s.lam, sampling=s.sampling)
-    del pipe  # the quadrilateral solves its own two nets (chains [1, 12] and [2, 21])
-    sub = np.ix_(ix, iy)
-    surfaces = {"F": q.F[sub], "F1": q.F1[sub], "F2": q.F2[sub], "F12": q.F12[sub]}
-    for name, F in surfaces.items():
-        check_finite(F, f"the surface {name}")
-    (a1, t1), (a2, t2) = q.steps
+        if join < 0:
+            raise ValueError(f"join must be at least 0, got {join}")
+    surfaces = data.surfaces
+    (a1, t1), (a2, t2) = data.steps
     closing = (
-        f"max {_abs(_sub('F12') + ' − ' + _sub('F21'))} = {sci(q.closing)}"
+        f"max {_abs(_sub('F12') + ' − ' + _sub('F21'))} = {sci(data.closing)}"
         if not _ascii()
-        else f"max |F12 - F21| = {sci(q.closing)}"
+        else f"max |F12 - F21| = {sci(data.closing)}"
     )
-    result = ViewResult("bianchi", note=NOTES["bianchi"], numbers={"closing": q.closing})
+    result = ViewResult("bianchi", note=NOTES["bianchi"], numbers={"closing": data.closing})
     lw = _line_width(plotter)
     pooled = np.concatenate([F.reshape(-1, 3) for F in surfaces.values()])
     alpha = "α" if not _ascii() else "alpha"
@@ -840,19 +1214,14 @@ def bianchi_view(
     }
     title = "Bianchi quadrilateral" if caption else ""
     if layout == "grid":
-        d, up = best_direction(pooled, plotter.window_size[0] / plotter.window_size[1])
+        d, up = data.direction, data.up
         for k, name in enumerate(surfaces):
             plotter.subplot(k // 2, k % 2)
             ren = plotter.renderer
             _net_actors(
-                plotter,
-                name,
-                surfaces[name],
-                None,
-                result,
-                color=BIANCHI_COLORS[name],
-                origin=_origin(s, ix, iy),
-            )
+                plotter, name, surfaces[name], None, result, color=BIANCHI_COLORS[name],
+                origin=data.origin,
+            )  # fmt: skip
             fs = _font(ren, 1.6)
             w, h = ren.GetSize()
             y = h - 0.5 * fs
@@ -864,7 +1233,8 @@ def bianchi_view(
             if name == "F12":
                 _text(ren, closing, w / 2, 0.5 * fs, round(0.9 * fs), halign="center")
                 bottom = 1.6 * fs / h
-            _fit_3d(plotter, pooled, top=top + 1.8 * fs / h, bottom=bottom, direction=d, up=up)
+            if fit:
+                _fit_3d(plotter, pooled, top=top + 1.8 * fs / h, bottom=bottom, direction=d, up=up)
         plotter.subplot(0, 0)
         for ren in plotter.renderers:  # panel borders: a thin line between the four
             ren.SetBackground(*pv.Color(COLORS["background"]).float_rgb)
@@ -872,31 +1242,133 @@ def bianchi_view(
         ren = plotter.renderer
         for name, F in surfaces.items():
             _net_actors(
-                plotter,
-                name,
-                F,
-                None,
-                result,
-                color=BIANCHI_COLORS[name],
-                lines=False,
+                plotter, name, F, None, result, color=BIANCHI_COLORS[name], lines=False,
                 opacity=0.55,
+            )  # fmt: skip
+        F = surfaces["F"]
+        k = max(1, -(-(max(F.shape[:2]) - 1) // 8)) if join is None else join
+        if k:
+            sel = (slice(None, None, k), slice(None, None, k))
+            quad = np.stack([surfaces[n][sel].reshape(-1, 3) for n in ("F", "F1", "F12", "F2")], 1)
+            m = len(quad)
+            pts = quad.reshape(-1, 3)
+            cells = np.c_[np.full(m, 5), np.arange(4 * m).reshape(m, 4), 4 * np.arange(m)].ravel()
+            quads = pv.PolyData(pts, lines=cells)
+            plotter.add_mesh(
+                quads, color=COLORS["segments"], line_width=lw, reset_camera=False, render=False
             )
-        k = join or max(1, -(-(max(F.shape[:2]) - 1) // 8))
-        sel = (slice(None, None, k), slice(None, None, k))
-        quad = np.stack([surfaces[n][sel].reshape(-1, 3) for n in ("F", "F1", "F12", "F2")], 1)
-        m = len(quad)
-        pts = quad.reshape(-1, 3)
-        cells = np.c_[np.full(m, 5), np.arange(4 * m).reshape(m, 4), 4 * np.arange(m)].ravel()
-        quads = pv.PolyData(pts, lines=cells)
-        plotter.add_mesh(quads, color=COLORS["segments"], line_width=lw, reset_camera=False)
-        result.meshes["quadrilaterals"] = quads
+            result.meshes["quadrilaterals"] = quads
         top = _caption(
             ren, title + (f"   {closing}" if title else ""), NOTES["bianchi"] if note else None
         )
         _line_legend(ren, [(labels[n], _label_rgb(n)) for n in surfaces], top)
-        _fit_3d(plotter, pooled, top=top + 0.05)
+        if fit:
+            _fit_3d(plotter, pooled, top=top + 0.05, direction=data.direction, up=data.up)
     result.caption = f"{title}  {closing}".strip()
     return result
+
+
+def bianchi_view(
+    plotter: pv.Plotter,
+    s: Session,
+    *,
+    pipeline: Pipeline | None = None,
+    steps=None,
+    layout: str = "grid",
+    join: int | None = None,
+    caption: bool = True,
+    note: bool = False,
+) -> ViewResult:
+    """:func:`prepare_bianchi` and :func:`draw_bianchi` in one."""
+    if layout not in BIANCHI_LAYOUTS:
+        raise ValueError(f"layout must be one of {BIANCHI_LAYOUTS}, got {layout!r}")
+    if layout == "grid" and tuple(plotter.shape) != (2, 2):
+        raise ValueError("the grid layout needs a Plotter with shape=(2, 2) (make_plotter)")
+    w, h = plotter.window_size
+    data = prepare_bianchi(s, pipeline=pipeline, steps=steps, aspect=w / h if w and h else 4 / 3)
+    return draw_bianchi(plotter, data, layout=layout, join=join, caption=caption, note=note)
+
+
+# --- any view --------------------------------------------------------------------------
+
+PREPARE_OPTIONS = {
+    "surface": set(),
+    "gauss": {"smooth"},
+    "domain": {"phi"},
+    "bianchi": {"steps", "aspect"},
+}
+DRAW_OPTIONS = {
+    "surface": set(),
+    "gauss": {"pick"},
+    "domain": {"pick"},
+    "bianchi": {"layout", "join"},
+}
+
+
+def _check_view(view: str) -> None:
+    if view not in VIEWS:
+        raise ValueError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
+
+
+def prepare_view(
+    view: str,
+    s: Session,
+    *,
+    pipeline: Pipeline | None = None,
+    cancel: Callable[[], None] = _nothing,
+    **options,
+):
+    """The slow half of ``view`` (:data:`VIEWS`): solves, normals, contours, surfaces;
+    numpy only, so a worker thread may run it (``pipeline`` used by that thread only;
+    ``cancel`` is called between phases and may raise to stop). ``options`` are
+    :data:`PREPARE_OPTIONS`. Returns the view's data for :func:`draw_view`."""
+    _check_view(view)
+    extra = set(options) - PREPARE_OPTIONS[view]
+    if extra:
+        raise ValueError(f"the {view} view has no option {', '.join(sorted(extra))}")
+    fn = {
+        "surface": prepare_surface,
+        "gauss": prepare_gauss,
+        "domain": prepare_domain,
+        "bianchi": prepare_bianchi,
+    }[view]
+    return fn(s, pipeline=pipeline, cancel=cancel, **options)
+
+
+def draw_view(plotter: pv.Plotter, data, **options) -> ViewResult:
+    """The fast half: draw prepared ``data`` into ``plotter`` (VTK only, the thread that
+    owns the plotter). ``options``: caption, note, fit (frame the camera; False keeps
+    the user's), and :data:`DRAW_OPTIONS` of the view."""
+    extra = set(options) - DRAW_OPTIONS[data.view] - {"caption", "note", "fit"}
+    if extra:
+        raise ValueError(f"the {data.view} view has no option {', '.join(sorted(extra))}")
+    fn = {
+        "surface": draw_surface,
+        "gauss": draw_gauss,
+        "domain": draw_domain,
+        "bianchi": draw_bianchi,
+    }[data.view]
+    # pyvista renders the window after every add_mesh once it is shown (50-150 ms each in
+    # software GL): not while a view is built; the caller renders once
+    was = plotter.suppress_rendering
+    plotter.suppress_rendering = True
+    try:
+        return fn(plotter, data, **options)
+    finally:
+        plotter.suppress_rendering = was
+
+
+def clear_view(plotter: pv.Plotter, result: ViewResult | None) -> None:
+    """Remove everything a view drew (its legends' layout observers too), for the next
+    one; the camera is kept."""
+    if result is not None:
+        for legend in result.legends:
+            legend.renderer.RemoveObserver(legend._observer)
+        result.legends.clear()
+        result.actors.clear()
+    for ren in plotter.renderers:
+        ren.clear_actors()  # pyvista's bookkeeping of what add_mesh added
+        ren.RemoveAllViewProps()  # and the text actors added to VTK directly
 
 
 # --- the build animation ---------------------------------------------------------------
@@ -1041,6 +1513,7 @@ class BuildAnimation:
             ambient=0.25,
             diffuse=0.75,
             reset_camera=False,
+            render=False,
         )
         _push_back(act.mapper, 1.0)
         a["lines_actor"] = plotter.add_mesh(
@@ -1052,6 +1525,7 @@ class BuildAnimation:
             show_scalar_bar=False,
             line_width=1.3 * lw,
             reset_camera=False,
+            render=False,
         )
         # the whole of each surface, very faint, to be filled; earlier stages as ghosts
         a["ghosts"], a["done"] = [], []
@@ -1062,6 +1536,7 @@ class BuildAnimation:
                 color=COLORS["ghost"],
                 opacity=0.08,
                 reset_camera=False,
+                render=False,
                 smooth_shading=True,
                 specular=0.0,
             )
@@ -1072,6 +1547,7 @@ class BuildAnimation:
                 color=COLORS["ghost"],
                 opacity=0.25,
                 reset_camera=False,
+                render=False,
                 smooth_shading=True,
                 specular=0.0,
             )
@@ -1098,6 +1574,7 @@ class BuildAnimation:
                         color=color,
                         line_width=3.0 * lw,
                         reset_camera=False,
+                        render=False,
                     )
                 )
             a["axes"].append(pair)
@@ -1186,39 +1663,34 @@ def render_view(
     """Render one view of the session off-screen and write it to the PNG ``path`` (written
     atomically, carrying the session); None writes nothing. Returns the image (h, w, 3).
 
-    ``options`` go to the view: gauss ``smooth``; domain ``phi``, ``pick``; bianchi
-    ``steps``, ``layout``, ``join``. ValueError for an unknown view, a bad option or size.
+    ``options`` go to the view: gauss ``smooth``, ``pick``; domain ``phi``, ``pick``;
+    bianchi ``steps``, ``layout``, ``join``. ValueError for an unknown view, a bad option
+    or size, before any work.
     """
-    if view not in VIEWS:
-        raise ValueError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
-    allowed = {
-        "surface": set(),
-        "gauss": {"smooth"},
-        "domain": {"phi", "pick"},
-        "bianchi": {"steps", "layout", "join"},
-    }[view]
-    extra = set(options) - allowed
+    _check_view(view)
+    extra = set(options) - PREPARE_OPTIONS[view] - DRAW_OPTIONS[view]
     if extra:
         raise ValueError(f"the {view} view has no option {', '.join(sorted(extra))}")
     if view == "bianchi" and options.get("layout", "grid") not in BIANCHI_LAYOUTS:
         raise ValueError(f"layout must be one of {BIANCHI_LAYOUTS}, got {options['layout']!r}")
+    check_pick(s, options.get("pick"))
     picture_estimate(size, 1).check(True)
     check_background(background)
     if path is not None:
         if not str(path).lower().endswith(".png"):
             raise ValueError("a view is written as a .png file")
         check_output(path)
+    prep = {k: v for k, v in options.items() if k in PREPARE_OPTIONS[view]}
+    if view == "bianchi":
+        prep.setdefault("aspect", size[0] / size[1])
+    draw = {k: v for k, v in options.items() if k in DRAW_OPTIONS[view]}
+    data = prepare_view(view, s, pipeline=pipeline, **prep)
     plotter = make_plotter(view, size, layout=options.get("layout", "grid"))
     try:
         if view != "surface":
+            # the Gauss map needs no depth peeling (see draw_gauss)
             _quality(plotter, 0 if view == "gauss" else 6)
-        fn = {
-            "surface": surface_view,
-            "gauss": gauss_view,
-            "domain": domain_view,
-            "bianchi": bianchi_view,
-        }[view]
-        fn(plotter, s, pipeline=pipeline, caption=caption, note=note, **options)
+        draw_view(plotter, data, caption=caption, note=note, **draw)
         if background is not None:
             for r in plotter.renderers:
                 r.set_background(background)

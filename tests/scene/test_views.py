@@ -110,8 +110,10 @@ def test_each_view_renders_a_picture_with_its_colours(tmp_path, generic, view):
 def test_render_view_refuses_bad_requests_before_any_work(tmp_path, generic):
     with pytest.raises(ValueError, match="view must be one of"):
         render_view(generic, "sphere", str(tmp_path / "a.png"))
+    with pytest.raises(ValueError, match="has no option phi"):
+        render_view(generic, "gauss", str(tmp_path / "a.png"), phi="net")
     with pytest.raises(ValueError, match="has no option pick"):
-        render_view(generic, "gauss", str(tmp_path / "a.png"), pick=(1, 2))
+        render_view(generic, "bianchi", str(tmp_path / "a.png"), pick=(1, 2))
     with pytest.raises(ValueError, match=r"\.png"):
         render_view(generic, "domain", str(tmp_path / "a.jpg"))
     with pytest.raises(ValueError, match="layout"):
