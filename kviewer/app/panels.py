@@ -449,12 +449,14 @@ class ControlsPanel(QWidget):
         if s is None:
             return
         b = s.box
+        ends = {"x0": b.x0, "x1": b.x1, "y0": b.y0, "y1": b.y1, "r": b.x1}
+        name = next(k for k in ends if getattr(self, k) is target)
+        if target.value() == round(ends[name], target.decimals()):
+            return  # the value shown (a domain from a file may have more decimals)
         if target is self.r:
             kind = self.domain.currentText()
             self._edit_domain(target, "Domain r", square(kind, target.value()))
             return
-        ends = {"x0": b.x0, "x1": b.x1, "y0": b.y0, "y1": b.y1}
-        name = next(k for k in ends if getattr(self, k) is target)
         ends[name] = target.value()
         axis = name[0]
         self._edit_domain(

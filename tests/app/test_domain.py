@@ -369,3 +369,15 @@ def test_the_k_box_on_a_box_sets_eps_along_both_axes(make_window, qtbot):
     assert c.eps.text() == "eps_x = 0.03125, eps_y = 0.04167"
     wait_current(qtbot, w)
     assert w.net_frame.F.shape == (129, 49, 3)
+
+
+def test_enter_on_a_range_shown_rounded_changes_nothing(make_window, qtbot):
+    w = make_window(Session.from_preset("amsler").replace(r=((-3.14159, 3.14159),) * 2, n=128))
+    c = w.controls
+    assert c.domain.currentText() == "[-r, r]^2" and c.r.value() == 3.142
+    c.r.setFocus()
+    qtbot.keyClick(c.r, Qt.Key_Return)  # Enter on the value shown
+    choose(qtbot, c.domain, "box")
+    c.x1.setFocus()
+    qtbot.keyClick(c.x1, Qt.Key_Tab)  # leaving the field
+    assert w.model.session.box.x1 == 3.14159 and w.model.undo_stack.count() == 0
