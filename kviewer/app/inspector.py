@@ -157,17 +157,19 @@ class VertexPicker(QObject):
         self._press: tuple[int, int] | None = None
         self._picker = vtk.vtkCellPicker()
         self._picker.SetTolerance(0.0005)
-        iren = plotter.iren.interactor
-        iren.AddObserver("LeftButtonPressEvent", self._on_press, 1.0)
-        iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 1.0)
+        self._iren = plotter.iren.interactor
+        # pyvista's add_observer: its interactor style swallows release events, so the
+        # release is observed on the style (pyvista issue 4976)
+        plotter.iren.add_observer("LeftButtonPressEvent", self._on_press)
+        plotter.iren.add_observer("LeftButtonReleaseEvent", self._on_release)
 
-    def _on_press(self, iren, _event) -> None:
-        self._press = iren.GetEventPosition()
+    def _on_press(self, _obj, _event) -> None:
+        self._press = self._iren.GetEventPosition()
 
-    def _on_release(self, iren, _event) -> None:
+    def _on_release(self, _obj, _event) -> None:
         if self._press is None:
             return
-        x, y = iren.GetEventPosition()
+        x, y = self._iren.GetEventPosition()
         x0, y0 = self._press
         self._press = None
         if abs(x - x0) > self.SLOP or abs(y - y0) > self.SLOP:

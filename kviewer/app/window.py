@@ -13,9 +13,11 @@ import shutil
 import tempfile
 import time
 
+import numpy as np
 from PySide6.QtCore import QSettings, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
+    QDockWidget,
     QFileDialog,
     QLabel,
     QMainWindow,
@@ -51,6 +53,7 @@ from .curve_editor import CurveEditor
 from .document import Document, ask
 from .export_dialogs import MovieDialog, PictureDialog
 from .feedback import refused
+from .inspector import HINT, InspectorPanel, VertexPicker, nearest_vertex
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
 
@@ -91,6 +94,10 @@ class MainWindow(QMainWindow):
         # the cost of a frame; we render when something changed
         self.plotter = QtInteractor(self, multi_samples=0, auto_update=False)
         self.scene = KScene(self.plotter)
+        self.inspector = InspectorPanel()
+        self._inspected: tuple[int, int] | None = None
+        self.picker = VertexPicker(self.plotter, lambda: self.scene.actors.get("net"))
+        self.picker.picked.connect(self._picked_point)
         self._build_layout()
         self._build_menus()
         self._build_status()
@@ -189,6 +196,16 @@ class MainWindow(QMainWindow):
             self._action(p, preset.title, lambda _=False, k=name: self.load_preset(k))
         v = bar.addMenu("&View")
         self._action(v, "Reset &Camera", self._reset_camera, "R")
+        self.inspector_dock = QDockWidget("Vertex inspector", self)
+        self.inspector_dock.setObjectName("inspector")
+        self.inspector_dock.setWidget(self.inspector)
+        self.inspector_dock.setToolTip(HINT)
+        self.addDockWidget(Qt.RightDockWidgetArea, self.inspector_dock)
+        self.inspector_dock.hide()
+        inspect_action = self.inspector_dock.toggleViewAction()
+        inspect_action.setText("Vertex &inspector")
+        inspect_action.setShortcut("Ctrl+I")
+        v.addAction(inspect_action)
         self.presentation_action = self._action(
             v, "&Presentation mode", self.toggle_presentation, Qt.Key_F11
         )
@@ -375,10 +392,42 @@ class MainWindow(QMainWindow):
             self._fit_key = net.key
         if self.model.dragging:
             self._drag_frames.append(time.perf_counter())
+        self._refresh_inspector()
         self.plotter.render()
         self._update_status()
         if self.is_current():
             self.surfaceShown.emit()
+
+    # --- the vertex inspector ---------------------------------------------------------
+    def _picked_point(self, point) -> None:
+        """A click on the net: inspect the vertex nearest to the point hit."""
+        frame = self.net_frame
+        if frame is not None:
+            self.inspect_vertex(*nearest_vertex(frame, point))
+
+    def inspect_vertex(self, i: int, j: int) -> None:
+        """Show vertex (i, j) (full-resolution indices) in the inspector and its star in
+        the 3D view; opens the inspector."""
+        self.inspector_dock.show()
+        self._inspected = (i, j)
+        self._refresh_inspector()
+        self.plotter.render()
+
+    def _refresh_inspector(self) -> None:
+        """The inspected vertex of the frame now shown (its numbers follow the edits)."""
+        frame, at = self.net_frame, self._inspected
+        star = None
+        if frame is not None and at is not None:
+            g = frame.grid
+            if at[0] <= g.nx and at[1] <= g.ny:
+                star = self.inspector.show_vertex(frame, *at)
+            else:
+                self.inspector.clear()
+        if star is None:
+            self.scene.update_star(None)
+            return
+        pts = [star.point] + [star.point + e for e in star.edges if e is not None]
+        self.scene.update_star(np.array(pts))
 
     def keep_animation_frame(self) -> None:
         """Write the paused animation frame (lambda, n or stage) into the session."""

@@ -34,6 +34,7 @@ COLORS = {
     "segments": "#222222",
     "highlight": "#00a86b",  # the curves x = 0, y = 0: a green no colour map here uses
     "ghost": "#8d99a6",  # earlier stages of a Baecklund chain, desaturated
+    "star": "#d6007e",  # the inspector's picked vertex star: magenta, in no map or line
 }
 CMAPS = {"phi": "PuOr", "distance": "viridis"}
 
@@ -268,6 +269,29 @@ class KScene:
         self.actors["highlight"].prop.line_width = self.highlight_width
         self.actors["highlight"].prop.render_lines_as_tubes = self._tubes
         self.set_visible("highlight", True)
+
+    def update_star(self, points: np.ndarray | None) -> None:
+        """The picked vertex star of the inspector: ``points`` float (k, 3), the vertex
+        first and then its neighbours (2 to 4 of them); the edges drawn thick from the
+        vertex, the five points as dots. None hides it."""
+        if points is None:
+            self.set_visible("star", False)
+            return
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        k = len(pts)
+
+        def make():
+            cells = np.concatenate([[2, 0, m] for m in range(1, k)]) if k > 1 else None
+            mesh = pv.PolyData(pts, lines=cells) if cells is not None else pv.PolyData(pts)
+            mesh.verts = np.concatenate([[1, m] for m in range(k)])
+            return mesh
+
+        self._put("star", make, pts, k, color=COLORS["star"], point_size=10.0)
+        prop = self.actors["star"].prop
+        prop.line_width = 4 * max(self.line_width, 1.0)
+        prop.render_points_as_spheres = True
+        self.actors["star"].mapper.SetResolveCoincidentTopologyToPolygonOffset()
+        self.set_visible("star", True)
 
     @property
     def highlight_width(self) -> float:

@@ -1,0 +1,111 @@
+"""The vertex inspector, used as a person would: click a vertex of the net in the 3D view,
+read its numbers, compare them with the core."""
+
+import numpy as np
+import pytest
+import vtk
+from PySide6.QtCore import QPoint, Qt
+
+from kviewer.core.instruments import vertex_star
+from kviewer.core.text import format_number
+
+
+def wait_current(qtbot, w):
+    qtbot.waitUntil(w.is_current, timeout=60000)
+
+
+def widget_pixel(w, point) -> QPoint:
+    """Where a 3D point is drawn, in the Qt coordinates of the 3D view."""
+    c = vtk.vtkCoordinate()
+    c.SetCoordinateSystemToWorld()
+    c.SetValue(*map(float, point))
+    x, y = c.GetComputedDoubleDisplayValue(w.plotter.renderer)
+    view = w.plotter.interactor  # the widget in the window
+    ratio = view.devicePixelRatioF()
+    return QPoint(round(x / ratio), round(view.height() - y / ratio))
+
+
+def visible_vertex(w):
+    """A vertex of the net that the camera sees unoccluded (its pick lands on itself)."""
+    F = w.net_frame.F_full
+    for i, j in [(64, 64), (40, 80), (90, 30), (20, 20), (100, 100)]:
+        p = widget_pixel(w, F[i, j])
+        view = w.plotter.interactor
+        if 0 < p.x() < view.width() and 0 < p.y() < view.height():
+            ratio = view.devicePixelRatioF()
+            w.picker.blockSignals(True)  # a probe: opening the inspector would move the view
+            try:
+                hit = w.picker.pick(round(p.x() * ratio), round((view.height() - p.y()) * ratio))
+            finally:
+                w.picker.blockSignals(False)
+            if hit is not None and np.linalg.norm(hit - F[i, j]) < 0.5 * w.net_frame.grid.eps_x:
+                return i, j, p
+    pytest.skip("no test vertex is visible from this camera")
+
+
+def click(qtbot, w, p: QPoint):
+    qtbot.mousePress(w.plotter.interactor, Qt.LeftButton, pos=p)
+    qtbot.mouseRelease(w.plotter.interactor, Qt.LeftButton, pos=p)
+
+
+def test_clicking_a_vertex_shows_its_star_with_the_cores_numbers(window, qtbot):
+    wait_current(qtbot, window)
+    assert not window.inspector_dock.isVisible()
+    i, j, p = visible_vertex(window)
+    window.inspector.clear()
+    click(qtbot, window, p)
+    qtbot.waitUntil(lambda: window.inspector.vertex is not None, timeout=5000)
+    assert window.inspector.vertex == (i, j) and window.inspector_dock.isVisible()
+    frame = window.net_frame
+    star = vertex_star(frame.F_full, frame.phi_full, i, j, net=frame.net)
+    shown = window.inspector.star
+    assert shown.phi == star.phi and shown.lengths == star.lengths
+    assert shown.planarity < 1e-10  # the five points of a K-net's star lie in one plane
+    text = window.inspector.label.text()
+    assert f"vertex ({i}, {j})" in text and format_number(star.phi) in text
+    assert len(star.squares) == 4 and all(sq.hirota < 1e-13 for sq in star.squares)
+    # every x-edge has the theory's length eps l
+    e = frame.grid.eps_x
+    assert star.lengths[0] == pytest.approx(e / (1 + e**2 / 4), rel=1e-12)
+    # the star is drawn in the 3D view: the vertex and its four neighbours
+    pts = np.array(window.scene.meshes["star"].points)
+    F = frame.F_full
+    expected = [F[i, j], F[i + 1, j], F[i, j + 1], F[i - 1, j], F[i, j - 1]]
+    np.testing.assert_allclose(pts, expected, atol=1e-12)
+    assert window.scene.is_visible("star")
+
+
+def test_a_drag_rotates_and_picks_nothing(window, qtbot):
+    wait_current(qtbot, window)
+    _, _, p = visible_vertex(window)
+    window.inspector.clear()
+    camera = window.plotter.camera.position
+    view = window.plotter.interactor
+    qtbot.mousePress(view, Qt.LeftButton, pos=p)
+    for dx in range(0, 60, 6):
+        qtbot.mouseMove(view, QPoint(p.x() + dx, p.y()))
+        qtbot.wait(5)
+    qtbot.mouseRelease(view, Qt.LeftButton, pos=QPoint(p.x() + 60, p.y()))
+    qtbot.wait(50)
+    assert window.inspector.vertex is None
+    assert window.plotter.camera.position != camera
+
+
+def test_the_inspected_vertex_follows_the_edits(window, qtbot):
+    """After an edit the inspector shows the same vertex of the new net; Ctrl+I hides it."""
+    wait_current(qtbot, window)
+    window.inspect_vertex(30, 50)
+    before = window.inspector.star
+    window.model.apply("lambda", lam=1.7)
+    wait_current(qtbot, window)
+    after = window.inspector.star
+    assert window.inspector.vertex == (30, 50) and after.phi == before.phi  # phi: no lambda
+    e = window.net_frame.grid.eps_x
+    assert after.lengths[0] == pytest.approx(e * 1.7 / (1 + e**2 * 1.7**2 / 4), rel=1e-12)
+    window.model.apply("n", n=16)  # the vertex is no longer in the net
+    wait_current(qtbot, window)
+    assert window.inspector.star is None and not window.scene.is_visible("star")
+    window.activateWindow()
+    qtbot.waitUntil(window.isActiveWindow, timeout=5000)
+    qtbot.keyClick(window, Qt.Key_I, Qt.ControlModifier)
+    assert not window.inspector_dock.isVisible()
