@@ -268,6 +268,7 @@ def _caption(renderer, title: str, note: str | None, scale: float = 1.0) -> floa
     """The title at the top left (and the note wrapped under it); returns the fraction of
     the viewport's height it takes."""
     w, h = renderer.GetSize()
+    w, h = max(w, 1), max(h, 1)  # a window not laid out yet
     fs = _font(renderer, scale)
     lines = [title] if title else []
     if note:
@@ -644,7 +645,7 @@ def prepare_gauss(
     k = stride_for(max(Ns.shape[:2]) - 1, 12)  # fewer lines than on the surface: it is small
     origin = _origin(s, ix, iy)
     lines = {
-        family: _line_runs(1.003 * Nclean, axis, k, origin[1 - axis] % k, finite)
+        family: _line_runs(1.0015 * Nclean, axis, k, origin[1 - axis] % k, finite)
         for axis, family in ((0, "x_lines"), (1, "y_lines"))
     }
     cancel()
@@ -652,7 +653,8 @@ def prepare_gauss(
     if smooth:
         Nsm = _smooth_normals(s, pipe, ix, iy)
         smooth_lines = {
-            family: _line_runs(1.0015 * Nsm, axis, k, origin[1 - axis] % k)
+            # over the discrete lines, thinner: a dark core where the two agree
+            family: _line_runs(1.003 * Nsm, axis, k, origin[1 - axis] % k)
             for axis, family in ((0, "smooth_x"), (1, "smooth_y"))
         }
         err = float(np.nanmax(np.linalg.norm(Nsm - Ns, axis=-1)))
@@ -1404,6 +1406,7 @@ class BuildAnimation:
         most: int = 64,
         ghost: bool = True,
         caption: bool = True,
+        quality: bool = True,
     ) -> None:
         most = check_integer(most, "most")
         if most < 1:
@@ -1429,7 +1432,7 @@ class BuildAnimation:
         mx, my = len(ix), len(iy)
         I, J = np.meshgrid(np.arange(mx), np.arange(my), indexing="ij")
         self._di, self._dj = np.abs(I - self.i0), np.abs(J - self.j0)
-        self.ghost, self.caption = ghost, caption
+        self.ghost, self.caption, self.quality = ghost, caption, quality
         frames = [BuildFrame(0, "hirota", t) for t in range(int((self._di + self._dj).max()) + 1)]
         for k in range(1, self.stages + 1):
             frames += [BuildFrame(k, "x", t) for t in range(int(self._di.max()) + 1)]
@@ -1494,11 +1497,15 @@ class BuildAnimation:
             {"net": a["net_mesh"], "lines": a["lines_mesh"]},
             self.caption_of(t),
             NOTES["build"],
+            legends=[a["legend"]],
         )
 
     def _setup(self, plotter: pv.Plotter) -> None:
         self._plotter = plotter
-        _quality(plotter)
+        if self.quality:  # pictures and movies; a window keeps its cheap defaults
+            _quality(plotter)
+        else:
+            plotter.renderer.set_background(COLORS["background"])
         lw = _line_width(plotter)
         a = self._actors = {}
         # made from the whole seed, so that the arrays the mappers colour by exist

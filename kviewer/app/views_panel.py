@@ -1,0 +1,599 @@
+"""The teaching views in the window: the Gauss map, the parameter plane and the Bianchi
+quadrilateral beside the 3D surface, and the build animation, without ever freezing it.
+
+:class:`ViewsPanel` has its own pyvistaqt view, a box to choose the view and the view's
+note for a student under the picture. It follows the :class:`SessionModel`: when the
+session changes and the panel is visible, the slow half of the view
+(:func:`kviewer.scene.views.prepare_view`: solves, normals, contours) runs as a background
+job (:func:`kviewer.app.jobs.start`) and the fast half (:func:`~kviewer.scene.views.draw_view`,
+VTK only) on the GUI thread when it is done. Latest wins: a newer session cancels the job
+in flight, whose result is then dropped, and the latest one is prepared when it ends (one
+job at a time: the panel's Pipeline belongs to one thread at a time). While a knot is
+dragged nothing is prepared; the view follows when the drag ends. A failure says why
+under the picture and keeps the last picture. A hidden panel does no work.
+
+Linked picking: :meth:`ViewsPanel.set_pick` marks a vertex (i, j) of the net in the
+parameter plane and its normal on the Gauss map; a click in the parameter plane marks the
+vertex nearest to it and emits ``picked(i, j)``.
+
+:class:`BuildPlayer` plays :func:`~kviewer.scene.views.build_frames` in the panel's view
+(about five seconds, frames skipped as the renderer needs). :func:`install` puts the panel
+into a :class:`~kviewer.app.window.MainWindow` as a dock, with its menu entries.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import vtk
+from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
+from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QComboBox,
+    QDockWidget,
+    QHBoxLayout,
+    QLabel,
+    QStackedWidget,
+    QVBoxLayout,
+    QWidget,
+)
+from pyvistaqt import QtInteractor
+
+from ..core.pipeline import Pipeline
+from ..core.session import Display, Session
+from ..scene import views
+from ..scene.scene import COLORS
+from . import jobs
+from .model import SessionModel
+
+__all__ = ["PANEL_VIEWS", "BuildPlayer", "ViewsPanel", "install"]
+
+PANEL_VIEWS = {
+    "gauss": "Gauss map",
+    "domain": "Parameter plane",
+    "bianchi": "Bianchi quadrilateral",
+}
+"""The views the panel offers (the 3D surface stays in the main view), by name."""
+
+_BUSY = {
+    "gauss": "Computing the Gauss map (star normals and the smooth normals) …",
+    "domain": "Computing phi on the parameter plane and its curves sin phi = 0 …",
+    "bianchi": "Solving the two Baecklund transforms and the fourth surface …",
+}
+_REDRAW_MS = 150  # after a resize: the views are laid out in pixels
+_SLOP = 4  # pixels a click may move
+
+
+def _prepare(ctx, view: str, s: Session, pipe: Pipeline, aspect: float):
+    options = {"aspect": aspect} if view == "bianchi" else {}
+    return views.prepare_view(view, s, pipeline=pipe, cancel=ctx.check, **options)
+
+
+def _relevant(s: Session) -> Session:
+    """What a teaching view depends on: the session without its display options."""
+    return replace(s, display=Display())
+
+
+class ViewsPanel(QWidget):
+    """See the module docstring. ``drawn(view)`` after a view's picture is on screen,
+    ``busyChanged(text)`` ("" when idle), ``picked(i, j)`` after a click in the plane."""
+
+    picked = Signal(int, int)
+    drawn = Signal(str)
+    busyChanged = Signal(str)
+
+    def __init__(self, model: SessionModel, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.model = model
+        self.combo = QComboBox()
+        for name, text in PANEL_VIEWS.items():
+            self.combo.addItem(text, name)
+            self.combo.setItemData(self.combo.count() - 1, views.NOTES[name], Qt.ToolTipRole)
+        self.overlay = QCheckBox("One view, corresponding vertices joined")
+        self.overlay.setToolTip(
+            "Draw F, F1, F2, F12 over each other and join each vertex to its three "
+            "partners (the quadrilateral F -> F1 -> F12 -> F2), instead of four panels"
+        )
+        self.status = QLabel()
+        self.status.setWordWrap(True)
+        self.note = QLabel()
+        self.note.setWordWrap(True)
+        self.note.setTextInteractionFlags(Qt.TextSelectableByMouse)
+        self.stack = QStackedWidget()
+        # like the main view: no MSAA (software GL), we render when something changed
+        self.plotter = QtInteractor(self.stack, multi_samples=0, auto_update=False)
+        self.stack.addWidget(self.plotter.interactor)
+        self._grid: QtInteractor | None = None  # the Bianchi grid's 2 x 2, made when needed
+        top = QHBoxLayout()
+        top.addWidget(self.combo, 1)
+        top.addWidget(self.overlay)
+        lay = QVBoxLayout(self)
+        lay.setContentsMargins(4, 4, 4, 4)
+        lay.addLayout(top)
+        lay.addWidget(self.stack, 1)
+        lay.addWidget(self.status)
+        lay.addWidget(self.note)
+
+        self._pipe = Pipeline()
+        self._job: jobs.Job | None = None
+        self._data: dict[str, tuple[Session, object]] = {}  # view -> (key session, data)
+        self._failed: dict[tuple, str] = {}
+        self.result: views.ViewResult | None = None  # what is drawn
+        self._drawn: tuple | None = None  # (view, layout, key session, size)
+        self._fit_key: tuple | None = None
+        self._pick: tuple[int, int] | None = None
+        self._busy = ""
+        self._closed = False
+        self.building = False  # the build animation owns the view
+        self.jobs_started = 0
+        self._resize = QTimer(self, singleShot=True, interval=_REDRAW_MS)
+        self._resize.timeout.connect(self._redraw)
+        self._press: tuple[int, int] | None = None
+        iren = self.plotter.iren.interactor
+        iren.AddObserver("LeftButtonPressEvent", self._on_press, 1.0)
+        iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 1.0)
+        self.plotter.iren.clear_key_event_callbacks()  # no "r"/"v"/"q": the layout is ours
+        self.combo.currentIndexChanged.connect(self._on_view_change)
+        self.overlay.toggled.connect(lambda _on: self.refresh())
+        model.changed.connect(self._on_session_change)
+        self.player = BuildPlayer(self)
+        self._show_note()
+
+    # --- what is shown ----------------------------------------------------------------
+    def view(self) -> str:
+        return self.combo.currentData()
+
+    def set_view(self, name: str) -> None:
+        """Choose a view by name (:data:`PANEL_VIEWS`), as the box does."""
+        if name not in PANEL_VIEWS:
+            raise ValueError(f"the panel's views are {', '.join(PANEL_VIEWS)}, got {name!r}")
+        self.combo.setCurrentIndex(list(PANEL_VIEWS).index(name))
+
+    def layout_name(self) -> str:
+        return "overlay" if self.overlay.isChecked() else "grid"
+
+    def current_plotter(self) -> QtInteractor:
+        if self.view() == "bianchi" and self.layout_name() == "grid":
+            return self._grid_plotter()
+        return self.plotter
+
+    def _grid_plotter(self) -> QtInteractor:
+        if self._grid is None:
+            self._grid = QtInteractor(
+                self.stack, shape=(2, 2), border=True, border_color="#c8ccd2", border_width=1,
+                multi_samples=0, auto_update=False,
+            )  # fmt: skip
+            self._grid.iren.clear_key_event_callbacks()
+            self.stack.addWidget(self._grid.interactor)
+        return self._grid
+
+    def _show_note(self) -> None:
+        name = "build" if self.building else self.view()
+        note = views.NOTES[name]
+        self.note.setText(note)
+        self.overlay.setVisible(self.view() == "bianchi" and not self.building)
+        for w in (self.plotter.interactor, self.note, self.combo):
+            w.setToolTip(note)
+        if self._grid is not None:
+            self._grid.interactor.setToolTip(note)
+
+    def _set_status(self, text: str, error: bool = False) -> None:
+        self.status.setText(text)
+        self.status.setStyleSheet("color: #b3261e;" if error else "color: #444;")
+
+    def _set_busy(self, text: str) -> None:
+        if text:
+            self._set_status(text)
+        elif not self.status.styleSheet().startswith("color: #b3261e"):
+            self._set_status(self._caption_text())
+        if text != self._busy:
+            self._busy = text
+            self.busyChanged.emit(text)
+
+    def _caption_text(self) -> str:
+        r = self.result
+        if r is None or self.building:
+            return ""
+        if r.view == "bianchi":
+            return f"max |F12 - F21| = {r.numbers['closing']:.2e}"
+        if r.view == "gauss" and "max_normal_error" in r.numbers:
+            return f"max |N_eps - N| = {r.numbers['max_normal_error']:.2e} at the shown vertices"
+        return ""
+
+    @property
+    def busy(self) -> bool:
+        return self._job is not None
+
+    # --- events -----------------------------------------------------------------------
+    def _on_view_change(self, _index: int) -> None:
+        self.player.stop()
+        self._show_note()
+        self.refresh()
+
+    def _on_session_change(self, _old: Session, _new: Session) -> None:
+        if self.player.playing or self.building:
+            self.player.stop()
+        self.refresh()
+
+    def showEvent(self, event) -> None:  # noqa: N802
+        super().showEvent(event)
+        QTimer.singleShot(0, self.refresh)
+
+    def hideEvent(self, event) -> None:  # noqa: N802
+        super().hideEvent(event)
+        self.player.stop()
+        if self._job is not None:
+            self._job.cancel()  # a hidden panel does no work
+
+    def resizeEvent(self, event) -> None:  # noqa: N802
+        super().resizeEvent(event)
+        if self._drawn is not None:
+            self._resize.start()
+
+    # --- jobs -------------------------------------------------------------------------
+    def refresh(self) -> None:
+        """Prepare (in the background) and draw what the panel should show now."""
+        if self._closed or self.building or not self.isVisible() or self.model.dragging:
+            return
+        view, s = self.view(), _relevant(self.model.session)
+        have = self._data.get(view)
+        if have is not None and have[0] == s:
+            if self._drawn is None or self._drawn[:3] != (view, self.layout_name(), s):
+                self._draw(view, have[1])
+            self._set_busy("")
+            return
+        key = (view, s)
+        running = self._job
+        if running is not None:
+            if running.key != key:
+                running.cancel()  # its end calls refresh again, which starts the latest
+            return
+        if key in self._failed:
+            return  # said once; tried again when something changes
+        plotter = self.current_plotter()
+        w, h = plotter.window_size
+        job = jobs.start(
+            _prepare, view, self.model.session, self._pipe, w / h if w and h else 4 / 3,
+            name=f"the {PANEL_VIEWS[view]}", key=key,
+        )  # fmt: skip
+        self.jobs_started += 1
+        job.succeeded.connect(lambda data, j=job: self._arrived(j, data))
+        job.failed.connect(lambda message, j=job: self._job_failed(j, message))
+        job.finished.connect(self._job_finished)
+        self._job = job
+        self._set_busy(_BUSY[view])
+
+    def _arrived(self, job: jobs.Job, data) -> None:
+        if self._closed:
+            return
+        view, s = job.key
+        self._data[view] = (s, data)  # kept for a switch back to this view
+        if (view, s) == (self.view(), _relevant(self.model.session)) and not self.building:
+            self._set_status("")
+            self._draw(view, data)
+
+    def _job_failed(self, job: jobs.Job, message: str) -> None:
+        self._failed[job.key] = message
+        if job.key == (self.view(), _relevant(self.model.session)):
+            self._set_status(f"Could not show the {PANEL_VIEWS[job.key[0]]}: {message}", True)
+
+    def _job_finished(self) -> None:
+        self._job = None
+        if len(self._failed) > 8:
+            self._failed.clear()
+        self._set_busy("")
+        self.refresh()
+
+    # --- drawing (GUI thread) ---------------------------------------------------------
+    def _draw(self, view: str, data, *, fit: bool | None = None) -> None:
+        plotter = self.current_plotter()
+        layout = self.layout_name()
+        s = data.session
+        if self._pick is not None:
+            try:
+                views.check_pick(s, self._pick)
+            except ValueError:
+                self._pick = None  # a vertex of a net no longer shown
+        fit_key = (view, layout, s.r, s.chain, s.shown_stage)
+        if fit is None:
+            fit = fit_key != self._fit_key
+        views.clear_view(self.plotter, self.result if plotter is self.plotter else None)
+        if self._grid is not None:
+            views.clear_view(self._grid, self.result if plotter is self._grid else None)
+        self.result = None
+        self.stack.setCurrentWidget(plotter.interactor)
+        w, h = self.stack.width(), self.stack.height()
+        if 0 in plotter.window_size and w > 0 and h > 0:
+            plotter.window_size = (w, h)  # just made, not laid out yet: the stack's size
+        self._style(plotter, view)
+        options: dict = {"fit": fit}
+        if view in ("gauss", "domain"):
+            options["pick"] = self._pick
+        if view == "bianchi":
+            options["layout"] = layout
+        for ren in plotter.renderers:
+            ren.set_background(COLORS["background"])
+        self.result = views.draw_view(plotter, data, **options)
+        plotter.render()
+        self._fit_key = fit_key
+        self._drawn = (view, layout, _relevant(s), tuple(plotter.window_size))
+        if not self._busy and not self.status.styleSheet().startswith("color: #b3261e"):
+            self._set_status(self._caption_text())
+        self.drawn.emit(view)
+
+    def _redraw(self) -> None:
+        """Draw the shown view again from its data (a resize: the layout is in pixels)."""
+        if self._drawn is None or self.building or not self.isVisible():
+            return
+        view = self._drawn[0]
+        have = self._data.get(view)
+        plotter = self.current_plotter()
+        if have is not None and tuple(plotter.window_size) != self._drawn[3]:
+            self._draw(view, have[1], fit=view == "bianchi" and self.layout_name() == "grid")
+
+    @staticmethod
+    def _style(plotter: QtInteractor, view: str) -> None:
+        if view == "domain":  # seen straight from above: clicks pick, nothing turns it
+            plotter.iren.interactor.SetInteractorStyle(vtk.vtkInteractorStyleUser())
+        else:
+            plotter.enable_trackball_style()
+
+    # --- picking ----------------------------------------------------------------------
+    def set_pick(self, i: int, j: int) -> None:
+        """Mark the vertex (i, j) of the net (full-resolution indices): a disc in the
+        parameter plane, its normal on the Gauss map. A vertex outside the net is
+        refused with a ValueError and changes nothing."""
+        s = self.model.session
+        pick = views.check_pick(s, (i, j))
+        self._pick = pick
+        self._mark()
+
+    def clear_pick(self) -> None:
+        self._pick = None
+        self._mark()
+
+    @property
+    def pick(self) -> tuple[int, int] | None:
+        return self._pick
+
+    def _mark(self) -> None:
+        r = self.result
+        if r is None or r.view not in ("gauss", "domain") or self.building:
+            return
+        have = self._data.get(r.view)
+        if have is None:
+            return
+        try:
+            views.mark_pick(self.plotter, have[1], r, self._pick)
+        except ValueError:  # the drawn net is an older one than the session's
+            views.mark_pick(self.plotter, have[1], r, None)
+        self.plotter.render()
+
+    def _on_press(self, iren, _event) -> None:
+        self._press = iren.GetEventPosition()
+
+    def _on_release(self, iren, _event) -> None:
+        if self._press is None:
+            return
+        x, y = iren.GetEventPosition()
+        x0, y0 = self._press
+        self._press = None
+        if abs(x - x0) <= _SLOP and abs(y - y0) <= _SLOP:
+            self.pick_at(x, y)
+
+    def pick_at(self, x: int, y: int) -> tuple[int, int] | None:
+        """A click at display position (x, y) of the panel's view (VTK's: pixels, origin
+        bottom left): in the parameter plane, marks the nearest vertex and emits
+        ``picked(i, j)``; elsewhere nothing."""
+        r = self.result
+        if r is None or r.view != "domain" or self.building:
+            return None
+        data = self._data["domain"][1]
+        vertex = views.domain_vertex_at(self.plotter.renderer, data, x, y)
+        if vertex is None:
+            return None
+        self._pick = vertex
+        self._mark()
+        self.picked.emit(*vertex)
+        return vertex
+
+    # --- the end ----------------------------------------------------------------------
+    def shutdown(self) -> None:
+        """Stop every job and timer and close the views (the window closes)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.player.stop()
+        self._resize.stop()
+        if self._job is not None:
+            self._job.cancel()
+        for p in (self.plotter, self._grid):
+            if p is not None:
+                p.close()
+
+
+def _build_job(ctx, s: Session):
+    # the solve and the stages' surfaces: numpy only (the actors are made when shown)
+    return views.build_frames(s, most=64, quality=False)
+
+
+class BuildPlayer(QObject):
+    """The build animation in the panel's view: ``play()`` prepares the frames in the
+    background and shows them on a timer for about :attr:`SECONDS` (the frame shown is
+    the one due at that moment, so a slow renderer skips frames instead of dragging the
+    animation out); the last frame stays until ``stop()``, an edit or another view.
+    ``frameShown(t)`` per frame, ``playingChanged(on)``, ``failed(message)``."""
+
+    SECONDS = 5.0
+    TICK_MS = 40
+
+    frameShown = Signal(int)
+    playingChanged = Signal(bool)
+    failed = Signal(str)
+
+    def __init__(self, panel: ViewsPanel) -> None:
+        super().__init__(panel)
+        self.panel = panel
+        self.anim: views.BuildAnimation | None = None
+        self.shown: list[int] = []  # the frames shown so far
+        self._job: jobs.Job | None = None
+        self._t0 = 0.0
+        self._timer = QTimer(self, interval=self.TICK_MS)
+        self._timer.timeout.connect(self._tick)
+
+    @property
+    def playing(self) -> bool:
+        return self._job is not None or self._timer.isActive()
+
+    def play(self) -> None:
+        """Build the session's net in the panel's view (the panel must be visible)."""
+        self.stop()
+        panel = self.panel
+        if panel._closed:
+            return
+        if panel._job is not None:
+            panel._job.cancel()
+        panel.building = True
+        panel._show_note()
+        panel._set_status("Solving the net for the build animation …")
+        s = panel.model.session
+        job = jobs.start(_build_job, s, name="the build animation", key=s)
+        job.succeeded.connect(lambda anim, j=job: self._ready(j, anim))
+        job.failed.connect(self._failed)
+        self._job = job
+        self.playingChanged.emit(True)
+
+    def _ready(self, job: jobs.Job, anim: views.BuildAnimation) -> None:
+        self._job = None
+        panel = self.panel
+        if panel._closed or not panel.building or job.key != panel.model.session:
+            return
+        plotter = panel.plotter
+        views.clear_view(plotter, panel.result)
+        panel.result = None
+        panel._drawn = None
+        panel._fit_key = None
+        panel.stack.setCurrentWidget(plotter.interactor)
+        plotter.enable_trackball_style()
+        self.anim, self.shown = anim, []
+        panel._set_status("The net being built (Animate > Build the net); choose a view to leave")
+        self._show(0)
+        self._t0 = time.perf_counter()
+        self._timer.start()
+
+    def _failed(self, message: str) -> None:
+        self._job = None
+        self.panel.building = False
+        self.panel._show_note()
+        self.panel._set_status(f"Could not build the net: {message}", True)
+        self.playingChanged.emit(False)
+        self.failed.emit(message)
+
+    def _show(self, t: int) -> None:
+        plotter = self.panel.plotter
+        was = plotter.suppress_rendering
+        plotter.suppress_rendering = True  # the first frame makes every actor
+        try:
+            self.panel.result = self.anim.show(plotter, t)
+        finally:
+            plotter.suppress_rendering = was
+        plotter.render()
+        self.shown.append(t)
+        self.frameShown.emit(t)
+
+    def _tick(self) -> None:
+        n = len(self.anim)
+        due = min(n - 1, int((time.perf_counter() - self._t0) / self.SECONDS * n))
+        if due > self.shown[-1]:
+            self._show(due)
+        if self.shown[-1] >= n - 1:
+            self._timer.stop()  # the net is complete: it stays on screen
+            self.playingChanged.emit(False)
+
+    def stop(self) -> None:
+        """Stop, and show the panel's view again."""
+        was = self.playing or self.panel.building
+        self._timer.stop()
+        if self._job is not None:
+            self._job.cancel()
+            self._job = None
+        if not self.panel.building:
+            if was:
+                self.playingChanged.emit(False)
+            return
+        self.panel.building = False
+        if self.anim is not None:
+            views.clear_view(self.panel.plotter, self.panel.result)
+            self.panel.result = None
+            self.anim = None
+        self.panel._show_note()
+        self.panel._set_status("")
+        self.panel._drawn = None
+        self.playingChanged.emit(False)
+        if not self.panel._closed:
+            QTimer.singleShot(0, self.panel.refresh)
+
+
+def _menu(window, title: str):
+    for action in window.menuBar().actions():
+        if action.menu() is not None and action.text().replace("&", "") == title:
+            return action.menu()
+    return None
+
+
+class _CloseWatch(QObject):
+    """Shuts the panel down once its window has really closed (a close the user
+    cancels, at the save question, leaves it running)."""
+
+    def __init__(self, window, panel: ViewsPanel) -> None:
+        super().__init__(window)
+        self.window, self.panel = window, panel
+        window.installEventFilter(self)
+
+    def eventFilter(self, obj, event) -> bool:  # noqa: N802
+        if obj is self.window and event.type() == QEvent.Close:
+            QTimer.singleShot(0, self._check)
+        return False
+
+    def _check(self) -> None:
+        if not self.window.isVisible():
+            self.panel.shutdown()
+
+
+def install(window) -> ViewsPanel:
+    """Put a :class:`ViewsPanel` on ``window``'s session into a dock on its right
+    (hidden until asked for), with View > Teaching views (F9) and Animate > Build the
+    net; sets ``window.views_panel`` and ``window.views_dock``; the panel shuts down when
+    the window closes. Returns the panel."""
+    panel = ViewsPanel(window.model)
+    dock = QDockWidget("Teaching views", window)
+    dock.setObjectName("teaching-views")
+    dock.setWidget(panel)
+    window.addDockWidget(Qt.RightDockWidgetArea, dock)
+    dock.hide()
+    window.views_panel, window.views_dock = panel, dock
+    toggle = dock.toggleViewAction()
+    toggle.setText("&Teaching views")
+    toggle.setShortcut(QKeySequence(Qt.Key_F9))
+    view_menu = _menu(window, "View")
+    if view_menu is not None:
+        view_menu.addAction(toggle)
+    else:
+        window.addAction(toggle)
+    build = QAction("&Build the net", window)
+    build.setToolTip(views.NOTES["build"])
+
+    def play_build() -> None:
+        dock.show()
+        dock.raise_()
+        QTimer.singleShot(0, panel.player.play)  # once the dock is shown and sized
+
+    build.triggered.connect(play_build)
+    anim_menu = _menu(window, "Animate")
+    if anim_menu is not None:
+        anim_menu.addAction(build)
+    window.build_action = build
+    _CloseWatch(window, panel)
+    return panel
