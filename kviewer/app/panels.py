@@ -319,6 +319,11 @@ class ControlsPanel(QWidget):
         self.highlight_axes.setToolTip(
             "the images of the two coordinate axes, drawn thick (Amsler's straight lines)"
         )
+        self.show_singular = QCheckBox("singular curves sin φ = 0")
+        self.show_singular.setToolTip(
+            "where the surface folds: the asymptotic lines are tangent there (sin phi = 0), "
+            "a cuspidal edge of the K-surface; drawn on the net, from its phi"
+        )
         self.reset = QPushButton("Reset camera")
         disp = QGroupBox("Display")
         g = QFormLayout(disp)
@@ -330,6 +335,7 @@ class ControlsPanel(QWidget):
         g.addRow("opacity", self.opacity)
         g.addRow("colour by", self.color_by)
         g.addRow(self.highlight_axes)
+        g.addRow(self.show_singular)
         r2 = QHBoxLayout()
         r2.addWidget(self.show_axes)
         r2.addWidget(self.reset)
@@ -370,6 +376,9 @@ class ControlsPanel(QWidget):
         )
         self.show_axes.toggled.connect(lambda v: e("Axes", None, {"show_axes": v}))
         self.highlight_axes.toggled.connect(lambda v: e("Axis curves", None, {"highlight_axes": v}))
+        self.show_singular.toggled.connect(
+            lambda v: e("Singular curves", None, {"show_singular": v})
+        )
         self.reset.clicked.connect(self.resetCamera)
 
     @staticmethod
@@ -538,6 +547,7 @@ class ControlsPanel(QWidget):
             self.color_by,
             self.show_axes,
             self.highlight_axes,
+            self.show_singular,
         ]
         old, self._session = self._session, s
         if s != old:  # a good edit clears the marks of refused ones
@@ -596,6 +606,7 @@ class ControlsPanel(QWidget):
             self.color_by.setCurrentText(d.color_by)
             self.show_axes.setChecked(d.show_axes)
             self.highlight_axes.setChecked(d.highlight_axes)
+            self.show_singular.setChecked(d.show_singular)
         finally:
             for w in widgets:
                 w.blockSignals(False)

@@ -88,6 +88,7 @@ class Display:
     show_axes: bool = False
     show_chain: bool = False  # all stages of the Baecklund chain, earlier ones ghosted
     highlight_axes: bool = False  # the two coordinate lines drawn thick (Amsler's lines)
+    show_singular: bool = False  # the singular curves sin phi = 0 (cuspidal edges)
 
     def validate(self) -> None:
         for f in fields(self):

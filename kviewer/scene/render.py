@@ -98,8 +98,21 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
     scene.set_visible("smooth", show)
     scene.update_segments(net.F_prev if d.show_segments else None, net.F)
     scene.update_highlight(axis_lines(net) if d.highlight_axes else None)
+    scene.update_singular(singular_lines(net) if d.show_singular else None)
     scene.update_chain(*(chain_view(net) if d.show_chain else (None, None)))
     scene.show_axes(d.show_axes)
+
+
+def singular_lines(net: NetFrame) -> list[np.ndarray]:
+    """The singular curves sin phi = 0 on the shown net: the zero contours of sin phi on
+    its vertex grid (:func:`~kviewer.core.instruments.zero_contours`), carried onto the
+    surface by bilinear interpolation of F; float arrays (m, 3)."""
+    from ..core.instruments import surface_curve, zero_contours
+
+    x, y = np.arange(net.F.shape[0], dtype=float), np.arange(net.F.shape[1], dtype=float)
+    return [
+        surface_curve(net.F, x, y, c) for c in zero_contours(np.sin(net.phi), x, y) if len(c) > 1
+    ]
 
 
 def chain_view(net: NetFrame) -> tuple[list[np.ndarray] | None, list[str] | None]:

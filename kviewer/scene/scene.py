@@ -35,6 +35,7 @@ COLORS = {
     "highlight": "#00a86b",  # the curves x = 0, y = 0: a green no colour map here uses
     "ghost": "#8d99a6",  # earlier stages of a Baecklund chain, desaturated
     "star": "#d6007e",  # the inspector's picked vertex star: magenta, in no map or line
+    "singular": "#111111",  # sin phi = 0: black, as in the parameter plane view
 }
 CMAPS = {"phi": "PuOr", "distance": "viridis"}
 
@@ -269,6 +270,27 @@ class KScene:
         self.actors["highlight"].prop.line_width = self.highlight_width
         self.actors["highlight"].prop.render_lines_as_tubes = self._tubes
         self.set_visible("highlight", True)
+
+    def update_singular(self, curves: list[np.ndarray] | None) -> None:
+        """The singular curves sin phi = 0 on the surface (cuspidal edges): polylines,
+        float arrays (m, 3); None or an empty list hides them."""
+        if not curves:
+            self.set_visible("singular", False)
+            return
+        pts = np.concatenate(curves)
+        sizes = [len(c) for c in curves]
+
+        def make():
+            starts = np.cumsum([0] + sizes[:-1])
+            cells = np.concatenate([np.r_[m, s + np.arange(m)] for s, m in zip(starts, sizes)])
+            return pv.PolyData(pts, lines=cells)
+
+        self._put("singular", make, pts, tuple(sizes), color=COLORS["singular"])
+        prop = self.actors["singular"].prop
+        prop.line_width = 3 * max(self.line_width, 1.0)
+        prop.render_lines_as_tubes = self._tubes
+        self.actors["singular"].mapper.SetResolveCoincidentTopologyToPolygonOffset()
+        self.set_visible("singular", True)
 
     def update_star(self, points: np.ndarray | None) -> None:
         """The picked vertex star of the inspector: ``points`` float (k, 3), the vertex

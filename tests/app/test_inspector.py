@@ -109,3 +109,26 @@ def test_the_inspected_vertex_follows_the_edits(window, qtbot):
     qtbot.waitUntil(window.isActiveWindow, timeout=5000)
     qtbot.keyClick(window, Qt.Key_I, Qt.ControlModifier)
     assert not window.inspector_dock.isVisible()
+
+
+def test_singular_curves_are_the_pseudospheres_rim(window, qtbot):
+    """Display > singular curves: on the pseudosphere (phi = 4 arctan exp(x + y)) sin phi
+    vanishes on x + y = 0, whose image is the cuspidal rim, a circle of radius 1."""
+    window.load_preset("pseudosphere")
+    wait_current(qtbot, window)
+    assert not window.scene.is_visible("singular")
+    window.controls.show_singular.click()
+    wait_current(qtbot, window)
+    assert window.model.session.display.show_singular and window.scene.is_visible("singular")
+    P = np.array(window.scene.meshes["singular"].points)
+    c = P.mean(axis=0)
+    _, sv, vt = np.linalg.svd(P - c)
+    assert sv[-1] / sv[0] < 1e-2  # in one plane
+    u, v = (P - c) @ vt[0], (P - c) @ vt[1]  # in that plane: fit a circle (an arc of it)
+    (a, b, k), *_ = np.linalg.lstsq(np.c_[2 * u, 2 * v, np.ones_like(u)], u**2 + v**2)
+    radius = np.sqrt(k + a**2 + b**2)
+    assert radius == pytest.approx(1.0, abs=0.01)  # the unit circle, to the net's eps
+    assert np.abs(np.hypot(u - a, v - b) - radius).max() < 0.01
+    window.model.undo_stack.undo()
+    wait_current(qtbot, window)
+    assert not window.scene.is_visible("singular")
