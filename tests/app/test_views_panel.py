@@ -181,11 +181,21 @@ def test_an_edit_is_prepared_off_the_gui_thread_and_then_drawn(qtbot, make_panel
     assert not panel.busy
 
 
-def test_latest_session_wins(qtbot, make_panel):
+def test_latest_session_wins(qtbot, make_panel, monkeypatch):
     model, panel = make_panel(view="domain")
+    real = views.prepare_view
+
+    def slow(view, s, **kw):
+        data = real(view, s, **kw)
+        if s.n == 256:
+            time.sleep(0.5)  # past its last check: this result arrives after the next edit
+        return data
+
+    monkeypatch.setattr(views, "prepare_view", slow)
     sizes = []
     panel.drawn.connect(lambda _v: sizes.append(panel.result.meshes["plane"].n_points))
     model.apply("n", n=256)
+    qtbot.wait(150)
     model.apply("n", n=32)
     qtbot.waitUntil(lambda: not panel.busy and bool(sizes), timeout=LONG)
     qtbot.wait(200)
