@@ -23,8 +23,10 @@ too). That is what makes the study cheap:
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -253,15 +255,90 @@ class _Coarse:
         self.produced = np.zeros(grid.ny + 1, dtype=bool)
         self.chunks: list[list] = []  # [first row, F (nx + 1, m, 3), rows not yet used]
 
-    def pull_until(self, lo: int, hi: int) -> int:
-        """Compute bands until rows lo..hi - 1 are all there; returns the vertices made."""
+    def _rows_in(self, j: int, m: int) -> tuple[int, int]:
+        """The coarse rows jc with j <= s jc < j + m (those in the fine rows j..j + m - 1)."""
+        return -(-j // self.s), -(-(j + m) // self.s)
+
+    def pull_for(self, j: int, m: int) -> int:
+        """Compute bands until the rows in the fine band j..j + m - 1 are all there;
+        returns the vertices made."""
+        lo, hi = self._rows_in(j, m)
         made = 0
         while not self.produced[lo:hi].all():
-            j, F = next(self.rows)
-            self.produced[j : j + F.shape[1]] = True
-            self.chunks.append([j, F, F.shape[1]])
-            made += F.shape[0] * F.shape[1]
+            jc, C = next(self.rows)
+            self.produced[jc : jc + C.shape[1]] = True
+            self.chunks.append([jc, C, C.shape[1]])
+            made += C.shape[0] * C.shape[1]
         return made
+
+    def compare(self, j: int, F: np.ndarray, R: np.ndarray | None, with_fine: bool):
+        """(max |C - F_smooth|, max |C - F_finest|) over this net's rows in the fine band
+        F (float (nx + 1, m, 3), its first row j) and its reference R (or None: 0.0);
+        the rows used are let go."""
+        lo, hi = self._rows_in(j, F.shape[1])
+        best_r = best_f = 0.0
+        for chunk in list(self.chunks):
+            jc, C, _ = chunk
+            a, b = max(lo, jc), min(hi, jc + C.shape[1])
+            if a >= b:
+                continue
+            dr, df = _coarse_dist2(
+                C[:, a - jc : b - jc], F, _NO_REF if R is None else R,
+                self.s, self.s * a - j, with_fine, R is not None,
+            )  # fmt: skip
+            best_r, best_f = _fmax(best_r, float(np.sqrt(dr))), _fmax(best_f, float(np.sqrt(df)))
+            chunk[2] -= b - a
+            if chunk[2] == 0:
+                self.chunks.remove(chunk)
+        return best_r, best_f
+
+
+class _Ahead:
+    """A generator of bands run in a thread of its own, up to ``depth`` bands ahead: the
+    net's kernels release the GIL, so the finest net's next band is solved while this
+    one is compared (the matrix products and distance loops release it too). Exceptions
+    come out of the iteration; :meth:`close` stops the thread (a cancelled study)."""
+
+    _DONE = object()
+
+    def __init__(self, bands: Iterator, depth: int = 2) -> None:
+        self._queue: queue.Queue = queue.Queue(depth)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(
+            target=self._run, args=(bands,), name="kviewer-convergence-bands", daemon=True
+        )
+        self._thread.start()
+
+    def _put(self, item) -> bool:
+        while not self._stop.is_set():
+            try:
+                self._queue.put(item, timeout=0.05)
+                return True
+            except queue.Full:
+                pass
+        return False
+
+    def _run(self, bands: Iterator) -> None:
+        try:
+            for item in bands:
+                if not self._put(item):
+                    return
+            self._put(self._DONE)
+        except BaseException as exc:  # noqa: BLE001 (raised again in the consumer)
+            self._put(exc)
+
+    def __iter__(self):
+        while True:
+            item = self._queue.get()
+            if item is self._DONE:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join()
 
 
 def convergence_study(
@@ -324,35 +401,23 @@ def convergence_study(
         coarse.append(_Coarse(stream(g, max(8, -(-band // s))), g, s))
     work = sum(g.vertices for g in grids)
     done = 0
-    for j, F in stream(fine, band):
-        m = F.shape[1]
-        R = ref.rows(j, m) if ref is not None else None
-        if R is not None:
-            err_s[-1] = _fmax(err_s[-1], float(np.sqrt(_max_dist2(F, R))))
-        done += F.shape[0] * m
-        for i, c in enumerate(coarse):
-            s = c.s
-            lo, hi = -(-j // s), -(-(j + m) // s)  # coarse rows jc with j <= s jc < j + m
-            if lo >= hi:
-                continue
-            done += c.pull_until(lo, hi)
-            for chunk in list(c.chunks):
-                cj, CF, _ = chunk
-                a, b = max(lo, cj), min(hi, cj + CF.shape[1])
-                if a >= b:
-                    continue
-                dr, df = _coarse_dist2(
-                    CF[:, a - cj : b - cj], F, R if R is not None else _NO_REF,
-                    s, s * a - j, use_finest, R is not None,
-                )  # fmt: skip
-                if R is not None:
-                    err_s[i] = _fmax(err_s[i], float(np.sqrt(dr)))
+    bands = _Ahead(stream(fine, band))
+    try:
+        for j, F in bands:
+            m = F.shape[1]
+            R = ref.rows(j, m) if ref is not None else None
+            if R is not None:
+                err_s[-1] = _fmax(err_s[-1], float(np.sqrt(_max_dist2(F, R))))
+            done += F.shape[0] * m
+            for i, c in enumerate(coarse):
+                done += c.pull_for(j, m)
+                dr, df = c.compare(j, F, R, use_finest)
+                err_s[i] = _fmax(err_s[i], dr)
                 if use_finest:
-                    err_f[i] = _fmax(err_f[i], float(np.sqrt(df)))
-                chunk[2] -= b - a
-                if chunk[2] == 0:
-                    c.chunks.remove(chunk)
-        report(done / work, f"nets of eps = 2^-{ks[0]} .. 2^-{ks[-1]}, streamed together")
+                    err_f[i] = _fmax(err_f[i], df)
+            report(done / work, f"nets of eps = 2^-{ks[0]} .. 2^-{ks[-1]}, streamed together")
+    finally:
+        bands.close()
     report(1.0, "done")
     return ConvergenceResult(
         r=box.spec(),

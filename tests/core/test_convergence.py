@@ -198,3 +198,24 @@ def test_every_coarse_row_is_compared_with_its_own_fine_vertex(monkeypatch):
         np.testing.assert_allclose(res.err_finest, base.err_finest, rtol=1e-12)
         assert np.all((res.err_smooth > 9) == has) and np.all(res.err_smooth < 11)
         np.testing.assert_array_equal(res.err_smooth[~has], base.err_smooth[~has])
+
+
+def test_a_cancelled_study_stops_its_band_thread():
+    """The finest net is solved a band ahead in a thread of its own; a progress callback
+    that raises (the app's cancel) ends the study and that thread."""
+    import threading
+
+    class Cancel(Exception):
+        pass
+
+    calls = []
+
+    def progress(fraction, message):
+        calls.append(fraction)
+        if len(calls) == 3:
+            raise Cancel
+
+    with pytest.raises(Cancel):
+        convergence_study(A0, B0, BOX, range(4, 10), progress=progress, band=4)
+    alive = [t for t in threading.enumerate() if t.name == "kviewer-convergence-bands"]
+    assert alive == [] and 0 < calls[-1] < 0.1
