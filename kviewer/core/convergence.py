@@ -14,9 +14,9 @@ too). That is what makes the study cheap:
 
 * all nets are streamed in lock-step, band by band (:func:`iter_surface_rows`), so memory
   stays O(nx) per net even at eps = 2^-11 on [0, 4]^2 (67 million vertices);
-* the smooth reference is interpolated once, at the finest net's vertices (the x-direction
-  once for the whole study, the y-direction per band as one matrix product), and every
-  coarse net reads it at its own vertices, every s-th row and column;
+* the smooth reference is interpolated once, at the finest net's vertices (in x once per
+  element of the y-axis, in y per band as one matrix product), and every coarse net
+  reads it at its own vertices, every s-th row and column;
 * the distances are maxima taken by one compiled loop per band and net, with no
   temporary arrays.
 """
@@ -220,28 +220,41 @@ def _fmax(a: float, b: float) -> float:
 class _FineReference:
     """The smooth surface at the finest lattice's vertices, row band by row band.
 
-    The x-interpolation to the nx + 1 vertex columns is done once (float (nx + 1, 3, Ny),
-    contiguous along the y nodes); each band's rows are then one matrix product per
-    element of the y-axis: O(nx m (N + 1)) work, no copies.
+    Per element of the y-axis, the node values are interpolated in x to the nx + 1
+    vertex columns (float (nx + 1, 3, N + 1), contiguous along the y nodes), and each
+    band's rows are one matrix product with the band's barycentric weights: O(nx m
+    (N + 1)) work, no copies. The bands pass through the elements in runs (up from the
+    x-axis, then down), so two elements are kept: each is interpolated once or twice,
+    and the memory is that of two elements, not of the whole y-axis.
     """
 
     def __init__(self, sol, values: np.ndarray, grid: Grid) -> None:
-        nodes = np.ascontiguousarray(values.transpose(0, 2, 1))  # (Nx, 3, Ny)
-        self.G = sol.x.interpolate(nodes, grid.xs, 0)  # (nx + 1, 3, Ny), contiguous
+        self.nodes = np.ascontiguousarray(values.transpose(0, 2, 1))  # (Nx, 3, Ny)
+        self.x, self.xs = sol.x, grid.xs
         self.y, self.ys, self.N1 = sol.y, grid.ys, sol.y.nodes.shape[1]
+        self._kept: dict[int, np.ndarray] = {}
+
+    def _element(self, e: int) -> np.ndarray:
+        """Element e of the y-axis at the vertex columns: float ((nx + 1) 3, N + 1)."""
+        G = self._kept.get(e)
+        if G is None:
+            if len(self._kept) == 2:
+                self._kept.pop(next(iter(self._kept)))
+            block = np.ascontiguousarray(self.nodes[:, :, e * self.N1 : (e + 1) * self.N1])
+            G = self.x.interpolate(block, self.xs, 0).reshape(len(self.xs) * 3, self.N1)
+            self._kept[e] = G
+        return G
 
     def rows(self, j: int, m: int) -> np.ndarray:
         """Reference at the vertex rows j..j + m - 1: float (nx + 1, 3, m)."""
-        nx1 = self.G.shape[0]
-        G2 = self.G.reshape(nx1 * 3, -1)
+        nx1 = len(self.xs)
         blocks = self.y.interpolation_blocks(self.ys[j : j + m])
-        N1 = self.N1
         if len(blocks) == 1:
             e, _, W = blocks[0]
-            return (G2[:, e * N1 : (e + 1) * N1] @ W.T).reshape(nx1, 3, m)
+            return (self._element(e) @ W.T).reshape(nx1, 3, m)
         out = np.empty((nx1 * 3, m))
         for e, idx, W in blocks:  # idx: consecutive rows (the ys ascend)
-            out[:, idx[0] : idx[-1] + 1] = G2[:, e * N1 : (e + 1) * N1] @ W.T
+            out[:, idx[0] : idx[-1] + 1] = self._element(e) @ W.T
         return out.reshape(nx1, 3, m)
 
 
