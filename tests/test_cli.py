@@ -238,7 +238,7 @@ MOVIE = "movie --preset dini --animate family"
         ("render --preset dini --size 0 0", "at least 16 x 16"),
         ("render --preset dini --size 8000 8000 --scale 2", "run it anyway with --yes"),
         ("convergence --preset generic --k 5 40", "refused"),
-        ("convergence --preset generic --r 4 --k 5 13", "run it anyway with --yes"),
+        ("convergence --preset generic --r 4 --k 5 14", "run it anyway with --yes"),
         ("convergence --preset generic --k 9 5", "K1 <= K2"),
     ],
 )
@@ -258,9 +258,9 @@ def test_a_request_over_budget_is_refused_before_any_work(
 
 
 def test_the_estimate_says_how_long_and_how_much_memory(tmp_path, capsys, no_work):
-    assert run("convergence --preset generic --r 4 --k 5 13", tmp_path / "c") == 2
+    assert run("convergence --preset generic --r 4 --k 5 14", tmp_path / "c") == 2
     err = capsys.readouterr().err
-    assert "1.43 billion vertices" in err and "about 14 min and 1.04 GiB of memory" in err
+    assert "5.73 billion vertices" in err and "about 10 min and 1.79 GiB of memory" in err
 
 
 def test_yes_goes_ahead_over_budget(tmp_path, capsys, monkeypatch):

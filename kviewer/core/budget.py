@@ -45,9 +45,10 @@ TIME_BUDGET_S = 300.0
 MEMORY_BUDGET = 4 * 2**30
 PICTURE_BUDGET = 2**30  # 16 bytes a pixel: about 8192 x 8192 px without asking
 
-# measured: the streamed convergence study, generic preset, r = 1 and 4, k = 5..10:
-# 540-800 ns per vertex of all nets together (smooth reference included), 235-280 MiB
-NS_PER_VERTEX_STUDY = 600.0
+# measured: the streamed convergence study, generic preset, r = 4, k = 5..12: 32-38 ns per
+# vertex of all nets together on a quiet machine (smooth reference included), 60-90 ns
+# with a parallel job beside it; 233-513 MiB, growing with the finest net's width
+NS_PER_VERTEX_STUDY = 100.0
 STUDY_BASE_BYTES = 300 * 2**20
 STUDY_BYTES_PER_COLUMN = 12 * 2**10  # per grid column of every net (bands are streamed)
 # measured: one movie frame (solve + off-screen render + encode) at 960 x 720, software GL
