@@ -35,6 +35,7 @@ from PySide6.QtWidgets import (
     QDockWidget,
     QHBoxLayout,
     QLabel,
+    QPushButton,
     QStackedWidget,
     QVBoxLayout,
     QWidget,
@@ -96,6 +97,9 @@ class ViewsPanel(QWidget):
             "Draw F, F1, F2, F12 over each other and join each vertex to its three "
             "partners (the quadrilateral F -> F1 -> F12 -> F2), instead of four panels"
         )
+        self.back = QPushButton("Back to the view")
+        self.back.setToolTip("Stop the build animation and show the chosen view again")
+        self.back.setVisible(False)
         self.status = QLabel()
         self.status.setWordWrap(True)
         self.note = QLabel()
@@ -109,6 +113,7 @@ class ViewsPanel(QWidget):
         top = QHBoxLayout()
         top.addWidget(self.combo, 1)
         top.addWidget(self.overlay)
+        top.addWidget(self.back)
         lay = QVBoxLayout(self)
         lay.setContentsMargins(4, 4, 4, 4)
         lay.addLayout(top)
@@ -139,6 +144,7 @@ class ViewsPanel(QWidget):
         self.overlay.toggled.connect(lambda _on: self.refresh())
         model.changed.connect(self._on_session_change)
         self.player = BuildPlayer(self)
+        self.back.clicked.connect(self.player.stop)
         self._show_note()
 
     # --- what is shown ----------------------------------------------------------------
@@ -174,6 +180,7 @@ class ViewsPanel(QWidget):
         note = views.NOTES[name]
         self.note.setText(note)
         self.overlay.setVisible(self.view() == "bianchi" and not self.building)
+        self.back.setVisible(self.building)
         for w in (self.plotter.interactor, self.note, self.combo):
             w.setToolTip(note)
         if self._grid is not None:
@@ -308,7 +315,9 @@ class ViewsPanel(QWidget):
         if 0 in plotter.window_size and w > 0 and h > 0:
             plotter.window_size = (w, h)  # just made, not laid out yet: the stack's size
         self._style(plotter, view)
-        options: dict = {"fit": fit}
+        # no caption in the picture: the box names the view, the line under it has the
+        # view's number, and a caption long enough to say it is cut in a narrow dock
+        options: dict = {"fit": fit, "caption": False}
         if view in ("gauss", "domain"):
             options["pick"] = self._pick
         if view == "bianchi":
@@ -416,7 +425,7 @@ class ViewsPanel(QWidget):
 
 def _build_job(ctx, s: Session):
     # the solve and the stages' surfaces: numpy only (the actors are made when shown)
-    return views.build_frames(s, most=64, quality=False)
+    return views.build_frames(s, most=64, quality=False, caption=False)
 
 
 class BuildPlayer(QObject):
@@ -478,7 +487,6 @@ class BuildPlayer(QObject):
         panel.stack.setCurrentWidget(plotter.interactor)
         plotter.enable_trackball_style()
         self.anim, self.shown = anim, []
-        panel._set_status("The net being built (Animate > Build the net); choose a view to leave")
         self._show(0)
         self._t0 = time.perf_counter()
         self._timer.start()
@@ -500,6 +508,7 @@ class BuildPlayer(QObject):
         finally:
             plotter.suppress_rendering = was
         plotter.render()
+        self.panel._set_status(self.anim.caption_of(t))  # wraps, unlike a caption in 3D
         self.shown.append(t)
         self.frameShown.emit(t)
 

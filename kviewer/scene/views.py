@@ -959,8 +959,15 @@ def draw_domain(
     _line_legend(ren, entries, top)
     bottom_px = legend.top_fraction(h) * h + 3.0 * fs
     top_px = top * h + 1.2 * fs
-    left_px, right_px = 4.2 * fs, 8.5 * fs  # the line legend sits right of the plane
-    scale = min((w - left_px - right_px) / b.width, (h - bottom_px - top_px) / b.height)
+    # the line legend (top right) beside the plane, or above it where that leaves the
+    # plane larger (a tall, narrow view: a dock)
+    left_px, right_px = 4.2 * fs, 8.5 * fs
+    beside = min((w - left_px - right_px) / b.width, (h - bottom_px - top_px) / b.height)
+    above = min((w - left_px - 1.5 * fs) / b.width, (h - bottom_px - top_px - 4.2 * fs) / b.height)
+    if above > beside:
+        right_px, top_px, scale = 1.5 * fs, top_px + 4.2 * fs, above
+    else:
+        scale = beside
     scale = max(scale, 1e-6 / ext)  # a tiny window: still a valid camera
     cx = left_px + (w - left_px - right_px) / 2  # the box's centre in pixels
     cy = bottom_px + (h - bottom_px - top_px) / 2

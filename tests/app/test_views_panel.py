@@ -322,10 +322,11 @@ def test_build_animation_plays_in_about_five_seconds_and_gives_the_view_back(qtb
     # the last frame is the whole net, on screen
     assert panel.result.meshes["net"].n_points == anim.F[0].shape[0] * anim.F[0].shape[1]
     assert panel.note.text() == views.NOTES["build"]
+    assert "Hirota" in panel.status.text() and panel.back.isVisible()
     with qtbot.waitSignal(panel.drawn, timeout=LONG):
-        choose_view = panel.combo.currentIndex()
-        panel.combo.setCurrentIndex(0 if choose_view else 1)  # another view ends it
-    assert not panel.building and panel.result.view in ("gauss", "domain")
+        qtbot.mouseClick(panel.back, Qt.LeftButton)  # Back to the view
+    assert not panel.building and not panel.back.isVisible()
+    assert panel.result.view == "domain" and on_screen(panel, "plane")
 
 
 def test_an_edit_stops_the_build_animation(qtbot, make_panel):
