@@ -179,7 +179,7 @@ def _load_and_use(text: str):
     estimate its smooth reference, solve its net where that is cheap."""
     s = Session.from_json(text)
     estimate_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=(s.lam,)).check()
-    if s.n <= 256:
+    if max(s.cells) <= 256:
         F = solve_net(s.a0, s.b0, s.r, s.n, backlund=s.chain, sampling=s.sampling)
         F = F.surface(s.lam, s.shown_stage)
         assert np.isfinite(F).all()
