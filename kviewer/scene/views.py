@@ -1402,7 +1402,9 @@ class BuildAnimation:
     first call creates the actors and the camera (one for all frames), later calls update
     the meshes in place, so a movie writer loops ``for t in range(len(anim))``, shows and
     takes a screenshot. Frames are counted on the shown vertices (at most ``most`` cells
-    a side: every k-th vertex of a larger net, with its own i0, j0).
+    a side: every k-th vertex of a larger net, with its own i0, j0). ``quality`` gives
+    the plotter anti-aliasing and depth peeling (pictures, movies); a window's view
+    keeps its cheap defaults with False. Making one is numpy only (a worker may).
     """
 
     def __init__(

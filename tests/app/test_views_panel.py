@@ -158,6 +158,8 @@ def test_window_edit_updates_the_panel_after_its_job(qtbot, window):
         after = panel.result.meshes["plane"]
         assert after is not before and after.n_points == 145 * 145
         assert on_screen(panel, "plane")
+        window.close()  # the panel stops with its window
+        qtbot.waitUntil(lambda: panel._closed, timeout=5000)
     finally:
         panel.shutdown()
 

@@ -14,6 +14,7 @@ from PIL import Image
 from kviewer.core.instruments import bianchi_quadrilateral
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
+from kviewer.scene import views
 from kviewer.scene.legend import sci
 from kviewer.scene.scene import COLORS
 from kviewer.scene.views import (
@@ -277,3 +278,34 @@ def test_build_of_a_baecklund_step_goes_along_the_axis_then_the_columns(plotters
     res = anim.show(p, phases.index("y") + 1)  # and then the rows |j - j0| <= 2
     assert res.meshes["net"].n_points == (g.nx + 1) * 5
     assert "dBTy" in res.caption
+
+
+def test_gauss_sphere_hides_the_far_side_of_the_map(plotters):
+    """The sphere is opaque: a translucent one, without depth peeling, blended its far
+    triangles and the far side of the map over the near side in mesh order (grey saw
+    teeth over the map near its folds). A patch of the map straight behind the sphere
+    must not show through it."""
+    s = Session.from_preset("generic").replace(n=8)
+    # seen from d (between the sphere's parallels and meridians), a cap around -d
+    lat, lon = np.radians(45.0), np.radians(15.0)
+    d = np.array([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)])
+    e1 = np.cross(d, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(d, e1)
+    u, v = np.meshgrid(np.linspace(-0.3, 0.3, 9), np.linspace(-0.3, 0.3, 9), indexing="ij")
+    N = -d + u[..., None] * e1 + v[..., None] * e2
+    N /= np.linalg.norm(N, axis=-1, keepdims=True)
+    ok = np.ones(u.shape, bool)
+    sph = views._sphere_points()
+    data = views.GaussData(
+        s, np.arange(9), np.arange(9), N, np.full(u.shape, np.pi), views._grid_faces(ok),
+        {"x_lines": views._line_runs(N, 0, 4, 0), "y_lines": views._line_runs(N, 1, 4, 0)},
+        None, {}, None, d, e2, sph[sph @ d > 0], None,
+    )  # fmt: skip
+    p = plotters("gauss")
+    views.draw_gauss(p, data, caption=False)
+    img = shot(p)
+    ((cx, cy),) = to_pixels(p.renderer, d[None])  # the point of the sphere nearest to us
+    patch = img[int(cy) - 3 : int(cy) + 4, int(cx) - 3 : int(cx) + 4, :3].astype(float)
+    # the sphere's light grey, lit, without a tint of the map's dark purple (phi = pi)
+    assert patch.min() > 150 and np.ptp(patch, axis=-1).max() < 25, patch
