@@ -49,7 +49,7 @@ from ..scene.scene import COLORS
 from . import jobs
 from .model import SessionModel
 
-__all__ = ["PANEL_VIEWS", "BuildPlayer", "ViewsPanel", "install"]
+__all__ = ["MOST_CELLS", "PANEL_VIEWS", "BuildPlayer", "ViewsPanel", "install"]
 
 PANEL_VIEWS = {
     "gauss": "Gauss map",
@@ -67,7 +67,19 @@ _REDRAW_MS = 150  # after a resize: the views are laid out in pixels
 _SLOP = 4  # pixels a click may move
 
 
+MOST_CELLS = 1024 * 1024
+"""The panel prepares its views up to this many cells (n = 1024): it solves its own net
+(and the Bianchi view four surfaces), beside the window's, so a larger net would double
+the memory of a solve the window already holds."""
+
+
 def _prepare(ctx, view: str, s: Session, pipe: Pipeline, aspect: float):
+    nx, ny = s.cells
+    if nx * ny > MOST_CELLS:
+        raise ValueError(
+            f"the teaching views are computed up to 1024 x 1024 cells, this net has "
+            f"{nx} x {ny}: lower n to see them"
+        )
     options = {"aspect": aspect} if view == "bianchi" else {}
     return views.prepare_view(view, s, pipeline=pipe, cancel=ctx.check, **options)
 
@@ -424,6 +436,9 @@ class ViewsPanel(QWidget):
 
 
 def _build_job(ctx, s: Session):
+    nx, ny = s.cells
+    if nx * ny > MOST_CELLS:
+        raise ValueError(f"the build animation solves up to 1024 x 1024 cells, not {nx} x {ny}")
     # the solve and the stages' surfaces: numpy only (the actors are made when shown)
     return views.build_frames(s, most=64, quality=False, caption=False)
 

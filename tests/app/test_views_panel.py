@@ -257,6 +257,15 @@ def test_a_failure_says_why_and_keeps_the_last_picture(qtbot, make_panel, monkey
     assert "NaN" not in panel.status.text()
 
 
+def test_a_net_too_large_for_the_panel_is_refused_with_its_reason(qtbot, make_panel):
+    model, panel = make_panel(view="domain")
+    before = panel.result
+    model.apply("n", n=2048)
+    qtbot.waitUntil(lambda: not panel.busy, timeout=LONG)
+    assert "up to 1024 x 1024 cells" in panel.status.text() and "2048" in panel.status.text()
+    assert panel.result is before
+
+
 # --- picking ---------------------------------------------------------------------------
 
 
