@@ -503,7 +503,10 @@ class GaussData:
     (``faces``, VTK's cell array on the points in grid order), the line families as
     (points, cells), the smooth normals (or None) and max |N^eps - N|, the camera
     direction and up, the points to frame; ``full``: the star normals at every vertex
-    (kept up to :data:`KEEP_VERTICES`, else None) for a picked vertex."""
+    (kept up to :data:`KEEP_VERTICES`, else None) for a picked vertex. ``mesh`` and
+    ``mesh_phi``: the grid the quads and lines are drawn on, ``normals`` with each cell
+    cut into m x m on the sphere where the cells are large (a coarse net), so that the
+    flat quads do not sink under the sphere (None: ``normals`` itself)."""
 
     session: Session
     ix: np.ndarray
@@ -519,6 +522,8 @@ class GaussData:
     up: np.ndarray
     frame_points: np.ndarray
     full: np.ndarray | None
+    mesh: np.ndarray | None = None  # the quads' points: ``normals`` refined (see _refine)
+    mesh_phi: np.ndarray | None = None
     view: str = "gauss"
 
     def normal_at(self, i: int, j: int) -> np.ndarray | None:
@@ -621,6 +626,48 @@ def _facing(N: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return cands[int(np.argmax(score))]
 
 
+REFINE_ANGLE = 0.08
+"""Largest angle (radians) a drawn edge of the Gauss map spans: a chord of angle a sags
+a^2 / 8 under the unit sphere, here 8e-4, well above the sphere drawn at radius 0.992."""
+
+
+def _refine(N: np.ndarray, values: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each cell of a grid of unit vectors N (mx, my, 3) cut into m x m: new points
+    bilinear in the cell, put back on the unit sphere; ``values`` (mx, my) bilinear. NaN
+    corners make their cells' points NaN. Returns ((mx - 1) m + 1, (my - 1) m + 1) grids."""
+    if m <= 1:
+        return N, values
+    mx, my = values.shape
+
+    def split(count: int) -> tuple[np.ndarray, np.ndarray]:
+        t = np.arange((count - 1) * m + 1) / m
+        i = np.minimum(np.floor(t).astype(int), count - 2)
+        return i, t - i
+
+    i, f = split(mx)
+    j, g = split(my)
+    f, g = f[:, None], g[None, :]
+    w = [(1 - f) * (1 - g), f * (1 - g), (1 - f) * g, f * g]
+    corners = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
+    R = sum(wk[..., None] * N[np.ix_(a, b)] for wk, (a, b) in zip(w, corners))
+    V = sum(wk * values[np.ix_(a, b)] for wk, (a, b) in zip(w, corners))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        R = R / np.linalg.norm(R, axis=-1, keepdims=True)
+    return R, V
+
+
+def _refinement(N: np.ndarray) -> int:
+    """How many parts each cell of the Gauss map needs (see :data:`REFINE_ANGLE`), at most
+    as many as keep the drawn grid within DISPLAY_MAX cells a side."""
+    cos = []
+    for a, b in ((N[1:], N[:-1]), (N[:, 1:], N[:, :-1])):
+        c = np.sum(a * b, axis=-1)
+        cos.append(np.nanmin(c) if np.isfinite(c).any() else 1.0)
+    angle = float(np.arccos(np.clip(min(cos), -1.0, 1.0)))
+    most = max(1, DISPLAY_MAX // max(1, max(N.shape[:2]) - 1))
+    return int(min(most, max(1, math.ceil(angle / REFINE_ANGLE))))
+
+
 def prepare_gauss(
     s: Session,
     *,
@@ -639,29 +686,34 @@ def prepare_gauss(
     ix, iy = _shown(phi.shape)
     sub = np.ix_(ix, iy)
     Ns, phis = N[sub], phi[sub]
-    finite = np.all(np.isfinite(Ns), axis=-1)
+    folded = np.arccos(np.cos(phis))
+    m = _refinement(Ns)
+    mesh, mesh_phi = _refine(Ns, folded, m)
+    finite = np.all(np.isfinite(mesh), axis=-1)
     faces = _grid_faces(finite)
-    Nclean = np.where(finite[..., None], Ns, 0.0)
+    Nclean = np.where(finite[..., None], mesh, 0.0)
     k = stride_for(max(Ns.shape[:2]) - 1, 12)  # fewer lines than on the surface: it is small
     origin = _origin(s, ix, iy)
     lines = {
-        family: _line_runs(1.0015 * Nclean, axis, k, origin[1 - axis] % k, finite)
+        family: _line_runs(1.003 * Nclean, axis, k * m, (origin[1 - axis] * m) % (k * m), finite)
         for axis, family in ((0, "x_lines"), (1, "y_lines"))
     }
     cancel()
     Nsm, smooth_lines, err = None, {}, None
     if smooth:
         Nsm = _smooth_normals(s, pipe, ix, iy)
+        Nsm_mesh, _ = _refine(Nsm, np.zeros(Nsm.shape[:2]), m)
         smooth_lines = {
-            # over the discrete lines, thinner: a dark core where the two agree
-            family: _line_runs(1.003 * Nsm, axis, k, origin[1 - axis] % k)
+            # under the discrete lines: seen where the two differ (drawn over them, a
+            # green core muddied the red and blue of the two families)
+            family: _line_runs(1.0015 * Nsm_mesh, axis, k * m, (origin[1 - axis] * m) % (k * m))
             for axis, family in ((0, "smooth_x"), (1, "smooth_y"))
         }
         err = float(np.nanmax(np.linalg.norm(Nsm - Ns, axis=-1)))
     # look at the image from outside the sphere, from where most of it faces the camera;
     # frame the image's front part and a rim of sphere around it
     d = _facing(Nclean, faces)
-    P = Ns[finite]
+    P = mesh[finite]
     front = P[P @ d >= 0.05]
     reach = float(np.arccos(np.clip(front @ d, -1, 1)).max()) if len(front) else math.pi / 2
     reach = min(reach + math.radians(12), math.pi / 2)
@@ -671,8 +723,8 @@ def prepare_gauss(
     up = z - (z @ d) * d
     full = N if N.shape[0] * N.shape[1] <= KEEP_VERTICES else None
     return GaussData(
-        s, ix, iy, Ns, np.arccos(np.cos(phis)), faces, lines, Nsm, smooth_lines, err,
-        d, up / np.linalg.norm(up), pts, full,
+        s, ix, iy, Ns, folded, faces, lines, Nsm, smooth_lines, err,
+        d, up / np.linalg.norm(up), pts, full, mesh, mesh_phi,
     )  # fmt: skip
 
 
@@ -740,9 +792,11 @@ def draw_gauss(
     plotter.add_mesh(
         graticule, color="#b7c0ca", line_width=max(1.0, 0.6 * lw), reset_camera=False, render=False
     )
-    pts = grid_points(np.where(np.isfinite(data.normals), data.normals, 0.0))
+    grid = data.normals if data.mesh is None else data.mesh
+    values = data.phi if data.mesh_phi is None else data.mesh_phi
+    pts = grid_points(np.where(np.isfinite(grid), grid, 0.0))
     mesh = pv.PolyData(pts, faces=data.faces) if len(data.faces) else pv.PolyData(pts)
-    mesh.point_data["phi"] = np.ascontiguousarray(data.phi.T).ravel()
+    mesh.point_data["phi"] = np.ascontiguousarray(values.T).ravel()
     actor = plotter.add_mesh(
         mesh, scalars="phi", cmap=CMAPS["phi"], clim=(0, np.pi), show_scalar_bar=False,
         lighting=False, smooth_shading=False, opacity=0.6, reset_camera=False, render=False,

@@ -11,7 +11,7 @@ import pytest
 import pyvista as pv
 from PIL import Image
 
-from kviewer.core.instruments import bianchi_quadrilateral
+from kviewer.core.instruments import bianchi_quadrilateral, star_normals
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
 from kviewer.scene import views
@@ -131,8 +131,14 @@ def test_gauss_view_draws_unit_normals_close_to_the_smooth_ones(plotters, generi
     p = plotters("gauss")
     res = gauss_view(p, generic, smooth=True)
     N = np.asarray(res.meshes["gauss"].points)
-    assert len(N) == 33 * 33
     np.testing.assert_allclose(np.linalg.norm(N, axis=1), 1.0, atol=1e-12)
+    # the drawn grid holds the star normals at its every m-th point (cells cut on the sphere)
+    data = views.prepare_gauss(generic, smooth=False)
+    m = (data.mesh.shape[0] - 1) // 32
+    assert len(N) == (32 * m + 1) ** 2
+    net = Pipeline().net(generic)
+    stars = star_normals(net.surface(generic.lam), net.phi(0))
+    np.testing.assert_allclose(data.mesh[::m, ::m], stars, atol=1e-12)
     Ns = np.asarray(res.meshes["smooth"].points)
     np.testing.assert_allclose(np.linalg.norm(Ns, axis=1), 1.0, atol=1e-12)
     # midpoint sampling at eps = 1/8: the discrete map within O(eps^2) of the smooth one
@@ -309,3 +315,16 @@ def test_gauss_sphere_hides_the_far_side_of_the_map(plotters):
     patch = img[int(cy) - 3 : int(cy) + 4, int(cx) - 3 : int(cx) + 4, :3].astype(float)
     # the sphere's light grey, lit, without a tint of the map's dark purple (phi = pi)
     assert patch.min() > 150 and np.ptp(patch, axis=-1).max() < 25, patch
+
+
+def test_gauss_map_of_a_coarse_net_lies_on_the_sphere_not_under_it():
+    """Flat quads of a coarse net are chords that sank under the sphere (radius 0.992)
+    in their middle: the map showed only as stars around its vertices. Its cells are cut
+    on the sphere, so every quad's centre is outside the sphere drawn."""
+    s = Session.from_preset("generic").replace(n=16)
+    data = views.prepare_gauss(s, smooth=False)
+    P = data.mesh.transpose(1, 0, 2).reshape(-1, 3)
+    q = data.faces.reshape(-1, 5)[:, 1:]
+    centres = P[q].mean(axis=1)
+    assert len(q) >= 16 * 16
+    assert np.linalg.norm(centres, axis=1).min() > 0.996
