@@ -56,6 +56,7 @@ from .feedback import refused
 from .inspector import HINT, InspectorPanel, VertexPicker, nearest_vertex
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
+from .views_panel import install as install_views
 
 __all__ = ["MainWindow", "PREVIEW_N"]
 
@@ -101,6 +102,8 @@ class MainWindow(QMainWindow):
         self._build_layout()
         self._build_menus()
         self._build_status()
+        install_views(self)  # View > Teaching views (F9), Animate > Build the net
+        self.views_panel.picked.connect(self.inspect_vertex)
 
         self.controller.frameReady.connect(self._show)
         self.controller.failed.connect(self.show_error)
@@ -408,10 +411,16 @@ class MainWindow(QMainWindow):
     def inspect_vertex(self, i: int, j: int) -> None:
         """Show vertex (i, j) (full-resolution indices) in the inspector and its star in
         the 3D view; opens the inspector."""
-        self.inspector_dock.show()
+        if not self.inspector_dock.isVisible():
+            self.inspector_dock.show()
+            self.resizeDocks([self.inspector_dock], [460], Qt.Vertical)  # room for its rows
         self._inspected = (i, j)
         self._refresh_inspector()
         self.plotter.render()
+        try:
+            self.views_panel.set_pick(i, j)  # the same vertex in the teaching views
+        except ValueError:  # the views' net is another size (it follows the session)
+            self.views_panel.clear_pick()
 
     def _refresh_inspector(self) -> None:
         """The inspected vertex of the frame now shown (its numbers follow the edits)."""
