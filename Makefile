@@ -20,8 +20,12 @@ env: $(STAMP)
 run: env
 	@if [ -n "$$DISPLAY" ]; then $(BIN)/kviewer $(ARGS); else $(XVFB) $(BIN)/kviewer $(ARGS); fi
 
+# Two pytest processes: the GUI tests (hundreds of windows) and the rest. In one process,
+# after all of them, off-screen pictures were seen to come out black (not explained yet;
+# every subset passes together, and each command kviewer runs is a process of its own).
 test: env
-	$(XVFB) $(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(XVFB) $(BIN)/python -m pytest --ignore=tests/app $(PYTEST_ARGS)
+	$(XVFB) $(BIN)/python -m pytest tests/app $(PYTEST_ARGS)
 
 lint: env
 	$(BIN)/ruff check kviewer tests

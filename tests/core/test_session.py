@@ -48,7 +48,8 @@ def test_an_invalid_edit_changes_nothing():
     s = Session.from_preset("dini")
     with pytest.raises(ValueError):
         s.replace(r=-1.0)
-    assert s.r == Session.from_preset("dini").r and s.replace(a0=Formula("0.1*x")).a0 == Formula("0.1*x")
+    assert s.r == Session.from_preset("dini").r
+    assert s.replace(a0=Formula("0.1*x")).a0 == Formula("0.1*x")
 
 
 def test_atomic_write_keeps_the_old_file_when_the_write_fails(tmp_path):
