@@ -82,48 +82,31 @@ def settings_of(args: argparse.Namespace):
 
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
-    if args.animate == "build":
-        return _build(args)
-    settings = settings_of(args)
+    build = args.animate == "build"
+    settings = None if build else settings_of(args)
     s = load_session(args)
     headless()
-    from ..scene.movie import check_movie, write_movie
+    from ..scene.movie import check_movie, write_build_movie, write_movie
 
-    specs, est = check_movie(s, settings, args.out, tuple(args.size), yes=args.yes)
-    if est.over:
-        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
-    bar = Progress(f"movie {args.out}")
-    try:
-        frames = write_movie(
-            s,
-            settings,
-            args.out,
-            size=tuple(args.size),
-            progress=lambda i, n: bar(i, n, f"frame {i} of {n}"),
-            yes=args.yes,
-        )
-    finally:
-        bar.end()
-    print(f"wrote {args.out} ({frames} frames)")
-    return 0
+    size = tuple(args.size)
+    if build:
 
+        def write(progress):
+            return write_build_movie(
+                s, args.out, size=size, fps=args.fps, seconds=args.seconds,
+                progress=progress, yes=args.yes,
+            )  # fmt: skip
+    else:
+        _, est = check_movie(s, settings, args.out, size, yes=args.yes)
+        if est.over:
+            print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
 
-def _build(args: argparse.Namespace) -> int:
-    s = load_session(args)
-    headless()
-    from ..scene.movie import write_build_movie
+        def write(progress):
+            return write_movie(s, settings, args.out, size=size, progress=progress, yes=args.yes)
 
     bar = Progress(f"movie {args.out}")
     try:
-        frames = write_build_movie(
-            s,
-            args.out,
-            size=tuple(args.size),
-            fps=args.fps,
-            seconds=args.seconds,
-            progress=lambda i, n: bar(i, n, f"frame {i} of {n}"),
-            yes=args.yes,
-        )
+        frames = write(lambda i, n: bar(i, n, f"frame {i} of {n}"))
     finally:
         bar.end()
     print(f"wrote {args.out} ({frames} frames)")

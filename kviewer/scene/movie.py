@@ -115,44 +115,66 @@ def write_movie(
     specs, _ = check_movie(s, settings, path, size, yes)
     ext = _ext(path)
     w, h = movie_size(size, ext)
-    fps = float(settings.fps)
-    count = len(specs)
     pipe = Pipeline()
     want_smooth = needs_smooth(s)
-    note = provenance_text(s)  # the session, in the file's comment (provenance)
+    chain = s.display.show_chain
+    state: dict = {}  # the scene, made on the first frame's plotter, and the views
+
+    def draw(plotter: pv.Plotter, i: int) -> None:
+        if "scene" not in state:
+            state["scene"] = KScene(plotter)
+            state["scene"].set_quality(export=True)
+        scene, spec = state["scene"], specs[i]
+        si = s if spec.n == s.n else s.replace(n=spec.n)
+        net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, stages=chain)
+        check_finite(net.F, "the net")
+        smooth = (
+            pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph, net=net) if want_smooth else None
+        )
+        if smooth is not None:
+            check_finite(smooth.F, "the smooth surface")
+        show_frames(scene, si, net, smooth)
+        d = distance(net, smooth)
+        if settings.kind == "convergence" and d is not None:
+            text = f"{spec.label}   distance to the smooth surface {sci(d.max())}"
+        else:
+            text = spec.label
+        scene.set_caption(text)
+        if "views" not in state:  # after the first frame: the legend's height is known
+            state["views"] = movie_views(pipe, s, settings, specs, w / h, scene.box(top=0.08))
+        scene.set_view(state["views"][i])
+
+    return _encode(
+        path, ext, (w, h), float(settings.fps), len(specs), provenance_text(s), draw,
+        progress, cancelled,
+    )  # fmt: skip
+
+
+def _encode(
+    path: str,
+    ext: str,
+    size: tuple[int, int],
+    fps: float,
+    count: int,
+    note: str,
+    draw: Callable[[pv.Plotter, int], None],
+    progress: Callable[[int, int], None] | None,
+    cancelled: Callable[[], bool] | None,
+) -> int:
+    """Render ``count`` frames off-screen (``draw(plotter, i)`` sets up frame i) into the
+    movie ``path``, its comment ``note`` (provenance). Each frame's size is checked; the
+    file appears only when complete (GIF encoded in memory, MP4 renamed into place)."""
+    w, h = size
     sink = _GifSink(fps, note) if ext == "gif" else None
     with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
         if sink is None:
             sink = _Mp4Sink(tmp, w, h, fps, count, note)
         plotter = pv.Plotter(off_screen=True, window_size=[w, h])
-        chain = s.display.show_chain
         try:
-            scene = KScene(plotter)
-            scene.set_quality(export=True)
-            views = None
-            for i, spec in enumerate(specs):
+            for i in range(count):
                 if cancelled is not None and cancelled():
                     raise Cancelled
-                si = s if spec.n == s.n else s.replace(n=spec.n)
-                net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, stages=chain)
-                check_finite(net.F, "the net")
-                smooth = (
-                    pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph, net=net)
-                    if want_smooth
-                    else None
-                )
-                if smooth is not None:
-                    check_finite(smooth.F, "the smooth surface")
-                show_frames(scene, si, net, smooth)
-                d = distance(net, smooth)
-                if settings.kind == "convergence" and d is not None:
-                    text = f"{spec.label}   distance to the smooth surface {sci(d.max())}"
-                else:
-                    text = spec.label
-                scene.set_caption(text)
-                if views is None:  # after the first frame: the legend's height is known
-                    views = movie_views(pipe, s, settings, specs, w / h, scene.box(top=0.08))
-                scene.set_view(views[i])
+                draw(plotter, i)
                 plotter.render()  # pyvista's screenshot reads the window without rendering
                 img = plotter.screenshot(None)
                 if img is None or img.shape[:2] != (h, w):
@@ -211,31 +233,10 @@ def write_build_movie(
         est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(ts))
     est.check(yes)
     check_output(path)
-    note = provenance_text(s)
-    sink = _GifSink(float(fps), note) if ext == "gif" else None
-    with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
-        if sink is None:
-            sink = _Mp4Sink(tmp, w, h, float(fps), len(ts), note)
-        plotter = pv.Plotter(off_screen=True, window_size=[w, h])
-        try:
-            for i, t in enumerate(ts):
-                if cancelled is not None and cancelled():
-                    raise Cancelled
-                anim.show(plotter, t)
-                plotter.render()
-                img = plotter.screenshot(None)
-                if img is None or img.shape[:2] != (h, w):
-                    raise RuntimeError(f"the renderer gave a frame of the wrong size ({w} x {h})")
-                sink.add(np.ascontiguousarray(img[..., :3]))
-                if progress is not None:
-                    progress(i + 1, len(ts))
-            sink.close()
-        finally:
-            plotter.close()
-            sink.abort()
-    if isinstance(sink, _GifSink):
-        write_atomic(path, sink.data)
-    return len(ts)
+    return _encode(
+        path, ext, (w, h), float(fps), len(ts), provenance_text(s),
+        lambda plotter, i: anim.show(plotter, ts[i]), progress, cancelled,
+    )  # fmt: skip
 
 
 class _GifSink:
