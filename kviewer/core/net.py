@@ -46,7 +46,6 @@ from .grid import (
     NET_MEMORY_FRACTION,
     Box,
     Grid,
-    _available_bytes,
     check_box,
     check_grid,
     check_integer,
@@ -72,8 +71,6 @@ __all__ = [
     "sample_points",
     "solve_net",
 ]
-
-_ = _available_bytes  # re-exported for the smooth solver's budget
 
 SAMPLINGS = ("vertex", "midpoint")
 BacklundChain = Sequence[tuple[float, float]]
