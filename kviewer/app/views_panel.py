@@ -24,6 +24,7 @@ into a :class:`~kviewer.app.window.MainWindow` as a dock, with its menu entries.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 
 import vtk
@@ -42,7 +43,7 @@ from PySide6.QtWidgets import (
 )
 from pyvistaqt import QtInteractor
 
-from ..core.pipeline import Pipeline
+from ..core.pipeline import NetFrame, Pipeline
 from ..core.session import Display, Session
 from ..scene import views
 from ..scene.scene import COLORS
@@ -134,6 +135,9 @@ class ViewsPanel(QWidget):
         lay.addWidget(self.note)
 
         self._pipe = Pipeline()
+        # the window's frame shown, whose solved net the views take instead of solving
+        # it again (set by install)
+        self.net_source: Callable[[], NetFrame | None] = lambda: None
         self._job: jobs.Job | None = None
         self._data: dict[str, tuple[Session, object]] = {}  # view -> (key session, data)
         self._failed: dict[tuple, str] = {}
@@ -273,6 +277,7 @@ class ViewsPanel(QWidget):
             return  # said once; tried again when something changes
         plotter = self.current_plotter()
         w, h = plotter.window_size
+        self._pipe.adopt(self.net_source())  # no job uses the pipeline now
         job = jobs.start(
             _prepare, view, self.model.session, self._pipe, w / h if w and h else 4 / 3,
             name=f"the {PANEL_VIEWS[view]}", key=key,
@@ -592,6 +597,7 @@ def install(window) -> ViewsPanel:
     net; sets ``window.views_panel`` and ``window.views_dock``; the panel shuts down when
     the window closes. Returns the panel."""
     panel = ViewsPanel(window.model)
+    panel.net_source = lambda: window.net_frame
     dock = QDockWidget("Teaching views", window)
     dock.setObjectName("teaching-views")
     dock.setWidget(panel)

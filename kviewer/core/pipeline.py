@@ -211,9 +211,20 @@ class Pipeline:
         self.smooth_cache_bytes = 256 * 2**20
         self._lock = threading.Lock()
 
+    @staticmethod
+    def _net_key(s: Session, n) -> tuple:
+        return (s.a0, s.b0, s.r, n, s.sampling, s.chain)
+
+    def adopt(self, frame: NetFrame | None) -> None:
+        """Take the solved net a frame kept (another pipeline's) as this one's, so that
+        asking for the same net does not solve it again. Call it only while no other
+        thread uses this pipeline."""
+        if frame is not None and frame.net is not None and frame.session is not None:
+            self._net = (self._net_key(frame.session, frame.key.n), frame.net)
+
     def net(self, s: Session, n: int | None = None) -> KNet:
         n = s.n if n is None else n
-        key = (s.a0, s.b0, s.r, n, s.sampling, s.chain)
+        key = self._net_key(s, n)
         if self._net is None or self._net[0] != key:
             self._net = None  # let the old net go before the new one is allocated
             self._net = (key, solve_net(s.a0, s.b0, s.r, n, backlund=s.chain, sampling=s.sampling))

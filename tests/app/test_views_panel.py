@@ -164,6 +164,23 @@ def test_window_edit_updates_the_panel_after_its_job(qtbot, window):
         panel.shutdown()
 
 
+def test_the_views_take_the_windows_solved_net_instead_of_solving_it_again(
+    qtbot, window, monkeypatch
+):
+    import kviewer.core.pipeline as pipeline
+
+    def no_second_solve(*args, **kwargs):
+        raise AssertionError("the views solved the net the window has")
+
+    monkeypatch.setattr(pipeline, "solve_net", no_second_solve)
+    panel = window.views_panel
+    panel.set_view("domain")
+    with qtbot.waitSignal(panel.drawn, timeout=LONG):
+        window.views_dock.show()
+    assert panel.result.view == "domain" and panel.status.text() == ""
+    assert panel._pipe.net(window.model.session) is window.net_frame.net
+
+
 # --- background work ---------------------------------------------------------------------
 
 
