@@ -211,29 +211,31 @@ def gauss_map(
     ------
     ValueError for the same arguments as ``discrete_surface`` / ``smooth_surface``.
     """
+    lam, grid, solved = _solve(a0, b0, r, n, lam, backlund, sampling, smooth)
+    if smooth:
+        (psi,) = solved.frames(lam, [solved.stages - 1])
+        N = solved.on_grid(frame_normals(psi), (grid.nx, grid.ny))
+        return N / np.linalg.norm(N, axis=-1, keepdims=True)
+    return star_normals(solved.surface(lam), solved.phi(solved.stages - 1))
+
+
+def _solve(a0, b0, r, n, lam, backlund, sampling, smooth):
+    """The checks of ``discrete_surface`` / ``smooth_surface`` and the solve: (lam, the
+    lattice, the KNet or, with ``smooth``, the SmoothSolution)."""
     lam = check_lam(lam)
     chain = check_backlund(backlund, None)  # a generator is read once, here
     if not isinstance(smooth, (bool, np.bool_)):
         raise ValueError(f"smooth must be True or False, got {smooth!r}")
-    if smooth:
-        if sampling not in SAMPLINGS:
-            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
-        grid = check_grid(r, n, bytes_per_vertex=48)
-        sol = solve_smooth(a0, b0, grid.box.spec(), backlund=chain, lam_range=(lam,))
-        (psi,) = sol.frames(lam, [sol.stages - 1])
-        N = sol.on_grid(frame_normals(psi), (grid.nx, grid.ny))
-        return N / np.linalg.norm(N, axis=-1, keepdims=True)
-    net = solve_net(a0, b0, r, n, backlund=chain, sampling=sampling)
-    return star_normals(net.surface(lam), net.phi(net.stages - 1))
+    if not smooth:
+        net = solve_net(a0, b0, r, n, backlund=chain, sampling=sampling)
+        return lam, net.grid, net
+    if sampling not in SAMPLINGS:
+        raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
+    grid = check_grid(r, n, bytes_per_vertex=48)
+    return lam, grid, solve_smooth(a0, b0, grid.box.spec(), backlund=chain, lam_range=(lam,))
 
 
 # --- the vertex inspector --------------------------------------------------------------
-
-
-def _eps_xy(net: KNet) -> tuple[float, float]:
-    """The mesh sizes eps_x, eps_y of the net's lattice."""
-    eps = getattr(net, "eps", None)  # a net of one eps (square lattice) has no eps_x
-    return float(getattr(net, "eps_x", eps)), float(getattr(net, "eps_y", eps))
 
 
 def _net_stage(net: KNet, stage: int) -> int:
@@ -330,7 +332,7 @@ def square_residuals(
         T = net.T[k, i0 : i1 + 1, j0 : j1 + 1]
         A *= T[1:, :] * T[:-1, :].conj()
         B *= T[:, :-1] * T[:, 1:]
-    eps_x, eps_y = _eps_xy(net)
+    eps_x, eps_y = net.grid.eps
     q = eps_x * eps_y / 4
     Ab, At, Bl, Br = A[:, :-1], A[:, 1:], B[:-1, :], B[1:, :]
     hirota = np.abs(At - Ab - q * (Br - Bl.conj()))
@@ -710,22 +712,12 @@ def singular_set(
     :func:`surface_curve` of the surface (the cuspidal edges). The squares are
     :func:`singular_squares` of phi. Last surface of the chain.
     """
-    lam = check_lam(lam)
-    chain = check_backlund(backlund, None)
-    if not isinstance(smooth, (bool, np.bool_)):
-        raise ValueError(f"smooth must be True or False, got {smooth!r}")
+    lam, grid, solved = _solve(a0, b0, r, n, lam, backlund, sampling, smooth)
     if smooth:
-        if sampling not in SAMPLINGS:
-            raise ValueError(f"sampling must be one of {SAMPLINGS}, got {sampling!r}")
-        grid = check_grid(r, n, bytes_per_vertex=48)
-        sol = solve_smooth(a0, b0, grid.box.spec(), backlund=chain, lam_range=(lam,))
-        phi = sol.on_grid(sol.b[-1], (grid.nx, grid.ny))
-        F = sol.surface((grid.nx, grid.ny), lam)
+        phi = solved.on_grid(solved.b[-1], (grid.nx, grid.ny))
+        F = solved.surface((grid.nx, grid.ny), lam)
     else:
-        net = solve_net(a0, b0, r, n, backlund=chain, sampling=sampling)
-        grid = net.grid
-        phi = net.phi(net.stages - 1)
-        F = net.surface(lam)
+        phi, F = solved.phi(solved.stages - 1), solved.surface(lam)
     x, y = grid.xs, grid.ys
     curves = zero_contours(np.sin(phi), x, y)
     return SingularSet(
