@@ -68,8 +68,12 @@ def frame_indices(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
 
 def frame_origin(net: NetFrame) -> tuple[int, int]:
     """The vertex of ``net.F`` at the origin (x, y) = (0, 0), or the nearest one shown."""
-    g = net.grid
-    ix, iy = frame_indices(net)
+    return origin_among(net.grid, *frame_indices(net))
+
+
+def origin_among(g, ix: np.ndarray, iy: np.ndarray) -> tuple[int, int]:
+    """The origin's vertex among the shown vertex indices ix, iy of the lattice ``g``
+    (the nearest shown one when a stride skips it), as indices into ix and iy."""
     return int(np.argmin(np.abs(ix - g.i0))), int(np.argmin(np.abs(iy - g.j0)))
 
 

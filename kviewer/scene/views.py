@@ -65,7 +65,7 @@ from ..core.session import Session
 from .camera import BOX, best_direction, fit_view
 from .legend import FONT_FILE, ColorLegend, sci, text_property
 from .meshes import grid_mesh, grid_points, polylines, stride_for
-from .render import check_background, check_finite, save_png, show_frames
+from .render import check_background, check_finite, origin_among, save_png, show_frames
 from .scene import CMAPS, COLORS, KScene, _push_back
 
 __all__ = [
@@ -363,20 +363,6 @@ def _fit_3d(
     plotter.renderer.camera_set = True  # else pyvista resets it at the first render
 
 
-def _lines(F: np.ndarray, axis: int, k: int, origin: tuple[int, int]) -> pv.PolyData:
-    """Every k-th asymptotic line along ``axis`` (0: the x-lines j = const), through the
-    lines of the vertex ``origin`` (so that the axes x = 0 and y = 0 are drawn)."""
-    start = origin[1 - axis] % k
-    return polylines(F[:, start:] if axis == 0 else F[start:, :], axis, k)
-
-
-def _origin(s: Session, ix: np.ndarray, iy: np.ndarray) -> tuple[int, int]:
-    """The origin's vertex among the shown vertices ix, iy of the session's lattice (the
-    nearest shown one when a stride skips it)."""
-    g = s.grid
-    return int(np.argmin(np.abs(ix - g.i0))), int(np.argmin(np.abs(iy - g.j0)))
-
-
 def _net_actors(
     plotter: pv.Plotter,
     name: str,
@@ -415,7 +401,7 @@ def _net_actors(
         lw = _line_width(plotter)
         for axis, family in ((0, "x_lines"), (1, "y_lines")):
             lc = (line_color or COLORS)[family]
-            m = _lines(F, axis, k, origin)
+            m = polylines(F, axis, k, origin[1 - axis])  # through the axes x = 0, y = 0
             plotter.add_mesh(m, color=lc, line_width=lw, reset_camera=False, render=False)
             result.meshes[f"{name}_{family}"] = m
 
@@ -693,7 +679,7 @@ def prepare_gauss(
     faces = _grid_faces(finite)
     Nclean = np.where(finite[..., None], mesh, 0.0)
     k = stride_for(max(Ns.shape[:2]) - 1, 12)  # fewer lines than on the surface: it is small
-    origin = _origin(s, ix, iy)
+    origin = origin_among(s.grid, ix, iy)
     lines = {
         family: _line_runs(1.003 * Nclean, axis, k * m, (origin[1 - axis] * m) % (k * m), finite)
         for axis, family in ((0, "x_lines"), (1, "y_lines"))
@@ -1224,7 +1210,7 @@ def prepare_bianchi(
         check_finite(F, f"the surface {name}")
     pooled = np.concatenate([F.reshape(-1, 3) for F in surfaces.values()])
     d, up = best_direction(pooled, float(aspect))
-    return BianchiData(s, surfaces, q.steps, float(q.closing), _origin(s, ix, iy), d, up)
+    return BianchiData(s, surfaces, q.steps, float(q.closing), origin_among(s.grid, ix, iy), d, up)
 
 
 def draw_bianchi(
@@ -1601,28 +1587,18 @@ class BuildAnimation:
         a["ghosts"], a["done"] = [], []
         for F in self.F:
             m = grid_mesh(F)
-            g = plotter.add_mesh(
-                m,
-                color=COLORS["ghost"],
-                opacity=0.08,
-                reset_camera=False,
-                render=False,
-                smooth_shading=True,
-                specular=0.0,
-            )
-            _push_back(g.mapper, 3.0)
-            a["ghosts"].append(g)
-            d = plotter.add_mesh(
-                m,
-                color=COLORS["ghost"],
-                opacity=0.25,
-                reset_camera=False,
-                render=False,
-                smooth_shading=True,
-                specular=0.0,
-            )
-            _push_back(d.mapper, 3.0)
-            a["done"].append(d)
+            for kind, opacity in (("ghosts", 0.08), ("done", 0.25)):
+                actor = plotter.add_mesh(
+                    m,
+                    color=COLORS["ghost"],
+                    opacity=opacity,
+                    reset_camera=False,
+                    render=False,
+                    smooth_shading=True,
+                    specular=0.0,
+                )
+                _push_back(actor.mapper, 3.0)
+                a[kind].append(actor)
         ren = plotter.renderer
         legend = _phi_legend(ren)
         fs = _font(ren)
