@@ -126,6 +126,22 @@ class _ExportDialog(QDialog):
             return self.values()
         return self.values() if self.exec() else None
 
+    def _lay_out(self, rows: list[tuple[str, QWidget]], above=(), below=()) -> None:
+        """The dialog's form of (label, field) rows between ``above`` and ``below``
+        widgets, and Save / Cancel."""
+        form = QFormLayout()
+        for label, field in rows:
+            form.addRow(label, field)
+        buttons = QDialogButtonBox(QDialogButtonBox.Save | QDialogButtonBox.Cancel)
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        lay = QVBoxLayout(self)
+        for w in above:
+            lay.addWidget(w)
+        lay.addLayout(form)
+        for w in (*below, buttons):
+            lay.addWidget(w)
+
 
 class PictureDialog(_ExportDialog):
     """Size (default 1920 x 1080), scale, background colour, transparency, format (PNG,
@@ -175,21 +191,18 @@ class PictureDialog(_ExportDialog):
         )
         self.note.setWordWrap(True)
 
-        form = QFormLayout()
-        form.addRow("size", size_row)
-        form.addRow("scale", self.scale_box)
-        form.addRow("background", self.color_button)
-        form.addRow("", self.transparent_box)
-        form.addRow("format", self.format_box)
-        form.addRow("file", self.file_row)
-        buttons = QDialogButtonBox(QDialogButtonBox.Save | QDialogButtonBox.Cancel)
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        lay = QVBoxLayout(self)
-        lay.addWidget(self.preview)
-        lay.addLayout(form)
-        lay.addWidget(self.note)
-        lay.addWidget(buttons)
+        self._lay_out(
+            [
+                ("size", size_row),
+                ("scale", self.scale_box),
+                ("background", self.color_button),
+                ("", self.transparent_box),
+                ("format", self.format_box),
+                ("file", self.file_row),
+            ],
+            above=[self.preview],
+            below=[self.note],
+        )
 
         for w in (self.width_box, self.height_box):
             w.valueChanged.connect(self._update_preview)
@@ -329,20 +342,17 @@ class MovieDialog(_ExportDialog):
                 _with_ext(self.file_row.edit.text(), MOVIE_FORMATS[t])
             )
         )
-        form = QFormLayout()
-        form.addRow("animation", self.kind_box)
-        form.addRow("size", size_row)
-        form.addRow("fps", self.fps_box)
-        form.addRow("length", self.seconds_box)
-        form.addRow("framing", self.framing_box)
-        form.addRow("format", self.format_box)
-        form.addRow("file", self.file_row)
-        buttons = QDialogButtonBox(QDialogButtonBox.Save | QDialogButtonBox.Cancel)
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        lay = QVBoxLayout(self)
-        lay.addLayout(form)
-        lay.addWidget(buttons)
+        self._lay_out(
+            [
+                ("animation", self.kind_box),
+                ("size", size_row),
+                ("fps", self.fps_box),
+                ("length", self.seconds_box),
+                ("framing", self.framing_box),
+                ("format", self.format_box),
+                ("file", self.file_row),
+            ]
+        )
 
     def set_values(
         self, path=None, kind=None, size=None, fps=None, seconds=None, framing=None, format=None
