@@ -21,7 +21,7 @@ from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtWidgets import QLabel, QScrollArea, QVBoxLayout, QWidget
 
 from ..core.instruments import VertexStar, vertex_star
-from ..core.pipeline import DISPLAY_MAX, NetFrame, shown_indices
+from ..core.pipeline import NetFrame
 from ..core.text import format_number
 
 __all__ = ["InspectorPanel", "VertexPicker", "inspect", "nearest_vertex"]
@@ -134,10 +134,10 @@ class InspectorPanel(QWidget):
         self.label.setText(HINT)
 
 
-def nearest_vertex(frame: NetFrame, point: np.ndarray, most: int | None = DISPLAY_MAX):
+def nearest_vertex(frame: NetFrame, point: np.ndarray):
     """The full-resolution vertex (i, j) of the shown net nearest to a 3D point (a pick
-    on the shown mesh, which has every k-th vertex beyond ``most`` cells)."""
-    ix, iy = shown_indices(frame.key.n, most)
+    on the shown mesh, which may have every k-th vertex only)."""
+    ix, iy = frame.shown
     d = np.linalg.norm(frame.F - np.asarray(point, float), axis=-1)
     k, m = np.unravel_index(int(np.argmin(d)), d.shape)
     return int(ix[k]), int(iy[m])

@@ -174,6 +174,8 @@ class NetFrame(_Keyed):
     # the solved net and phi at every vertex, kept up to KEEP_NET_VERTICES (else None)
     net: KNet | None = None
     phi_full: np.ndarray | None = None
+    # the full lattice's vertex indices (along x, along y) that F shows
+    shown: tuple[np.ndarray, np.ndarray] | None = None
 
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
         """Whether ``other`` is a frame of the same key."""
@@ -282,7 +284,7 @@ class Pipeline:
         keep = F_now.shape[0] * F_now.shape[1] <= KEEP_NET_VERTICES
         return NetFrame(
             key, shown, prev, phi, F_now, ms, s, F_stages,
-            net if keep else None, phi_full if keep else None,
+            net if keep else None, phi_full if keep else None, (ix, iy),
         )  # fmt: skip
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:

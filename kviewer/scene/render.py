@@ -10,7 +10,7 @@ import pyvista as pv
 
 from ..core.budget import picture_estimate
 from ..core.files import check_output, write_atomic
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, display_indices, needs_smooth
+from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
 from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from .scene import KScene
@@ -47,23 +47,8 @@ def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
 
 def frame_indices(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
     """The vertex indices (along x, along y) of the full lattice that ``net.F`` shows:
-    every vertex, or every k-th and the last of each axis
-    (:func:`~kviewer.core.pipeline.display_indices`, with the k that gives F's shape)."""
-    g = net.grid
-    out = []
-    for n, m in ((g.nx, net.F.shape[0]), (g.ny, net.F.shape[1])):
-        if m == n + 1:
-            out.append(np.arange(n + 1))
-            continue
-        # display_indices(n, most) has most + 1 or most + 2 vertices: the most that gave m
-        for most in range(m, 0, -1):
-            idx = display_indices(n, most)
-            if len(idx) == m:
-                out.append(idx)
-                break
-        else:
-            raise ValueError(f"a frame of {m} vertices does not fit a lattice of {n} cells")
-    return out[0], out[1]
+    every vertex, or every k-th and the last of each axis (the frame's ``shown``)."""
+    return net.shown
 
 
 def frame_origin(net: NetFrame) -> tuple[int, int]:
