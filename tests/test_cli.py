@@ -165,6 +165,20 @@ def test_convergence_reproduces_the_engine_slopes(tmp_path):
         assert os.path.getsize(f"{prefix}-{sampling}.png") > 10_000
 
 
+def test_convergence_never_writes_or_prints_nan(tmp_path, capsys):
+    """Before: the finest net's cell read "nan", and two k's printed "nan against the
+    finest net" (issue 15)."""
+    assert run("convergence --preset generic --r 1 --k 3 4", tmp_path / "c") == 0
+    out = capsys.readouterr().out
+    assert "nan" not in out.lower()
+    assert "no slope against the finest net (a rate needs two nets coarser" in out
+    text = (tmp_path / "c.csv").read_text()
+    assert "nan" not in text.lower()
+    rows = list(csv.DictReader(text.splitlines()))
+    assert [r["err_finest"] for r in rows][-1] == ""  # the reference: no error against itself
+    assert float(rows[0]["err_finest"]) > 0 and all(float(r["err_smooth"]) > 0 for r in rows)
+
+
 @pytest.mark.parametrize(
     "args,message",
     [

@@ -91,8 +91,14 @@ def run(argv: list[str]) -> int:
     for res, prefix, where in results:
         csv, png = write_convergence(res, prefix)
         print(
-            f"{where}: slope {res.slope_smooth:.3f} against the smooth surface, "
-            f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s); "
-            f"wrote {csv}, {png}"
+            f"{where} ({res.seconds:.1f} s): {res.slope_text('smooth')}, "
+            f"{res.slope_text('finest')}; wrote {csv}, {png}"
         )
+        if res.not_finite:
+            ks = ", ".join(str(k) for k in res.not_finite)
+            print(
+                f"kviewer: {where}: the net of k = {ks} is not finite (it blew up): its "
+                "errors are left empty in the table",
+                file=sys.stderr,
+            )
     return 0

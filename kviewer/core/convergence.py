@@ -90,7 +90,8 @@ def convergence_grids(r, ks: Sequence[int]) -> list[Grid]:
 
 @dataclass
 class ConvergenceResult:
-    """Errors per mesh size. err_finest[-1] is nan (the finest net is the reference).
+    """Errors per mesh size. err_finest[-1] is nan (the finest net is the reference);
+    the table leaves that cell empty.
 
     ``r`` is the domain in its shortest form (a number R for [0, R]^2, as before; a pair
     or a box otherwise), ``box`` the same as a :class:`~kviewer.core.grid.Box`.
@@ -137,17 +138,59 @@ class ConvergenceResult:
     def slope_finest(self) -> float:
         return fit_slope(self.eps, self.err_finest) if self.err_finest is not None else np.nan
 
+    def slope_text(self, reference: str, digits: int = 3, why: bool = True) -> str:
+        """The slope against ``reference`` ("smooth" or "finest") in words: "slope 1.998
+        against the smooth surface", or "no slope against ... (why)" where there is none
+        (a rate needs two errors; the finest net has none against itself); the reason
+        only with ``why``."""
+        err, slope, against = {
+            "smooth": (self.err_smooth, self.slope_smooth, "the smooth surface"),
+            "finest": (self.err_finest, self.slope_finest, "the finest net"),
+        }[reference]
+        if np.isfinite(slope):
+            return f"slope {slope:.{digits}f} against {against}"
+        if not why:
+            return f"no slope against {against}"
+        if err is None and reference == "finest" and len(self.ks) == 1:
+            why = "one net only: it is the finest"
+        elif err is None:
+            why = "not computed"
+        elif reference == "finest" and len(self.ks) < 3:
+            why = "a rate needs two nets coarser than the finest, i.e. three values of k"
+        elif reference == "smooth" and len(self.ks) < 2:
+            why = "a rate needs two nets, i.e. two values of k"
+        else:
+            why = "fewer than two nets with a finite, nonzero error"
+        return f"no slope against {against} ({why})"
+
+    @property
+    def not_finite(self) -> list[int]:
+        """The k whose net has a non-finite error (it blew up): empty cells in the table."""
+        bad = np.zeros(len(self.ks), dtype=bool)
+        if self.err_smooth is not None:
+            bad |= ~np.isfinite(self.err_smooth)
+        if self.err_finest is not None:  # its last, the reference's own, is no error
+            bad[:-1] |= ~np.isfinite(self.err_finest[:-1])
+        return [int(k) for k in self.ks[bad]]
+
     def table(self) -> str:
         """CSV text: k, eps, n, err_smooth, err_finest (nx, ny instead of n when the box
-        is not square)."""
+        is not square). A cell with no number is empty, never "nan": err_finest of the
+        finest net (the reference has no error against itself), and the errors of a net
+        that is not finite (see :attr:`not_finite`)."""
         square = np.array_equal(self.nx, self.ny)
         lines = ["k,eps,n,err_smooth,err_finest" if square else "k,eps,nx,ny,err_smooth,err_finest"]
         for i, k in enumerate(self.ks):
-            es = "" if self.err_smooth is None else f"{self.err_smooth[i]:.6e}"
-            ef = "" if self.err_finest is None else f"{self.err_finest[i]:.6e}"
+            es = "" if self.err_smooth is None else _cell(self.err_smooth[i])
+            ef = "" if self.err_finest is None else _cell(self.err_finest[i])
             n = f"{self.nx[i]}" if square else f"{self.nx[i]},{self.ny[i]}"
             lines.append(f"{k},{self.eps[i]:.10g},{n},{es},{ef}")
         return "\n".join(lines) + "\n"
+
+
+def _cell(v: float) -> str:
+    """A table cell: the number, or empty where there is none (never "nan")."""
+    return f"{v:.6e}" if np.isfinite(v) else ""
 
 
 # --- compiled distances ----------------------------------------------------------------

@@ -246,14 +246,14 @@ def write_convergence(result, prefix: str) -> tuple[str, str]:
     table = result.table().encode()
     fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
     eps = result.eps
-    for err, slope, label, style in (
-        (result.err_smooth, result.slope_smooth, "against the smooth surface", "o-"),
-        (result.err_finest, result.slope_finest, "against the finest net (the paper's way)", "s--"),
+    for err, reference, note, style in (
+        (result.err_smooth, "smooth", "", "o-"),
+        (result.err_finest, "finest", " (the paper's way)", "s--"),
     ):
         if err is None:
             continue
         ok = np.isfinite(err) & (err > 0)
-        ax.loglog(eps[ok], err[ok], style, label=f"{label}: slope {slope:.2f}")
+        ax.loglog(eps[ok], err[ok], style, label=result.slope_text(reference, 2, why=False) + note)
     ax.loglog(
         eps,
         eps * (result.err_smooth[0] if result.err_smooth is not None else 1) / eps[0],

@@ -7,7 +7,7 @@ import pytest
 
 from kviewer.core import convergence_study, fit_slope, get_preset, solve_net, solve_smooth
 from kviewer.core.animation import animation_frames
-from kviewer.core.convergence import convergence_grids
+from kviewer.core.convergence import ConvergenceResult, convergence_grids
 from kviewer.core.grid import check_box
 from kviewer.core.session import Session
 
@@ -63,6 +63,42 @@ def test_csv_table_lists_every_k(studies):
     lines = studies["vertex"].table().strip().splitlines()
     assert lines[0] == "k,eps,n,err_smooth,err_finest"
     assert [int(line.split(",")[0]) for line in lines[1:]] == [4, 5, 6, 7, 8]
+
+
+def test_the_table_leaves_a_cell_with_no_error_empty_and_never_writes_nan(studies):
+    """Before: the finest net's err_finest was written "nan" (issue 15)."""
+    lines = studies["vertex"].table().strip().splitlines()
+    assert "nan" not in studies["vertex"].table().lower()
+    assert lines[-1].endswith(",")  # the finest net: no error against itself
+    assert all(re.fullmatch(r".*,\d\.\d{6}e-\d\d", line) for line in lines[1:-1])
+    blown = ConvergenceResult(
+        r=1.0,
+        ks=np.array([3, 4, 5]),
+        sampling="vertex",
+        err_smooth=np.array([1e-2, np.nan, np.inf]),
+        err_finest=np.array([np.nan, 1e-3, np.nan]),
+    )
+    assert "nan" not in blown.table().lower() and "inf" not in blown.table().lower()
+    assert [line.split(",")[3:] for line in blown.table().splitlines()[1:]] == [
+        ["1.000000e-02", ""],
+        ["", "1.000000e-03"],
+        ["", ""],
+    ]
+    assert blown.not_finite == [3, 4, 5]
+
+
+def test_a_missing_slope_says_why_instead_of_nan():
+    two = convergence_study(A0, B0, 1.0, [3, 4], sampling="vertex")
+    assert re.fullmatch(r"slope \d\.\d{3} against the smooth surface", two.slope_text("smooth"))
+    assert two.slope_text("finest") == (
+        "no slope against the finest net (a rate needs two nets coarser than the finest, "
+        "i.e. three values of k)"
+    )
+    one = convergence_study(A0, B0, 1.0, [3], sampling="vertex")
+    assert one.slope_text("smooth") == (
+        "no slope against the smooth surface (a rate needs two nets, i.e. two values of k)"
+    )
+    assert "nan" not in one.slope_text("finest") and "nan" not in one.table()
 
 
 # --- boxes around the origin (issue 10) ------------------------------------------------
