@@ -38,6 +38,18 @@ def _div(u, v):
     return u * vc / (v.real * v.real + v.imag * v.imag)
 
 
+@njit(**_OPTS)
+def _unit(z):
+    """z pulled back onto the unit circle: one Newton step for z / |z|, exact to rounding
+    when |z| = 1 + O(1e-15), as every product and quotient of unit numbers here is.
+
+    Without it the moduli drift: |T| picks up |A|^2 at every dBTx step and the next
+    stage's fields are products of T's, so a stage's deviation from the circle is about
+    n times the last one's, and a 10-step chain on 64 cells ends off the circle by 1e1.
+    """
+    return z * (1.5 - 0.5 * (z.real * z.real + z.imag * z.imag))
+
+
 _STRIP = 4  # columns swept together: independent dependency chains for the CPU to overlap
 
 
@@ -71,8 +83,8 @@ def hirota_band(A_row, B_left, q, A_out, B_out):
                     i = i0 + w
                     A = Acur[w]
                     B = B_out[i, j]
-                    A2 = _div(A - q * B.conjugate(), 1.0 - q * A * B)
-                    B_out[i + 1, j] = B * A * A2
+                    A2 = _unit(_div(A - q * B.conjugate(), 1.0 - q * A * B))
+                    B_out[i + 1, j] = _unit(B * A * A2)
                     A_out[i, j + 1] = A2
                     Acur[w] = A2
 
@@ -85,7 +97,7 @@ def backlund_row0(A_row, T0, p, T_out):
     T_out[0] = T
     for i in range(n):
         Ac = A_row[i].conjugate()
-        T = T * Ac * Ac * _div(1.0 - p * T.conjugate() * A_row[i], 1.0 - p * T * Ac)
+        T = _unit(T * Ac * Ac * _div(1.0 - p * T.conjugate() * A_row[i], 1.0 - p * T * Ac))
         T_out[i + 1] = T
 
 
@@ -98,7 +110,7 @@ def backlund_band(T_row, B, s, T_out):
         T_out[i, 0] = T
         for j in range(m):
             BT = B[i, j] * T
-            T = T * _div(1.0 - s * BT.conjugate(), 1.0 - s * BT)
+            T = _unit(T * _div(1.0 - s * BT.conjugate(), 1.0 - s * BT))
             T_out[i, j + 1] = T
 
 

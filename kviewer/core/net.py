@@ -205,9 +205,16 @@ def _outward(start, steps: np.ndarray, k: int, axis: int) -> np.ndarray:
     return np.moveaxis(v, 0, axis)
 
 
+def _unit(z: np.ndarray) -> np.ndarray:
+    """Products of unit complex numbers pulled back onto the circle, in place (the
+    kernels' ``_unit``: without it a chain's stages drift off the circle, n-fold each)."""
+    z *= 1.5 - 0.5 * (z.real * z.real + z.imag * z.imag)
+    return z
+
+
 def _stage_fields(A_row: np.ndarray, T: np.ndarray) -> np.ndarray:
     """Horizontal edge field of the next stage, exp(i eps a~/2), from dBTfin."""
-    return A_row * T[1:] * T[:-1].conj()
+    return _unit(A_row * T[1:] * T[:-1].conj())
 
 
 @dataclass
@@ -424,7 +431,7 @@ def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> 
     for k, (alpha, _) in enumerate(chain):
         K.backlund_band(T_rows[k], B_stage, sy * grid.eps_y / (2 * alpha), T[k])
         if k + 1 < len(chain):
-            B_stage = B_stage * T[k, :, :-1] * T[k, :, 1:]
+            B_stage = _unit(B_stage * T[k, :, :-1] * T[k, :, 1:])
 
 
 def _axis_frame(A_row: np.ndarray, grid: Grid, lam: float) -> np.ndarray:
