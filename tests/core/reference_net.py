@@ -60,20 +60,22 @@ def _hirota(ex, ey, known_a, known_b, a_is_bottom, b_is_left):
 def _dbtx(ex, alpha, a, theta, forward):
     """theta at the other end of a horizontal edge with a (forward: the right end)."""
     p = ex * alpha / 2
-    if forward:
-        f = lambda t1: math.sin((t1 - theta + ex * a) / 2) - p * math.sin((theta + t1) / 2)
-        return _solve(f, theta - ex * a, 2 * math.asin(p))
-    f = lambda t0: math.sin((theta - t0 + ex * a) / 2) - p * math.sin((t0 + theta) / 2)
-    return _solve(f, theta + ex * a, 2 * math.asin(p))
+
+    def f(other):
+        t0, t1 = (theta, other) if forward else (other, theta)
+        return math.sin((t1 - t0 + ex * a) / 2) - p * math.sin((t0 + t1) / 2)
+
+    return _solve(f, theta - ex * a if forward else theta + ex * a, 2 * math.asin(p))
 
 
 def _dbty(ey, alpha, b, theta, forward):
     """theta at the other end of a vertical edge with b (forward: the upper end)."""
     s = ey / (2 * alpha)
-    if forward:
-        f = lambda t2: math.sin((t2 - theta) / 2) - s * math.sin(b + (theta + t2) / 2)
-    else:
-        f = lambda t0: math.sin((theta - t0) / 2) - s * math.sin(b + (t0 + theta) / 2)
+
+    def f(other):
+        t0, t2 = (theta, other) if forward else (other, theta)
+        return math.sin((t2 - t0) / 2) - s * math.sin(b + (t0 + t2) / 2)
+
     return _solve(f, theta, 2 * math.asin(s))
 
 

@@ -23,7 +23,8 @@ CONSTANT = (0.3, 0.7)
 
 def chain(seed: int, steps: int = MAX_CHAIN) -> list[tuple[float, float]]:
     rng = np.random.default_rng(seed)
-    return [(float(a), float(t)) for a, t in zip(rng.uniform(0.4, 2.2, steps), rng.uniform(0, 3, steps))]
+    alphas, thetas = rng.uniform(0.4, 2.2, steps), rng.uniform(0, 3, steps)
+    return [(float(a), float(t)) for a, t in zip(alphas, thetas)]
 
 
 @pytest.mark.parametrize(
