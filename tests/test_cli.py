@@ -447,6 +447,73 @@ def test_a_box_or_lattice_that_is_none_exits_2_with_the_reason(
     assert list(tmp_path.iterdir()) == []
 
 
+# --- negative numbers are values (issue 15) ----------------------------------------------
+
+
+def _numeric_options(parser):
+    """(option, how many numbers, type) of every option of ``parser`` that takes numbers."""
+    for action in parser._actions:
+        if action.dest == "n":
+            yield "--n", 2, int  # NX NY
+        elif action.option_strings and action.type in (int, float):
+            yield action.option_strings[0], action.nargs or 1, action.type
+
+
+@pytest.mark.parametrize("command", ["render", "movie", "export", "convergence", "gui"])
+def test_a_negative_number_is_the_value_of_every_numeric_option(command):
+    """Before: ``--box -1e-300 1 -1 1`` said "expected 4 arguments" (argparse took
+    -1e-300, -.5 and -inf for options)."""
+    import importlib
+
+    parser = importlib.import_module(f"kviewer.cli.{command}").parser()
+    base = ["--preset", "generic"] + (["--out", "x"] if command != "gui" else [])
+    base += ["--animate", "family"] if command == "movie" else []
+    options = list(_numeric_options(parser))
+    assert {"--size", "--n", "--box", "--fps", "--k", "--lam"} & {o for o, _, _ in options}
+    for option, nargs, kind in options:
+        count = nargs if isinstance(nargs, int) else 2  # "+": two of them
+        texts = ["-3"] * count if kind is int else (["-1e-300", "-.5", "-inf", "-7"] * 4)[:count]
+        args = parser.parse_args([*base, option, *texts])
+        value = getattr(args, parser._option_string_actions[option].dest)
+        values = list(value) if isinstance(value, (list, tuple)) else [value]
+        assert values == [kind(t) for t in texts], option
+
+
+@pytest.mark.parametrize(
+    "command,message",
+    [
+        ("render --preset generic --lam -.5", "lambda must be positive and finite, got -0.5"),
+        ("render --preset generic --lam -inf", "lambda must be positive and finite, got -inf"),
+        ("render --preset generic --r -1e-300", "r must be positive and finite, got -1e-300"),
+        ("render --preset generic --box -inf 1 -1 1", "must be finite"),
+        ("export --preset generic --n -8", "n must be at least 1, got -8"),
+        (f"{MOVIE} --fps -inf", "fps must be between 1 and 120, got -inf"),
+        (f"{MOVIE} --seconds -1e-300", "seconds must be positive"),
+        (f"{MOVIE} --L -2", "L must be above 1"),
+        ("convergence --preset generic --r -.5", "r must be between"),
+        ("convergence --preset generic --k -3 -1", "does not nest at eps = 2^3: x1 = 4"),
+    ],
+)
+def test_a_negative_value_that_makes_no_sense_is_refused_with_the_reason(
+    tmp_path, capsys, no_work, command, message
+):
+    ext = {"movie": "mp4", "render": "png", "export": "vtp", "convergence": "c"}
+    assert run(command, tmp_path / f"out.{ext[command.split()[0]]}") == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_box_with_a_negative_side_in_any_notation_is_read(tmp_path):
+    out = tmp_path / "box.vtp"
+    assert run("export --preset generic --box -.5 .5 -5e-1 0.5 --n 8", out) == 0
+    assert pv.read(out).n_points == 9 * 9
+    assert Session.from_json(str(pv.read(out).field_data["kviewer-session"][0])).r == (
+        (-0.5, 0.5),
+        (-0.5, 0.5),
+    )
+
+
 def test_box_and_cells_are_in_every_subcommands_help():
     from kviewer.cli import export, movie, render
 

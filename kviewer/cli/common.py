@@ -22,6 +22,7 @@ from ..core.presets import PRESETS
 from ..core.session import Session
 
 __all__ = [
+    "Parser",
     "UserError",
     "Progress",
     "debug_enabled",
@@ -40,6 +41,31 @@ REPORT_URL = "the kviewer issue tracker"
 
 class UserError(Exception):
     """A mistake in the command line or its input: reported without a traceback."""
+
+
+class _Number:
+    """What argparse takes for a negative number, a value and not an option: anything
+    ``float`` reads that starts with "-" (-1e-300, -.5, -inf, -nan), not only argparse's
+    own -1 and -1.5. Validation then refuses what makes no sense, with its reason."""
+
+    @staticmethod
+    def match(text: str) -> bool:
+        if not text.startswith("-"):
+            return False
+        try:
+            float(text)
+        except ValueError:
+            return False
+        return True
+
+
+class Parser(argparse.ArgumentParser):
+    """The parser of every subcommand: a negative number after an option is its value
+    (``--box -1e-300 1 -1 1``), never taken for an unknown option."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _Number()  # argparse's hook (-1, -1.5 only)
 
 
 def debug_enabled() -> bool:

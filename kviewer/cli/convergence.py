@@ -5,13 +5,21 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import Progress, UserError, domain_options, load_session, session_args, yes_option
+from .common import (
+    Parser,
+    Progress,
+    UserError,
+    domain_options,
+    load_session,
+    session_args,
+    yes_option,
+)
 
 __all__ = ["parser", "run"]
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="kviewer convergence",
         description="The paper's Fig. 3: max |F^eps - F| against eps = 2^-k, against the smooth "
         "surface and against the finest net; writes PREFIX.csv and PREFIX.png. The time and "

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from .common import headless, load_session, session_args, session_overrides
+from .common import Parser, headless, load_session, session_args, session_overrides
 
 __all__ = ["parser", "run"]
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="kviewer export",
         description="Write the net (or the smooth surface, or the asymptotic polylines) as a mesh.",
     )

@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from .common import UserError, load_session, session_args
+from .common import Parser, UserError, load_session, session_args
 
 __all__ = ["parser", "run"]
 
@@ -14,7 +14,7 @@ __all__ = ["parser", "run"]
 def parser() -> argparse.ArgumentParser:
     from . import SUBCOMMANDS
 
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="kviewer",
         description="Interactive viewer for smooth and discrete K-surfaces. "
         f"Headless subcommands: {', '.join(SUBCOMMANDS)} (kviewer SUBCOMMAND --help). "

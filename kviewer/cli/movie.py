@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from .common import (
+    Parser,
     Progress,
     headless,
     load_session,
@@ -18,9 +19,7 @@ __all__ = ["parser", "run", "settings_of"]
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="kviewer movie", description="Write an MP4 or GIF of an animation."
-    )
+    p = Parser(prog="kviewer movie", description="Write an MP4 or GIF of an animation.")
     session_args(p)
     p.add_argument(
         "--animate",

@@ -5,13 +5,21 @@ from __future__ import annotations
 
 import argparse
 
-from .common import UserError, headless, load_session, session_args, session_overrides, yes_option
+from .common import (
+    Parser,
+    UserError,
+    headless,
+    load_session,
+    session_args,
+    session_overrides,
+    yes_option,
+)
 
 __all__ = ["parser", "run"]
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="kviewer render",
         description="Render the 3D view to a PNG (carrying its session), or to an SVG or "
         "PDF with the lines as vector paths, off-screen. The session may be a PNG that "

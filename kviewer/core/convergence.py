@@ -37,7 +37,13 @@ from .grid import Box, Grid, check_box, check_grid
 from .net import SAMPLINGS, BacklundChain, check_backlund, iter_surface_rows
 from .smooth import solve_smooth
 
-__all__ = ["ConvergenceResult", "convergence_grids", "convergence_study", "fit_slope"]
+__all__ = [
+    "ConvergenceResult",
+    "convergence_grids",
+    "convergence_study",
+    "eps_text",
+    "fit_slope",
+]
 
 Progress = Callable[[float, str], None]
 
@@ -51,6 +57,11 @@ def fit_slope(eps: np.ndarray, err: np.ndarray) -> float:
     if ok.sum() < 2:
         return float("nan")
     return float(np.polyfit(np.log(eps[ok]), np.log(err[ok]), 1)[0])
+
+
+def eps_text(k: int) -> str:
+    """eps = 2^-k as text: "2^-5", and "2^3" for k = -3 (not "2^--3")."""
+    return f"2^-{k}" if k >= 0 else f"2^{-k}"
 
 
 def _whole(v: float) -> int | None:
@@ -79,9 +90,9 @@ def convergence_grids(r, ks: Sequence[int]) -> list[Grid]:
             for name, v in ((f"{ax}0", lo), (f"{ax}1", hi)):
                 if _whole(v * scale) is None:
                     raise ValueError(
-                        f"the box {box} does not nest at eps = 2^-{k}: {name} = {v:g} is not "
-                        f"a multiple of eps = {1 / scale:g} (every side must be, so that the "
-                        "origin is a vertex and the lattices share their vertices)"
+                        f"the box {box} does not nest at eps = {eps_text(k)}: {name} = {v:g} "
+                        f"is not a multiple of eps = {1 / scale:g} (every side must be, so that "
+                        "the origin is a vertex and the lattices share their vertices)"
                     )
             cells.append(_whole(hi * scale) - _whole(lo * scale))  # >= 1: lo < 0 or hi > 0
         grids.append(check_grid(box.ranges, tuple(cells)))
@@ -471,7 +482,10 @@ def convergence_study(
                 err_s[i] = _fmax(err_s[i], dr)
                 if use_finest:
                     err_f[i] = _fmax(err_f[i], df)
-            report(done / work, f"nets of eps = 2^-{ks[0]} .. 2^-{ks[-1]}, streamed together")
+            report(
+                done / work,
+                f"nets of eps = {eps_text(ks[0])} .. {eps_text(ks[-1])}, streamed together",
+            )
     finally:
         bands.close()
     report(1.0, "done")
