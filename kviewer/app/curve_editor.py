@@ -718,12 +718,16 @@ class CurveEditor(QWidget):
                     f"({self.var} of knot {k + 1} must lie between {lo} and {hi})"
                 )
             else:
-                new = before.with_knot(k, x, y)
-                reason = submit(item, lambda: self.curveEdited.emit(new, "Edit knot"))
-                if reason is None:
-                    if self._curve is before:  # nothing changed: the same cell, unmark it
-                        clear_invalid(item)
-                    return  # otherwise set_curve has refilled the table, unmarked
+                try:  # the spline through the knots may still overflow (x = 1e308)
+                    new = before.with_knot(k, x, y)
+                except ValueError as exc:
+                    reason = f"{self.name}: knot {k + 1}: {exc}"
+                else:
+                    reason = submit(item, lambda: self.curveEdited.emit(new, "Edit knot"))
+                    if reason is None:
+                        if self._curve is before:  # nothing changed: the same cell, unmark it
+                            clear_invalid(item)
+                        return  # otherwise set_curve has refilled the table, unmarked
         self._updating = True
         try:
             item.setText(format_number((before.x[k], before.y[k])[c]))  # the last good value

@@ -201,7 +201,10 @@ class Spline(Curve):
         except ValueError:
             finite = False
         if not finite:
-            raise ValueError("the spline through these knots is not finite (knots too close?)")
+            raise ValueError(
+                "the spline through these knots is not finite (knots too close, too far "
+                "apart or too large)"
+            )
         object.__setattr__(self, "_spline", spline)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:

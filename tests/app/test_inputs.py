@@ -115,6 +115,29 @@ def test_a_knot_out_of_order_reverts_is_marked_and_says_why(window, qtbot):
     assert window.status_message.text() == ""
 
 
+@pytest.mark.parametrize("coord", ["x", "y"])
+def test_a_knot_of_1e308_reverts_is_marked_and_says_why_not_on_stderr(window, qtbot, capfd, coord):
+    """Issue 15: 1e308 stayed in the cell, the surface kept the old value, and only
+    stderr showed the ValueError (the spline through such a knot overflows)."""
+    ed = window.editor_a
+    a0 = window.model.session.a0
+    row, col = (len(a0.x) - 1, 0) if coord == "x" else (2, 1)
+    wait_current(qtbot, window)
+    points = net_points(window)
+    capfd.readouterr()
+    type_into_cell(qtbot, ed.table, row, col, "1e308")
+    item = ed.table.item(row, col)
+    assert item.text() == f"{(a0.x, a0.y)[col][row]:.6g}"  # the value the surface uses
+    assert window.model.session.a0 == a0
+    np.testing.assert_array_equal(net_points(window), points)
+    msg = window.status_message.text()
+    assert msg.startswith(f"a0: knot {row + 1}:") and "not finite" in msg
+    assert is_invalid(item) and item.toolTip() == msg
+    assert "Error" not in capfd.readouterr().err
+    type_into_cell(qtbot, ed.table, row, col, "0.5" if coord == "y" else "4.5")
+    assert not is_invalid(ed.table.item(row, col)) and window.status_message.text() == ""
+
+
 # --- cases 1 and 2: the formula field -------------------------------------------------------
 BAD_FORMULAS = [
     "9**9**9",
