@@ -514,6 +514,34 @@ def test_a_box_with_a_negative_side_in_any_notation_is_read(tmp_path):
     )
 
 
+# --- colours (issue 15) ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("view", ["surface", "gauss"])
+@pytest.mark.parametrize("colour", ["#12345", "#aabbccdd", "aabbcc", "nosuch", " red", "#12g"])
+def test_a_colour_that_is_none_is_refused_saying_what_is_accepted(
+    tmp_path, capsys, no_work, colour, view
+):
+    """Before: ``--background '#12345'`` was drawn as #123405."""
+    out = tmp_path / "x.png"
+    assert main(["render", "--preset", "dini", "--view", view, "--background", colour,
+                 "--out", str(out)]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert f"unknown background colour {colour!r}: give #rgb, #rrggbb or a colour name" in err
+    assert len(err.strip().splitlines()) == 1 and os.listdir(tmp_path) == []
+
+
+def test_a_background_colour_is_drawn_as_typed(tmp_path):
+    from kviewer.scene.render import check_background
+
+    out = tmp_path / "x.png"
+    cmd = ["render", "--preset", "dini", "--n", "16", "--size", "160", "120"]
+    assert main(cmd + ["--background", "#abc", "--out", str(out)]) == 0
+    assert tuple(iio.imread(out)[0, 0, :3]) == (0xAA, 0xBB, 0xCC)  # the corner: background
+    assert check_background("#1F77B4") == check_background("tab:blue") == "#1f77b4"
+    assert check_background("light grey") == check_background("lightgrey") == "#d3d3d3"
+
+
 def test_box_and_cells_are_in_every_subcommands_help():
     from kviewer.cli import export, movie, render
 

@@ -32,7 +32,11 @@ def parser() -> argparse.ArgumentParser:
         "--scale", type=int, default=1, help="multiply the size (print); at most 16384 px a side"
     )
     p.add_argument("--transparent", action="store_true", help="transparent background")
-    p.add_argument("--background", metavar="COLOUR", help="background colour (name or #rrggbb)")
+    p.add_argument(
+        "--background",
+        metavar="COLOUR",
+        help="background colour: #rgb, #rrggbb or a name (white, lightgrey, tab:blue)",
+    )
     p.add_argument(
         "--view",
         choices=("surface", "gauss", "domain", "bianchi"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 
 import numpy as np
 import pyvista as pv
@@ -131,14 +132,30 @@ def picture_format(path: str) -> str:
     return ext
 
 
-def check_background(colour: str | None) -> None:
-    """A colour pyvista knows (a name or #rrggbb), or None; else a one-line ValueError."""
+_HEX = re.compile(r"#([0-9a-fA-F]{3}|[0-9a-fA-F]{6})")
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9 _:-]*")  # "lightgrey", "light grey", "tab:blue", "w"
+
+
+def check_background(colour: str | None) -> str | None:
+    """A background colour as "#rrggbb" (None stays None): "#rgb", "#rrggbb" or a name
+    pyvista knows (the CSS and matplotlib names: "lightgrey", "tab:blue", "w"); anything
+    else a one-line ValueError that says what was typed and what is accepted. Strict:
+    "#12345" is refused, not read as another colour."""
     if colour is None:
-        return
-    try:
-        pv.Color(colour)
-    except (ValueError, TypeError):
-        raise ValueError(f"unknown background colour {colour!r} (a name or #rrggbb)") from None
+        return None
+    text = colour if isinstance(colour, str) else None
+    if text is not None and _HEX.fullmatch(text):
+        digits = text[1:] if len(text) == 7 else "".join(2 * d for d in text[1:])
+        return "#" + digits.lower()
+    if text is not None and _NAME.fullmatch(text) and not _HEX.fullmatch("#" + text):
+        try:
+            return pv.Color(text).hex_rgb
+        except (ValueError, TypeError):
+            pass
+    raise ValueError(
+        f"unknown background colour {colour!r}: give #rgb, #rrggbb or a colour name "
+        "(white, lightgrey, tab:blue, ...)"
+    )
 
 
 def png_bytes(img: np.ndarray, session: Session | None = None) -> bytes:
@@ -183,7 +200,7 @@ def render_session(
     size and the output folder are checked before any work (ValueError / OSError); a
     picture over the memory budget needs ``yes``. See :func:`render_frames`."""
     picture_format(path)
-    check_background(background)
+    background = check_background(background)
     picture_estimate(size, scale).check(yes)
     check_output(path)
     pipe = pipeline or Pipeline()
@@ -227,7 +244,7 @@ def render_frames(
     check_finite(net.F, "the net")
     if smooth is not None:
         check_finite(smooth.F, "the smooth surface")
-    check_background(background)
+    background = check_background(background)
     # rendered at its final size (not tiled up by VTK): the legend's fonts and the lines
     # are sized from the picture's height, and the camera is framed for its aspect
     plotter = pv.Plotter(off_screen=True, window_size=[int(v) * int(scale) for v in size])

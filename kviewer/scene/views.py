@@ -1721,7 +1721,7 @@ def render_view(
         raise ValueError(f"layout must be one of {BIANCHI_LAYOUTS}, got {options['layout']!r}")
     check_pick(s, options.get("pick"))
     picture_estimate(size, 1).check(True)
-    check_background(background)
+    background = check_background(background)
     if path is not None:
         if not str(path).lower().endswith(".png"):
             raise ValueError("a view is written as a .png file")
