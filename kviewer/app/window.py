@@ -66,6 +66,15 @@ MAX_RECENT = 8
 MOVIE_SIZE = (960, 720)  # the size of `kviewer movie`'s frames unless asked
 
 
+def _frame_text(values: dict) -> str:
+    """An animation frame's values (lam, n, morph) as the status says them."""
+    return ", ".join(
+        f"{'stage' if k == 'morph' else k} = "
+        + (f"{v[0]} x {v[1]}" if isinstance(v, tuple) else f"{v:.4g}")
+        for k, v in values.items()
+    )
+
+
 class MainWindow(QMainWindow):
     """``surfaceShown`` fires whenever the view shows the full-resolution net, and the
     smooth surface if it is asked for, of the current session."""
@@ -441,8 +450,19 @@ class MainWindow(QMainWindow):
     def keep_animation_frame(self) -> None:
         """Write the paused animation frame (lambda, n or stage) into the session."""
         self.animator.stop()
-        if not self.controller.keep_override():
+        over = self.controller.override
+        if not over:
             self.show_error("no animation frame to keep: play an animation and pause it")
+            return
+        if self.controller.keep_override():
+            kept = {k: round(v) if k == "morph" else v for k, v in over.items()}
+            self.statusBar().showMessage(
+                f"Kept the animation frame: {_frame_text(kept)} is now the session "
+                "(Undo takes it back)",
+                8000,
+            )
+        if self.net_frame is not None:
+            self._update_status()  # at once: the frame may be the session's already
 
     def _on_busy(self, text: str) -> None:
         self.status_busy.setText(text)
@@ -476,12 +496,7 @@ class MainWindow(QMainWindow):
         note = "" if (mx, my) == (g.nx, g.ny) else f"   (shown {mx} x {my})"
         over = self.controller.override
         if over:
-            what = ", ".join(
-                f"{'stage' if k == 'morph' else k} = "
-                + (f"{v[0]} x {v[1]}" if isinstance(v, tuple) else f"{v:.4g}")
-                for k, v in over.items()
-            )
-            note += f"   animation frame: {what} (not in the session)"
+            note += f"   animation frame: {_frame_text(over)} (not in the session)"
         self.status_grid.setText(f"{cells}   {eps}{note}")
         self.status_time.setText(f"solve {f.solve_ms:.1f} ms")
         now = time.perf_counter()

@@ -58,6 +58,29 @@ def test_pausing_the_family_leaves_the_session_alone_until_the_frame_is_kept(
     assert window.net_frame.lam == lam0  # an edit shows the session, not the old frame
 
 
+def test_keeping_a_paused_frame_says_at_once_that_it_is_the_session(window, qtbot):
+    """Issue 15: after Animate > Keep this frame the status still said "animation frame
+    ... (not in the session)" until the smooth surface arrived."""
+    window.animation.kind.setCurrentText("family")
+    lam0 = window.model.session.lam
+    window.animator.start()
+    qtbot.waitUntil(lambda: abs(window.net_frame.lam - lam0) > 0.05, timeout=20000)
+    window.animator.stop()
+    qtbot.waitUntil(lambda: window.net_frame.key == window.controller.wanted(), timeout=20000)
+    paused = window.net_frame.lam
+    assert f"animation frame: lam = {paused:.4g} (not in the session)" in (
+        window.status_grid.text()
+    )
+    window.keep_frame_action.trigger()  # at once, the smooth surface may still be computing
+    assert window.model.session.lam == paused
+    assert "animation frame" not in window.status_grid.text()
+    message = window.statusBar().currentMessage()
+    assert f"Kept the animation frame: lam = {paused:.4g} is now the session" in message
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert "animation frame" not in window.status_grid.text()
+    assert window.status_message.text() == ""
+
+
 def test_space_toggles_play(window, qtbot):
     window.activateWindow()
     qtbot.waitUntil(window.isActiveWindow, timeout=5000)
