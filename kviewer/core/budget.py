@@ -22,6 +22,11 @@ from dataclasses import dataclass
 
 from .text import format_bytes, format_duration
 
+try:
+    import resource  # POSIX only: the process's memory limits
+except ImportError:  # Windows: MemAvailable is not there either
+    resource = None
+
 __all__ = [
     "MAX_FPS",
     "MAX_FRAMES",
@@ -29,6 +34,7 @@ __all__ = [
     "MAX_PICTURE_SIDE",
     "Estimate",
     "OverBudget",
+    "available_memory",
     "convergence_estimate",
     "movie_estimate",
     "picture_estimate",
@@ -103,6 +109,27 @@ def physical_memory() -> int:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
         return 0
+
+
+def available_memory() -> int:
+    """Bytes of memory this process can really have now: the kernel's MemAvailable
+    (``/proc/meminfo``), capped by the soft ``RLIMIT_AS`` and ``RLIMIT_DATA`` limits where
+    they are set. 0 if neither is known (not Linux)."""
+    have = []
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    have.append(int(line.split()[1]) * 1024)
+                    break
+    except (OSError, ValueError, IndexError):
+        pass
+    if resource is not None:
+        for limit in (resource.RLIMIT_AS, resource.RLIMIT_DATA):
+            soft, _hard = resource.getrlimit(limit)
+            if soft != resource.RLIM_INFINITY and soft > 0:
+                have.append(soft)
+    return min(have) if have else 0
 
 
 def _number(name: str, v, lo: float, hi: float) -> float:
