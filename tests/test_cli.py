@@ -71,7 +71,7 @@ def test_the_build_movie_fills_the_net_from_the_axes(tmp_path):
         == 0
     )
     frames = [f[..., :3].astype(float) for f in iio.imiter(out)]
-    assert len(frames) == 6 + 6  # fps x seconds frames of the build, then 1 s held
+    assert len(frames) == 6  # fps x seconds, the finished net held at the end within them
     bg = frames[-1][0, 0]
     drawn = [np.abs(f - bg).sum(axis=-1).__gt__(30).mean() for f in frames]
     assert drawn[0] < drawn[5]  # (the finished surface is there, ghosted, from the start)
@@ -88,6 +88,32 @@ def test_a_movie_has_exactly_the_requested_frames(tmp_path, ext, fps, seconds):
     assert len(frames) == round(fps * seconds)
     # the surface moves from frame to frame
     assert np.abs(frames[0].astype(float) - frames[len(frames) // 2].astype(float)).mean() > 1
+
+
+@pytest.mark.parametrize("fps,seconds", [(4, 1), (6, 1), (24, 5), (2.5, 1), (1, 0.6), (30, 7.3)])
+def test_every_animation_has_round_fps_times_seconds_frames(fps, seconds):
+    """Before: the build movie had a second more than asked (--fps 4 --seconds 1: 8
+    frames), and fewer where the build had fewer steps than frames (issue 15)."""
+    from kviewer.scene.movie import build_movie_frames
+
+    count = round(fps * seconds) or 1
+    s = Session.from_preset("amsler").replace(n=8)
+    s = s.replace(chain=((1.5, 0.3),))
+    for kind in ("family", "backlund", "convergence"):
+        settings = AnimationSettings(kind, fps=fps, seconds=seconds, ks=(2, 3, 4))
+        assert len(settings.frames(s)) == count, kind
+    for steps in (3, count, 200):  # fewer build steps than frames, as many, more
+        ts = build_movie_frames(steps, fps, seconds)
+        assert len(ts) == count and ts[-1] == steps - 1  # ends on the finished net
+        assert ts == sorted(ts) and (count < 2 or ts[0] == 0)  # from the axes
+
+
+def test_a_build_movie_file_has_exactly_the_requested_frames(tmp_path):
+    # an MP4: a GIF merges repeated frames (the held net) into one of a longer duration
+    out = tmp_path / "build.mp4"
+    cmd = "movie --preset generic --animate build --n 8 --fps 4 --seconds 1 --size 160 128"
+    assert run(cmd, out) == 0
+    assert len(list(iio.imiter(out))) == 4
 
 
 def test_backlund_and_convergence_movies(tmp_path):

@@ -27,7 +27,7 @@ import numpy as np
 import pyvista as pv
 
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec, animation_frames
-from ..core.budget import Estimate, movie_estimate, movie_size
+from ..core.budget import Estimate, movie_estimate, movie_frames, movie_size
 from ..core.files import atomic_path, check_output, write_atomic
 from ..core.grid import check_cells
 from ..core.pipeline import Pipeline, needs_smooth
@@ -194,15 +194,21 @@ def _encode(
     return count
 
 
-BUILD_HOLD_S = 1.0  # the finished net stays this long at the end of a build movie
+BUILD_HOLD_S = 1.0  # the finished net stays this long at the end of a build movie...
+BUILD_HOLD_SHARE = 0.2  # ...but at most this share of it
 
 
 def build_movie_frames(anim_len: int, fps: float, seconds: float) -> list[int]:
-    """The build frames t a movie of ``seconds`` at ``fps`` shows: evenly spaced over the
-    build (every diagonal if there are few), then the finished net held BUILD_HOLD_S."""
-    count = max(2, int(round(fps * seconds)))
-    ts = np.unique(np.round(np.linspace(0, anim_len - 1, min(count, anim_len))).astype(int))
-    return [int(t) for t in ts] + [anim_len - 1] * int(round(fps * BUILD_HOLD_S))
+    """The build steps t (0 .. anim_len - 1) that the round(fps x seconds) frames of a
+    build movie show, like every movie's: evenly spaced over the build (a step shown
+    twice if there are few), and at the end the finished net held BUILD_HOLD_S, within
+    the ``seconds`` and at most BUILD_HOLD_SHARE of them. A one-frame movie shows the
+    finished net."""
+    count = movie_frames(fps, seconds)  # ValueError for fps, seconds, too many frames
+    hold = min(round(fps * BUILD_HOLD_S), int(BUILD_HOLD_SHARE * count))
+    build = count - hold
+    ts = np.round(np.linspace(0, anim_len - 1, build)).astype(int) if build > 1 else [anim_len - 1]
+    return [int(t) for t in ts] + [anim_len - 1] * hold
 
 
 def write_build_movie(
