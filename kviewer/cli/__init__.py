@@ -3,6 +3,7 @@ meshes and the convergence study (one module each).
 
     kviewer [SESSION.json] [--preset NAME] [--screenshot PATH.png]
     kviewer render | movie | export | convergence ...   (see --help of each)
+    kviewer web [SESSION.json] [--preset NAME] [--host H] [--port N]   (the browser page)
 
 Every subcommand runs inside one error boundary (:func:`kviewer.cli.common.guarded`): a
 user's mistake ends with a one-line reason on stderr and exit status 2, a bug in kviewer
@@ -19,7 +20,7 @@ from .common import UserError, debug_enabled, guarded
 
 __all__ = ["SUBCOMMANDS", "UserError", "main"]
 
-SUBCOMMANDS = ("render", "movie", "export", "convergence")
+SUBCOMMANDS = ("render", "movie", "export", "convergence", "web")
 
 
 def main(argv: list[str] | None = None) -> int:

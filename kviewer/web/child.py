@@ -1,0 +1,61 @@
+"""A scene process: one browser's trame server, started by :mod:`kviewer.web.front`.
+
+``python -m kviewer.web.child`` reads the session's JSON from the first line of its
+standard input, solves the first frames (so that the browser's first edit is answered at
+once), serves the page on a free port of 127.0.0.1 and writes ``kviewer-child PORT`` on
+its standard output. It ends when its standard input closes (the front server ended,
+however it ended), on SIGTERM or SIGINT.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+
+__all__ = ["READY", "main"]
+
+READY = "kviewer-child"
+
+
+def _orphan_watch() -> None:
+    """End the process when the front server's end of stdin closes."""
+    while sys.stdin.buffer.read(4096):
+        pass
+    os._exit(0)
+
+
+def main() -> int:
+    first = sys.stdin.buffer.readline()
+    from ..cli.common import headless
+
+    headless()
+    from trame.app import get_server
+
+    from ..core.session import Session
+    from .page import WebScene
+
+    session = Session.from_json(first)
+    sys.argv = sys.argv[:1]  # trame reads its own options from argv: none are given
+    server = get_server("kviewer", client_type="vue3")
+    scene = WebScene(server, session)
+    scene.warm_up()
+
+    def ready(**_) -> None:
+        print(f"{READY} {server.port}", flush=True)
+
+    server.controller.on_server_ready.add(ready)
+    threading.Thread(target=_orphan_watch, daemon=True).start()
+    server.start(
+        port=0,
+        host="127.0.0.1",
+        open_browser=False,
+        show_connection_info=False,
+        disable_logging=True,
+        timeout=0,  # the front server ends idle scenes
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
