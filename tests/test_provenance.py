@@ -99,6 +99,47 @@ def test_a_png_without_a_session_or_broken_is_refused_in_one_line(tmp_path):
         Session.load(huge)
 
 
+def _with_text_chunk(data: bytes, kind: bytes, body: bytes) -> bytes:
+    """The PNG ``data`` with one more text chunk just before its IEND."""
+    chunk = struct.pack(">I", len(body)) + kind + body
+    chunk += struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    iend = data.rindex(b"IEND") - 4
+    return data[:iend] + chunk + data[iend:]
+
+
+def test_a_png_with_two_different_sessions_is_refused_as_ambiguous(tmp_path):
+    """Before: the first of the two opened, silently (issue 15)."""
+    from kviewer.scene.render import png_bytes
+
+    s, other = Session.from_preset("dini"), Session.from_preset("amsler")
+    data = png_bytes(np.zeros((4, 4, 3), np.uint8), s)
+    two = tmp_path / "two.png"
+    two.write_bytes(
+        _with_text_chunk(data, b"tEXt", SESSION_KEY.encode() + b"\0" + other.to_json().encode())
+    )
+    with pytest.raises(ValueError, match="two different kviewer sessions") as e:
+        Session.load(two)
+    assert "ambiguous" in str(e.value) and "\n" not in str(e.value)
+    # the same session twice is no ambiguity; another tool's text chunk is no session
+    same = tmp_path / "same.png"
+    same.write_bytes(
+        _with_text_chunk(data, b"tEXt", SESSION_KEY.encode() + b"\0" + s.to_json().encode())
+    )
+    assert Session.load(same) == s
+    noted = tmp_path / "noted.png"
+    noted.write_bytes(_with_text_chunk(data, b"tEXt", b"Comment\0" + other.to_json().encode()))
+    assert Session.load(noted) == s
+    # from the command line: one line, status 2, nothing written
+    r = kviewer("render", two, "--out", tmp_path / "x.png")
+    assert r.returncode == 2 and "x.png" not in os.listdir(tmp_path)
+    err = r.stderr.strip()
+    assert err.startswith("kviewer: cannot read") and "\n" not in err
+    assert err.endswith(
+        f"two.png': a PNG with two different kviewer sessions (two '{SESSION_KEY}' text "
+        "chunks): which one it shows is ambiguous, so neither is opened"
+    )
+
+
 def test_movies_carry_their_session(tmp_path):
     import imageio_ffmpeg
     from PIL import Image

@@ -156,6 +156,30 @@ def test_a_broken_file_is_refused_and_nothing_is_lost(window, qtbot, tmp_path, c
     window._last_box.close()
 
 
+def test_a_picture_with_two_sessions_is_refused_as_ambiguous(window, qtbot, tmp_path):
+    """Before: File > Open of such a PNG opened the first session silently (issue 15)."""
+    import struct
+    import zlib
+
+    from kviewer.core.provenance import SESSION_KEY
+    from kviewer.scene.render import png_bytes
+
+    before = window.model.session
+    data = png_bytes(np.zeros((4, 4, 3), np.uint8), Session.from_preset("dini"))
+    body = SESSION_KEY.encode() + b"\0" + Session.from_preset("amsler").to_json().encode()
+    chunk = struct.pack(">I", len(body)) + b"tEXt" + body
+    chunk += struct.pack(">I", zlib.crc32(b"tEXt" + body) & 0xFFFFFFFF)
+    iend = data.rindex(b"IEND") - 4
+    two = tmp_path / "two.png"
+    two.write_bytes(data[:iend] + chunk + data[iend:])  # a second, different session
+    with qtbot.waitSignal(window.errorShown, timeout=5000):
+        assert not window.open_file(str(two))
+    text = window.status_message.text()
+    assert "Cannot open two.png" in text and "two different kviewer sessions" in text
+    assert window.model.session == before
+    window._last_box.close()
+
+
 def test_an_impossible_baecklund_parameter_shows_its_reason(window, qtbot):
     qtbot.mouseClick(window.backlund.add, Qt.LeftButton)
     wait_current(qtbot, window)
