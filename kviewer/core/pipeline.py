@@ -13,6 +13,8 @@ The steps and what invalidates them:
 * the smooth surface at the net's vertices: additionally n, lambda and the stage; these
   frames are kept, most recent first, within a byte budget, so that an animation that
   loops finds them again.
+* the smooth normals at the solution's nodes (the Gauss map's reference,
+  :meth:`Pipeline.smooth_normals`): the solution, lambda and the stage.
 
 A view asks for frames with ``most=DISPLAY_MAX``: the solve and the distance to the smooth
 surface use the full n, the arrays it shows have at most ``most`` cells a side (every k-th
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import threading
 import time
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .grid import Grid, check_cells, check_grid
+from .instruments import frame_normals
 from .net import KNet, net_bytes_per_vertex, solve_net
 from .session import Session, cells_spec
 from .smooth import SmoothSolution, solve_smooth
@@ -211,6 +215,9 @@ class Pipeline:
         # loops finds its frames here after the first pass
         self._smooth_frames: OrderedDict[tuple, SmoothFrame] = OrderedDict()
         self.smooth_cache_bytes = 256 * 2**20
+        # the smooth normals at the solution's nodes, by (solution, lambda, stage), the
+        # last four: a change of n, of the sampling or of the display marches no frame
+        self._node_normals: OrderedDict[tuple, tuple[weakref.ref, np.ndarray]] = OrderedDict()
         self._lock = threading.Lock()
 
     @staticmethod
@@ -299,6 +306,28 @@ class Pipeline:
             )
             self._smooth[degree] = have = (key, sol, tuple(lam_range))
         return have[1]
+
+    def smooth_normals(self, s: Session, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        """The smooth frame's unit normal N = Phi^-1 (-i sigma_3) Phi
+        (:func:`~kviewer.core.instruments.frame_normals`) of the shown stage at the
+        vertices ix x iy of the session's lattice: float (len(ix), len(iy), 3).
+
+        The normals at the solution's nodes are kept (the frame march takes seconds);
+        the cache holds no solution alive and may be read from any thread."""
+        sol = self.smooth(s, (s.lam, 1.0))
+        key = (id(sol), s.lam, s.shown_stage)
+        with self._lock:
+            nodes = self._node_normals.get(key)
+        if nodes is None or nodes[0]() is not sol:
+            (psi,) = sol.frames(s.lam, [s.shown_stage])
+            nodes = (weakref.ref(sol), frame_normals(psi))
+            with self._lock:
+                self._node_normals[key] = nodes
+                while len(self._node_normals) > 4:
+                    self._node_normals.popitem(last=False)
+        g = s.grid
+        N = sol.y.interpolate(sol.x.interpolate(nodes[1], g.xs[ix], 0), g.ys[iy], 1)
+        return N / np.linalg.norm(N, axis=-1, keepdims=True)
 
     def _smooth_nodes(
         self, s: Session, lam: float, stages: list[int], degree: int

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.animation import FRAMINGS
+from ..core.geometry import fibonacci_directions
 
 __all__ = [
     "FRAMINGS",
@@ -70,16 +71,6 @@ def sample_points(points: np.ndarray, most: int = 3000) -> np.ndarray:
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     P = P[np.all(np.isfinite(P), axis=1)]
     return P[:: max(1, len(P) // most)]
-
-
-def _fibonacci(count: int) -> np.ndarray:
-    """``count`` nearly uniform unit vectors on the upper half sphere (z >= 0): float
-    (count, 3). A direction and its opposite show the same outline."""
-    i = np.arange(count) + 0.5
-    z = 1.0 - i / count
-    rho = np.sqrt(1.0 - z * z)
-    t = math.pi * (3.0 - math.sqrt(5.0)) * i
-    return np.stack([rho * np.cos(t), rho * np.sin(t), z], axis=1)
 
 
 def _plane_basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +132,7 @@ def best_direction(
         return np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0), np.array([0.0, 0.0, 1.0])
     P = P - P.mean(axis=0)
     P = _hull_vertices(P)  # a projection's outline is that of the 3D hull's vertices
-    cands = _fibonacci(400)
+    cands = fibonacci_directions(400)
     areas = np.array([projected_area(P, d) for d in cands])
     d0 = cands[int(np.argmax(areas))]
     e1, e2 = _plane_basis(d0)

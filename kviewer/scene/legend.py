@@ -122,6 +122,11 @@ class ColorLegend:
         self._size = None  # lay out again
         self.set_visible(self.visible)
 
+    def detach(self) -> None:
+        """Stop following the renderer's renders (its actors are about to be removed,
+        for another view)."""
+        self.renderer.RemoveObserver(self._observer)
+
     def set_visible(self, on: bool) -> None:
         self.visible = bool(on)
         for a in (self._bar, self._marks_actor, self.title):

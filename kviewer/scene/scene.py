@@ -132,7 +132,7 @@ class KScene:
             mesh.point_data.remove("distance")  # stale: the net is plain until it is known
         # the lines run along the quads' edges: the quads step back in depth, so the
         # lines are drawn whole instead of dashed by depth fighting
-        _push_back(self.actors["net"].mapper, 1.0)
+        push_back(self.actors["net"].mapper, 1.0)
         self._apply_color()
         k = stride_for(n)
         self._origin = origin
@@ -232,7 +232,7 @@ class KScene:
             specular_power=20.0,
         )
         # where the two surfaces nearly coincide the net (and its lines) is in front
-        _push_back(self.actors["smooth"].mapper, 3.0)
+        push_back(self.actors["smooth"].mapper, 3.0)
         self.actors["smooth"].prop.opacity = opacity
 
     def update_segments(self, F0: np.ndarray | None, F1: np.ndarray | None) -> None:
@@ -511,7 +511,7 @@ class KScene:
         return img
 
 
-def _push_back(mapper, amount: float) -> None:
+def push_back(mapper, amount: float) -> None:
     """Resolve coincident topology for this mapper's polygons: push them back in depth
     (VTK's relative polygon offset, in units of the depth slope and of the depth
     resolution), so that lines on them and surfaces that nearly coincide win."""

@@ -11,6 +11,7 @@ import pytest
 import pyvista as pv
 from PIL import Image
 
+from kviewer.core.geometry import grid_faces, line_runs, sphere_points
 from kviewer.core.instruments import bianchi_quadrilateral, star_normals
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
@@ -302,10 +303,10 @@ def test_gauss_sphere_hides_the_far_side_of_the_map(plotters):
     N = -d + u[..., None] * e1 + v[..., None] * e2
     N /= np.linalg.norm(N, axis=-1, keepdims=True)
     ok = np.ones(u.shape, bool)
-    sph = views._sphere_points()
+    sph = sphere_points()
     data = views.GaussData(
-        s, np.arange(9), np.arange(9), N, np.full(u.shape, np.pi), views._grid_faces(ok),
-        {"x_lines": views._line_runs(N, 0, 4, 0), "y_lines": views._line_runs(N, 1, 4, 0)},
+        s, np.arange(9), np.arange(9), N, np.full(u.shape, np.pi), grid_faces(ok),
+        {"x_lines": line_runs(N, 0, 4, 0), "y_lines": line_runs(N, 1, 4, 0)},
         None, {}, None, d, e2, sph[sph @ d > 0], None,
     )  # fmt: skip
     p = plotters("gauss")
