@@ -1,10 +1,11 @@
-"""``kviewer export``: the net, the smooth surface or the asymptotic polylines as a mesh."""
+"""``kviewer export``: the net, the smooth surface or the asymptotic polylines as a mesh,
+or the 3D view as a self-contained HTML page (``--out scene.html``)."""
 
 from __future__ import annotations
 
 import argparse
 
-from .common import Parser, headless, load_session, session_args, session_overrides
+from .common import Parser, UserError, headless, load_session, session_args, session_overrides
 
 __all__ = ["parser", "run"]
 
@@ -12,10 +13,17 @@ __all__ = ["parser", "run"]
 def parser() -> argparse.ArgumentParser:
     p = Parser(
         prog="kviewer export",
-        description="Write the net (or the smooth surface, or the asymptotic polylines) as a mesh.",
+        description="Write the net (or the smooth surface, or the asymptotic polylines) as a mesh, "
+        "or the 3D view as a self-contained HTML page.",
     )
     session_args(p)
-    p.add_argument("--out", required=True, metavar="MESH.(vtp|vts|ply|obj|stl|gltf)")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="MESH.(vtp|vts|ply|obj|stl|gltf) | SCENE.html",
+        help="a mesh file, or an HTML page of the 3D view (one self-contained file to rotate "
+        "in any browser, offline, with the session inside)",
+    )
     what = p.add_mutually_exclusive_group()
     what.add_argument(
         "--smooth", action="store_true", help="the smooth surface at the net's vertices"
@@ -36,6 +44,16 @@ def run(argv: list[str]) -> int:
     if args.stage is not None:
         s = s.replace(stage=args.stage)
     headless()
+    from ..scene.html import export_html, is_html_path
+
+    if is_html_path(args.out):
+        if args.smooth or args.lines:
+            raise UserError(
+                "an HTML scene shows the session's view: --smooth and --lines are for meshes"
+            )
+        size = export_html(s, args.out)
+        print(f"wrote {args.out} ({size / 2**20:.1f} MiB)")
+        return 0
     from ..scene.export import export_session_mesh
 
     what = "smooth" if args.smooth else "lines" if args.lines else "net"

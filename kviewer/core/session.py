@@ -28,7 +28,13 @@ from .files import write_atomic
 from .grid import Box, Grid, check_box, check_cells
 from .net import SAMPLINGS, check_backlund, check_goursat, check_grid, check_integer, check_lam
 from .presets import Preset, get_preset
-from .provenance import MAX_PNG_BYTES, PNG_SIGNATURE, png_session_text
+from .provenance import (
+    MAX_PNG_BYTES,
+    PNG_SIGNATURE,
+    html_session_text,
+    is_html_page,
+    png_session_text,
+)
 
 __all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session"]
 
@@ -326,7 +332,8 @@ class Session:
         :data:`MAX_SESSION_BYTES` is read (not a FIFO, a device or a folder); ValueError
         with the reason otherwise, or if it is not a valid session. A PNG that kviewer
         wrote (at most 64 MiB) gives the session it shows, read from its text chunk
-        (:mod:`kviewer.core.provenance`)."""
+        (:mod:`kviewer.core.provenance`); so does an HTML scene kviewer wrote (the session
+        at the top of its head: only that part is read)."""
         try:
             name = os.fspath(path)
         except TypeError:
@@ -349,7 +356,14 @@ class Session:
                 kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
                 raise ValueError(f"cannot read {shown}: {kind}")
             head = os.read(fd, len(PNG_SIGNATURE))
-            if head == PNG_SIGNATURE:  # a picture kviewer wrote: the session in its chunk
+            page = is_html_page(head)
+            if page:  # an HTML scene kviewer wrote: the session at the top of its head
+                try:
+                    data = html_session_text(fd, MAX_SESSION_BYTES)
+                except ValueError as exc:
+                    raise ValueError(f"cannot read {shown}: {exc}") from None
+                chunks, size = [data], len(data)
+            elif head == PNG_SIGNATURE:  # a picture kviewer wrote: the session in its chunk
                 if info.st_size > MAX_PNG_BYTES:
                     raise ValueError(
                         f"cannot read {shown}: a PNG of {info.st_size} bytes is too large "
@@ -364,7 +378,7 @@ class Session:
                 raise ValueError(f"cannot read {shown}: {_too_large(info.st_size)}")
             else:
                 chunks, size = [head], len(head)
-            while size <= MAX_SESSION_BYTES and head != PNG_SIGNATURE:
+            while size <= MAX_SESSION_BYTES and head != PNG_SIGNATURE and not page:
                 chunk = os.read(fd, MAX_SESSION_BYTES + 1 - size)
                 if not chunk:
                     break

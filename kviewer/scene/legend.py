@@ -127,6 +127,14 @@ class ColorLegend:
         for another view)."""
         self.renderer.RemoveObserver(self._observer)
 
+    def content(self) -> tuple[object, float, float, list[tuple[float, str]], str]:
+        """What the legend shows: (lookup table, lo, hi, ticks as (value, text), title),
+        for a front end that draws the legend itself (the HTML scene: vtk.js and WebGL
+        views have no VTK 2D actors)."""
+        return self._mapper.GetLookupTable(), self._lo, self._hi, list(self._ticks), (
+            self.title.GetInput() or ""
+        )
+
     def set_visible(self, on: bool) -> None:
         self.visible = bool(on)
         for a in (self._bar, self._marks_actor, self.title):

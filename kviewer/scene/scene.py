@@ -212,6 +212,13 @@ class KScene:
             mode = getattr(self, "_legend_mode", None)
             self._legend.set_visible(mode is not None and self.is_visible("net"))
 
+    def legend_content(self) -> tuple | None:
+        """What the colour legend shows, (lookup table, lo, hi, ticks, title) as
+        :meth:`ColorLegend.content` gives it, or None while no legend is shown."""
+        if self._legend is None or not self._legend.visible:
+            return None
+        return self._legend.content()
+
     def legend_fraction(self) -> float:
         """The fraction of the view's height the colour legend takes at the bottom."""
         if self._legend is None or not self._legend.visible:
