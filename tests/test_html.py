@@ -227,3 +227,14 @@ def test_the_page_draws_the_surface_from_file_and_turns_with_the_mouse(browser, 
     time.sleep(0.5)
     back = surface_mask(canvas_pixels(browser))
     assert (back != drawn).mean() < 0.005  # and Reset view brings the first view back
+
+
+def test_a_session_opened_from_a_page_is_untitled(tmp_path):
+    from kviewer.core.provenance import is_picture
+
+    path = tmp_path / "scene.html"
+    export_html(Session.from_preset("vacuum").replace(n=8, show_smooth=False), path)
+    assert is_picture(path)  # the window and `kviewer scene.html` never save JSON over it
+    json_path = tmp_path / "s.json"
+    Session.from_preset("vacuum").save(json_path)
+    assert not is_picture(json_path)

@@ -136,13 +136,15 @@ def _session_chunk(kind: bytes, data: bytes, length: int, limit: int) -> bytes |
 
 
 def is_picture(path: str | os.PathLike) -> bool:
-    """Whether ``path`` is a PNG (by its first bytes; False if it cannot be read): a
-    session opened from a picture is a new untitled document, never saved over it."""
+    """Whether ``path`` is a PNG or an HTML page (by its first bytes; False if it cannot be
+    read): a session opened from a picture or a page is a new untitled document, never
+    saved over it."""
     try:
         with open(path, "rb") as fh:
-            return fh.read(len(PNG_SIGNATURE)) == PNG_SIGNATURE
+            head = fh.read(len(PNG_SIGNATURE))
     except OSError:
         return False
+    return head == PNG_SIGNATURE or is_html_page(head)
 
 
 def is_html_page(head: bytes) -> bool:
