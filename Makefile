@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 	bash .ci/system-deps.sh
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[test]'
+	$(BIN)/pip install -q -e '.[test,web]'
 	touch $(STAMP)
 
 env: $(STAMP)
@@ -23,7 +23,12 @@ run: env
 # Two pytest processes: the GUI tests (hundreds of windows) and the rest. In one process,
 # after all of them, off-screen pictures were seen to come out black (not explained yet;
 # every subset passes together, and each command kviewer runs is a process of its own).
+# tests/web drive `kviewer web` in Debian's headless chromium (.ci/web-deps.sh installs it);
+# `pytest -m web` runs them alone
+# .ci/browser-deps.sh: Debian's chromium for the tests that open pages (tests/test_html.py)
 test: env
+	bash .ci/browser-deps.sh
+	bash .ci/web-deps.sh
 	$(XVFB) $(BIN)/python -m pytest --ignore=tests/app $(PYTEST_ARGS)
 	$(XVFB) $(BIN)/python -m pytest tests/app $(PYTEST_ARGS)
 

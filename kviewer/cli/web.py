@@ -47,7 +47,7 @@ def run(argv: list[str]) -> int:
     if not args.idle > 0:
         raise UserError("--idle must be a positive number of seconds")
     session = load_session(args)  # a bad file is refused here, before anything starts
-    from ..web.upload import check_size
+    from ..web.rules import check_size
 
     try:
         check_size(session)

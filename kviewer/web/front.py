@@ -8,8 +8,11 @@ front server (aiohttp, which trame already uses) is the only thing a browser rea
   scene, and every request and the websocket of that browser are proxied to it. One
   scene is kept started and waiting (it takes seconds to start), so a student does not
   wait for it; more than ``max_sessions`` scenes are refused with a page that says so.
-* Only GET and HEAD requests and the page's websocket are passed on; the websocket
-  carries at most a few MiB from a browser in a burst (an upload is at most 1 MiB).
+* Only GET and HEAD requests and the page's websocket are passed on. Every message a
+  browser sends on the websocket is read (wslink's chunks, msgpack) and passed on only
+  if it calls a method of :data:`ALLOWED` (the page's state, its named triggers, the 3D
+  view's arrays): nothing but the scene's own actions can be triggered from a page. A
+  browser may send at most a few MiB in a burst (an upload is at most 1 MiB).
 * A scene whose browser has been gone (no websocket) for ``idle`` seconds is ended; a
   browser that comes back later gets a new scene.
 * SIGTERM or SIGINT (Ctrl+C) end every scene (their standard input is closed, which ends
@@ -28,9 +31,11 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+import msgpack
 from aiohttp import ClientSession, ClientTimeout, WSMsgType, web
 
 from .child import READY
+from .rules import TRIGGERS
 
 __all__ = ["COOKIE", "Front", "serve"]
 
@@ -39,6 +44,20 @@ START_TIMEOUT = 180.0  # seconds a scene may take to start (a loaded 2-core mach
 BURST_BYTES = 4 * 2**20  # what a browser may send at once over its websocket
 REFILL_BYTES = 256 * 2**10  # ... and per second after that
 PAGES = ("/", "/index.html")
+# what a page may call: wslink's greeting, trame's state and named triggers, the page's
+# own life cycle, the local view's geometry; not the server's life cycle (on_server_*),
+# nor the server-side rendering and camera of remote views
+ALLOWED = {
+    "wslink.hello",
+    "trame.state.get",
+    "trame.state.update",
+    "trame.trigger",
+    "trame.error.client",
+    "trame.lifecycle.update",
+    "viewport.geometry.array.get",
+}
+LIFE_CYCLE = ("client_connected", "client_unmounted", "client_exited")  # the page's own
+HEADER = 12  # a wslink chunk: message id, offset, total size (uint32 each)
 PASSED_HEADERS = ("Content-Type", "Content-Encoding", "Cache-Control", "ETag", "Last-Modified")
 
 
@@ -227,8 +246,43 @@ class Front:
         return browser
 
 
+def allowed(message: object) -> bool:
+    """Whether a page's wslink message (an RPC) calls what a page may call."""
+    if not isinstance(message, dict) or message.get("method") not in ALLOWED:
+        return False
+    names = {"trame.trigger": TRIGGERS, "trame.lifecycle.update": LIFE_CYCLE}.get(message["method"])
+    if names is not None:
+        args = message.get("args")
+        return isinstance(args, list) and bool(args) and args[0] in names
+    return True
+
+
+class _Messages:
+    """The page's chunks, held until their message is whole and judged."""
+
+    def __init__(self) -> None:
+        self.pending: dict[bytes, list[bytes]] = {}
+
+    def add(self, chunk: bytes) -> tuple[list[bytes], object] | None:
+        """The chunks of a whole message and the message, or None while it is partial."""
+        if len(chunk) < HEADER:
+            raise ValueError("not a wslink chunk")
+        key = chunk[:4]
+        total = int.from_bytes(chunk[8:12], "little")
+        if total > BURST_BYTES:
+            raise ValueError("message too large")
+        parts = self.pending.setdefault(key, [])
+        parts.append(chunk)
+        if sum(len(c) - HEADER for c in parts) < total:
+            return None
+        del self.pending[key]
+        parts.sort(key=lambda c: int.from_bytes(c[4:8], "little"))
+        return parts, msgpack.unpackb(b"".join(c[HEADER:] for c in parts))
+
+
 async def _pipe_both(browser: web.WebSocketResponse, child) -> None:
     budget = [float(BURST_BYTES), time.monotonic()]
+    messages = _Messages()
 
     async def up() -> None:  # browser -> scene, within the byte budget
         async for msg in browser:
@@ -238,13 +292,23 @@ async def _pipe_both(browser: web.WebSocketResponse, child) -> None:
             budget[0] = min(BURST_BYTES, budget[0] + (now - budget[1]) * REFILL_BYTES)
             budget[1] = now
             budget[0] -= len(msg.data)
-            if budget[0] < 0:
-                await browser.close(code=1009, message=b"too much data")
+            if budget[0] < 0 or msg.type != WSMsgType.BINARY:
+                await browser.close(code=1008, message=b"not allowed")
                 break
-            if msg.type == WSMsgType.BINARY:
-                await child.send_bytes(msg.data)
-            else:
-                await child.send_str(msg.data)
+            try:
+                whole = messages.add(msg.data)
+            except (ValueError, msgpack.UnpackException):
+                await browser.close(code=1008, message=b"not allowed")
+                break
+            if whole is None:
+                continue
+            chunks, message = whole
+            if not allowed(message):
+                method = message.get("method") if isinstance(message, dict) else None
+                print(f"kviewer web: refused a call of {str(method)[:60]!r}", file=sys.stderr)
+                continue
+            for c in chunks:
+                await child.send_bytes(c)
 
     async def down() -> None:  # scene -> browser
         async for msg in child:

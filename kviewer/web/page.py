@@ -14,7 +14,8 @@ on a busy machine never queues frames. The solve runs in a worker thread (numba 
 numpy release the GIL); the scene and the page are touched only from the event loop.
 
 What a page can trigger is listed here and nothing else: the controls' state keys
-(each value checked by the session) and the triggers of :data:`TRIGGERS`.
+(each value checked by the session) and the triggers of
+:data:`~kviewer.web.rules.TRIGGERS`.
 """
 
 from __future__ import annotations
@@ -46,9 +47,10 @@ from .curves import (
     with_text,
 )
 from .legend import legend_of
-from .upload import MAX_UPLOAD_BYTES, check_size, session_from_upload
+from .rules import MAX_UPLOAD_BYTES, TRIGGERS, check_size
+from .upload import session_from_upload
 
-__all__ = ["LAM_RANGE", "TRIGGERS", "VIEW_MOST", "WebScene"]
+__all__ = ["LAM_RANGE", "VIEW_MOST", "WebScene"]
 
 LAM_RANGE = (0.1, 10.0)  # the window's log slider
 VIEW_MOST = 128  # cells a side the browser is sent (every k-th vertex beyond): bandwidth
@@ -64,7 +66,6 @@ DISPLAY_KEYS = (
     "highlight_axes",
     "show_singular",
 )
-TRIGGERS = ("curve_kind", "curve_text", "knot", "knot_add", "knot_remove", "reset_camera")
 CURVES = ("a0", "b0")
 
 
@@ -402,12 +403,8 @@ class WebScene:
         st.change("view_size")(self._on_view_size_change)
         for key in DISPLAY_KEYS:
             st.change(key)(lambda key=key, **kw: self._on_display_change(key, kw.get(key)))
-        ctrl.trigger("curve_kind")(self._curve_kind)
-        ctrl.trigger("curve_text")(self._curve_text)
-        ctrl.trigger("knot")(self._knot)
-        ctrl.trigger("knot_add")(self._knot_add)
-        ctrl.trigger("knot_remove")(self._knot_remove)
-        ctrl.trigger("reset_camera")(self._reset_camera)
+        for name in TRIGGERS:  # the only triggers the front server lets through
+            ctrl.trigger(name)(getattr(self, f"_{name}"))
         ctrl.on_server_bind.add(self._bind_routes)
         ctrl.on_client_connected.add(lambda **_: self._push_scene(camera=True))
 
@@ -625,9 +622,11 @@ class WebScene:
                 except (ValueError, FloatingPointError, MemoryError, np.linalg.LinAlgError) as exc:
                     if s is self.session:  # the last good scene comes back, and why
                         self.session = self._good
-                        self.refuse(str(exc))
+                        with self.state:
+                            self.refuse(str(exc))
                     continue
-                self.draw(s, net, smooth)
+                with self.state:  # a task, not a handler: the state is flushed here
+                    self.draw(s, net, smooth)
                 self.last_frame_ms = (time.perf_counter() - t0) * 1e3
                 await asyncio.sleep(0)  # let the page's next messages in
         finally:
@@ -635,11 +634,14 @@ class WebScene:
 
     def compute(self, s: Session, lam: float | None = None):
         """The net and (when shown) the smooth frame of ``s`` at ``lam`` (default the
-        session's), at the web view's display budget. Any thread; one at a time."""
+        session's), at the web view's display budget. The smooth surface is the window's
+        drag preview (degree 8, within 1e-8 of the full surface on the presets; the full
+        degree re-marches the frame for seconds at each new lambda); the downloaded
+        picture has the full one. Any thread; one at a time."""
         net = self.pipeline.net_frame(s, lam=lam, most=VIEW_MOST, stages=s.display.show_chain)
         smooth = None
-        if needs_smooth(s):
-            smooth = self.pipeline.smooth_frame(s, lam=lam, net=net, most=VIEW_MOST)
+        if needs_smooth(s):  # the preview degree: the full one costs seconds a lambda
+            smooth = self.pipeline.smooth_frame(s, lam=lam, net=net, most=VIEW_MOST, preview=True)
         return net, smooth
 
     def draw(self, s: Session, net, smooth) -> None:

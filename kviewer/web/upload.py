@@ -11,23 +11,11 @@ from __future__ import annotations
 
 import os
 
-from ..core.pipeline import estimate_net
 from ..core.provenance import PNG_SIGNATURE, png_session_text
 from ..core.session import MAX_SESSION_BYTES, Session
+from .rules import MAX_UPLOAD_BYTES
 
-__all__ = [
-    "MAX_NET_BYTES",
-    "MAX_NET_SECONDS",
-    "MAX_UPLOAD_BYTES",
-    "check_size",
-    "session_from_upload",
-]
-
-MAX_UPLOAD_BYTES = 2**20
-"""Largest file taken from a browser (1 MiB): a session has a few kilobytes, a kviewer
-PNG of the default size a few hundred."""
-MAX_NET_SECONDS = 2.0  # a net estimated above this is refused: the machine is shared
-MAX_NET_BYTES = 512 * 2**20
+__all__ = ["session_from_upload"]
 
 
 def session_from_upload(data: bytes) -> Session:
@@ -52,16 +40,3 @@ def session_from_upload(data: bytes) -> Session:
     finally:
         os.close(fd)
     return Session.from_json(text)
-
-
-def check_size(s: Session) -> None:
-    """Refuse a net too large for a machine a class shares (ValueError with its estimate:
-    the desktop app asks first instead)."""
-    seconds, nbytes = estimate_net(s.n, len(s.chain) + 1)
-    if seconds > MAX_NET_SECONDS or nbytes > MAX_NET_BYTES:
-        nx, ny = s.cells
-        raise ValueError(
-            f"a net of {nx} x {ny} cells is too large for the web view (about "
-            f"{seconds:.1f} s and {nbytes / 2**20:.0f} MiB; at most {MAX_NET_SECONDS:g} s "
-            f"and {MAX_NET_BYTES // 2**20} MiB): open it in the desktop app"
-        )

@@ -1,0 +1,132 @@
+"""Fixtures of the browser tests: ``kviewer web`` as a subprocess on a free port, and
+Debian's headless chromium driven by selenium (WebGL through SwiftShader)."""
+
+from __future__ import annotations
+
+import io
+import os
+import selectors
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+CHROMIUM = shutil.which("chromium")
+DRIVER = shutil.which("chromedriver")
+
+
+def start_server(*args: str, timeout: float = 120.0) -> tuple[subprocess.Popen, str]:
+    """``kviewer web --port 0 ARGS`` and the URL it prints as its first line."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "kviewer", "web", "--port", "0", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    if not sel.select(timeout):
+        proc.kill()
+        pytest.fail("kviewer web printed no URL")
+    url = proc.stdout.readline().strip()
+    if not url.startswith("http://"):
+        proc.kill()
+        pytest.fail(f"kviewer web printed {url!r} first; stderr: {proc.stderr.read()[-2000:]}")
+    return proc, url
+
+
+def stop_server(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+@pytest.fixture(scope="module")
+def server():
+    proc, url = start_server("--preset", "generic", "--max-sessions", "4", "--idle", "120")
+    yield url
+    stop_server(proc)
+
+
+def new_browser():
+    if not (CHROMIUM and DRIVER):
+        if os.environ.get("CI"):
+            pytest.fail("chromium and chromium-driver are missing (.ci/web-deps.sh installs them)")
+        pytest.skip("chromium and chromium-driver are not installed (bash .ci/web-deps.sh)")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for a in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-dev-shm-usage",
+        "--enable-unsafe-swiftshader",  # WebGL without a GPU
+        "--use-angle=swiftshader",
+        "--window-size=1400,900",
+    ):
+        options.add_argument(a)
+    driver = webdriver.Chrome(options=options, service=Service(DRIVER))
+    driver.set_page_load_timeout(180)
+    return driver
+
+
+@pytest.fixture
+def browser():
+    driver = new_browser()
+    yield driver
+    driver.quit()
+
+
+def wait_for(predicate, timeout: float = 90.0, what: str = "the page"):
+    t0 = time.monotonic()
+    while True:
+        try:
+            value = predicate()
+        except Exception:  # noqa: BLE001 - elements come and go while the page renders
+            value = None
+        if value:
+            return value
+        if time.monotonic() - t0 > timeout:
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.25)
+
+
+def open_page(driver, url: str) -> None:
+    """Load the page and wait until its 3D view shows the scene."""
+    from selenium.webdriver.common.by import By
+
+    driver.get(url)
+    wait_for(lambda: driver.find_element(By.ID, "lam_value").text.startswith("λ ="), what="λ")
+    wait_for(lambda: drawn_fraction(canvas_pixels(driver)) > 0.05, what="the surface")
+
+
+def canvas_pixels(driver) -> np.ndarray:
+    """The 3D view as the browser shows it (a screenshot of its canvas), uint8 RGB."""
+    from PIL import Image
+    from selenium.webdriver.common.by import By
+
+    png = driver.find_element(By.TAG_NAME, "canvas").screenshot_as_png
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def drawn_fraction(img: np.ndarray) -> float:
+    """The fraction of pixels that are not the view's background colour."""
+    bg = np.array([0xEE, 0xF0, 0xF2])
+    return float(np.mean(np.abs(img.astype(int) - bg).sum(axis=-1) > 24))
+
+
+def picture_change(a: np.ndarray, b: np.ndarray) -> float:
+    """The fraction of pixels that differ between two views."""
+    if a.shape != b.shape:
+        return 1.0
+    return float(np.mean(np.abs(a.astype(int) - b.astype(int)).sum(axis=-1) > 24))
