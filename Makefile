@@ -25,7 +25,9 @@ run: env
 # every subset passes together, and each command kviewer runs is a process of its own).
 # tests/web drive `kviewer web` in Debian's headless chromium (.ci/web-deps.sh installs it);
 # `pytest -m web` runs them alone
+# .ci/browser-deps.sh: Debian's chromium for the tests that open pages (tests/test_html.py)
 test: env
+	bash .ci/browser-deps.sh
 	bash .ci/web-deps.sh
 	$(XVFB) $(BIN)/python -m pytest --ignore=tests/app $(PYTEST_ARGS)
 	$(XVFB) $(BIN)/python -m pytest tests/app $(PYTEST_ARGS)

@@ -568,6 +568,84 @@ def test_a_background_colour_is_drawn_as_typed(tmp_path):
     assert check_background("light grey") == check_background("lightgrey") == "#d3d3d3"
 
 
+# --- warnings: one line, no source (issue 15) -------------------------------------------
+
+
+def kviewer_stderr(*args, cwd=None) -> str:
+    """stderr of ``python -m kviewer ARGS`` (exit status 0), headless as on a server."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "KVIEWER_DEBUG")}
+    r = subprocess.run(
+        [sys.executable, "-m", "kviewer", *map(str, args)],
+        capture_output=True, text=True, timeout=300, env=env, cwd=cwd,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return r.stderr
+
+
+def assert_no_source_lines(err: str) -> None:
+    assert "Warning:" not in err and ".py:" not in err and "kviewer/" not in err, err
+
+
+def test_a_tiny_domain_renders_without_warnings(tmp_path):
+    """Before: r = 1e-300 printed numpy's "overflow encountered in divide" with the
+    source line of kviewer/core/smooth.py (the smooth reference's interpolation), and
+    the Gauss view "All-NaN slice encountered" (every normal of the net NaN)."""
+    for view in ("surface", "gauss"):
+        out = tmp_path / f"{view}.png"
+        err = kviewer_stderr("render", "--preset", "generic", "--r", "1e-300", "--view", view,
+                             "--size", 160, 120, "--n", 16, "--out", out)  # fmt: skip
+        assert_no_source_lines(err)
+        assert "warning" not in err and out.exists()
+
+
+def test_the_gauss_view_of_the_vacuum_seed_is_silent(tmp_path):
+    """The seed's stars lie on lines (no normal): before, "All-NaN slice encountered"."""
+    path = tmp_path / "seed.json"
+    Session.from_preset("vacuum").replace(stage=0, n=16).save(path)
+    err = kviewer_stderr("render", path, "--view", "gauss", "--size", 160, 120,
+                         "--out", tmp_path / "g.png")  # fmt: skip
+    assert_no_source_lines(err)
+    assert "warning" not in err
+
+
+def test_any_warning_is_one_line_without_its_source(tmp_path):
+    """A warning that still happens (numpy's, or kviewer's own) reads as one line."""
+    script = (
+        "import sys, warnings, numpy as np\n"
+        "import kviewer.cli.render as render\n"
+        "from kviewer.cli import main\n"
+        "def run(argv):\n"
+        "    np.float64(1e308) * 10.0\n"
+        "    warnings.warn('first line\\nsecond line', UserWarning)\n"
+        "    return 0\n"
+        "render.run = run\n"
+        "sys.exit(main(['render']))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "KVIEWER_DEBUG"}
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                       timeout=120, env=env)  # fmt: skip
+    assert r.returncode == 0
+    assert r.stderr.splitlines() == [
+        "kviewer: warning: overflow encountered in scalar multiply",
+        "kviewer: warning: first line",
+    ]
+    # with --debug, Python's own format: where it came from
+    r = subprocess.run([sys.executable, "-c", script.replace("'render'", "'render', '--debug'")],
+                       capture_output=True, text=True, timeout=120, env=env)  # fmt: skip
+    assert "RuntimeWarning: overflow" in r.stderr and "<string>" in r.stderr
+
+
+def test_the_one_line_format_is_kviewers_command_only(tmp_path, capsys):
+    """Importing kviewer or running main() in a process of one's own (a notebook, a
+    script) leaves Python's warnings format as it was after main returns."""
+    import warnings
+
+    before = warnings.showwarning
+    assert main(["render", "--preset", "dini", "--out", str(tmp_path / "x.jpg")]) == 2
+    assert warnings.showwarning is before
+    assert "must be a .png" in capsys.readouterr().err
+
+
 def test_box_and_cells_are_in_every_subcommands_help():
     from kviewer.cli import export, movie, render
 

@@ -8,7 +8,8 @@ meshes and the convergence study (one module each).
 Every subcommand runs inside one error boundary (:func:`kviewer.cli.common.guarded`): a
 user's mistake ends with a one-line reason on stderr and exit status 2, a bug in kviewer
 with a short report and exit status 1 (``--debug`` or KVIEWER_DEBUG=1 print the
-traceback). Temporary files are removed on SIGINT, SIGTERM and SIGHUP.
+traceback). A Python warning is one line, ``kviewer: warning: MESSAGE``. Temporary files
+are removed on SIGINT, SIGTERM and SIGHUP.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from .common import UserError, debug_enabled, guarded
+from .common import UserError, debug_enabled, guarded, one_line_warnings
 
 __all__ = ["SUBCOMMANDS", "UserError", "main"]
 
@@ -33,7 +34,8 @@ def main(argv: list[str] | None = None) -> int:
     install_cleanup()
     command = argv[0] if argv and argv[0] in SUBCOMMANDS else "gui"
     rest = argv[1:] if command != "gui" else argv
-    # imported here, and never guarded: a subcommand that cannot be imported is a bug
-    # reported as one, not a silent fall back to the GUI
-    module = importlib.import_module(f"{__name__}.{command}")
-    return guarded(command, module.run, rest, debug)
+    with one_line_warnings(debug):  # "kviewer: warning: ...", no source lines
+        # imported here, and never guarded: a subcommand that cannot be imported is a
+        # bug reported as one, not a silent fall back to the GUI
+        module = importlib.import_module(f"{__name__}.{command}")
+        return guarded(command, module.run, rest, debug)

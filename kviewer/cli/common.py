@@ -10,11 +10,13 @@ short report and exit status 1; the traceback only with ``--debug`` or KVIEWER_D
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
 import traceback
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -31,6 +33,7 @@ __all__ = [
     "guarded",
     "headless",
     "load_session",
+    "one_line_warnings",
     "session_args",
     "session_overrides",
     "yes_option",
@@ -211,6 +214,9 @@ def headless() -> None:
         vtk.vtkObject.GlobalWarningDisplayOff()
 
 
+_progress_open = False  # a Progress line is on stderr, not yet ended by a newline
+
+
 class Progress:
     """One self-overwriting line on stderr."""
 
@@ -223,19 +229,24 @@ class Progress:
             return
         self.last = now
         frac = done / total if total else 1.0
+        global _progress_open
         sys.stderr.write(
             f"\r{self.what}: {100 * frac:5.1f}%  {now - self.t0:6.1f} s  {note[:60]:60}"
         )
         sys.stderr.flush()
+        _progress_open = True
         if done >= total:
             self.finished = True
             sys.stderr.write("\n")
+            _progress_open = False
 
     def end(self) -> None:
         """Leave the line (a failure mid-way must start its message on a new line)."""
+        global _progress_open
         if self.last and not self.finished:
             self.finished = True
             sys.stderr.write("\n")
+            _progress_open = False
 
 
 def one_line(exc: BaseException) -> str:
@@ -247,6 +258,37 @@ def one_line(exc: BaseException) -> str:
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     text = lines[0] if lines else type(exc).__name__
     return text if len(text) <= 300 else text[:297] + "..."
+
+
+@contextlib.contextmanager
+def one_line_warnings(debug: bool) -> Iterator[None]:
+    """Within: every Python warning shown as one line on stderr, ``kviewer: warning:
+    MESSAGE``, without the file, line and source line Python prints (with ``debug``,
+    Python's own format). Installed by :func:`kviewer.cli.main` only, and put back
+    after, so that importing kviewer changes nothing."""
+    if debug:
+        yield
+        return
+    saved = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        stream = sys.stderr if file is None else file
+        if stream is None:  # no console (pythonw)
+            return
+        global _progress_open
+        text = one_line(message) if isinstance(message, BaseException) else str(message)
+        try:
+            # on a line of its own, not after a progress line's percentage
+            stream.write("\n" * _progress_open + f"kviewer: warning: {text}\n")
+        except (OSError, ValueError):  # a closed stream, as Python's own
+            pass
+        _progress_open = False
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = saved
 
 
 def guarded(command: str, run: Callable[[list[str]], int], argv: list[str], debug: bool) -> int:

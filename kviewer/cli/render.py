@@ -37,14 +37,14 @@ def parser() -> argparse.ArgumentParser:
         metavar="COLOUR",
         help="background colour: #rgb, #rrggbb or a name (white, lightgrey, tab:blue)",
     )
+    from ..scene.views import VIEWS  # the registry: each of its views is a choice
+
     p.add_argument(
         "--view",
-        choices=("surface", "gauss", "domain", "bianchi"),
+        choices=tuple(VIEWS),
         default="surface",
-        help="surface: the 3D view (default); gauss: the Gauss map on the unit sphere; "
-        "domain: the parameter plane coloured by phi with the singular curves sin phi = 0 "
-        "and the Goursat axes; bianchi: the Bianchi quadrilateral F, F1, F2, F12 of the "
-        "chain's first two steps (or two default steps) with its closing error (PNG only)",
+        help="; ".join(f"{name}: {v.summary}" for name, v in VIEWS.items())
+        + " (all but surface: PNG only)",
     )
     session_overrides(p)
     yes_option(p)

@@ -158,6 +158,11 @@ def star_normals(F: np.ndarray, phi: np.ndarray) -> np.ndarray:
         edges = [Fp[(slice(None),) + w] - centre for w in window]
         ends = [pp[w] for w in window]
         has = [np.any(e != 0, axis=0) for e in edges]
+        # the normal does not depend on the star's size: scaled to about 1, the products
+        # of a tiny star's edges (r = 1e-300) do not underflow to 0 (a NaN normal)
+        size = np.max([np.abs(e).max(axis=0) for e in edges], axis=0)
+        size[size == 0] = 1.0
+        edges = [e / size for e in edges]
         acc = np.zeros_like(centre)
         big = np.zeros(centre.shape[1:])
         for k in range(4):

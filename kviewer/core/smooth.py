@@ -166,12 +166,16 @@ class ElementAxis:
         x = np.asarray(x, dtype=float)
         E, N1 = self.nodes.shape
         elem = np.clip(np.searchsorted(self.breaks, x, side="right") - 1, 0, E - 1)
+        extent = max(-self.breaks[0], self.breaks[-1])  # > 0: the axis is [x0, x1] around 0
         blocks = []
         for e in np.unique(elem):
             idx = np.nonzero(elem == e)[0]
-            d = x[idx, None] - self.nodes[e]
-            exact = np.abs(d) <= 1e-14 * max(1.0, -self.breaks[0], self.breaks[-1])
-            with np.errstate(divide="ignore", invalid="ignore"):
+            # in units of the element's length (the weights do not change): on a tiny
+            # axis (r = 1e-300) 1 / d would overflow, and an absolute tolerance would
+            # take every point for a node
+            d = (x[idx, None] - self.nodes[e]) / self.h[e]
+            exact = np.abs(d) <= 1e-14 * extent / self.h[e]
+            with np.errstate(divide="ignore", invalid="ignore"):  # d = 0: exact below
                 c = self.bary / d
                 c /= c.sum(axis=1, keepdims=True)
             hit = exact.any(axis=1)

@@ -116,6 +116,16 @@ def test_star_normal_is_orthogonal_to_the_star_which_is_planar(net, stage, lam):
     assert (sv[..., 1] / sv[..., 0]).min() > 1e-3  # a genuine plane, not a line
 
 
+@pytest.mark.parametrize("scale", [1e-300, 1e250])
+def test_a_stars_normal_does_not_depend_on_its_size(net, scale):
+    """Before: on a net of size 1e-300 (a session with r = 1e-300) the products of the
+    edges underflowed to 0 and every normal was NaN."""
+    F, phi = net.surface(), net.phi(2)
+    with np.errstate(all="raise"):
+        N = star_normals(scale * F, phi)
+    np.testing.assert_allclose(N, star_normals(F, phi), atol=1e-14)
+
+
 def test_a_non_k_net_is_not_planar_and_its_normal_is_not_orthogonal(net):
     F, phi = net.surface(), net.phi(2)
     rng = np.random.default_rng(1)

@@ -97,3 +97,19 @@ def test_the_smooth_surface_has_gaussian_curvature_minus_one():
     np.testing.assert_allclose(E, 1.0, atol=1e-4)
     np.testing.assert_allclose(G, 1.0, atol=1e-4)
     assert np.abs(L[ok]).max() < 1e-3 and np.abs(Nn[ok]).max() < 1e-3
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-8, 1e200])
+def test_interpolation_on_an_axis_of_any_size_is_that_of_the_unit_axis(scale):
+    """Before: on an axis of length 1e-300 the barycentric weights overflowed ("overflow
+    encountered in divide") and every point was taken for a node."""
+    from kviewer.core.smooth import ElementAxis
+
+    breaks = np.array([-1.0, -0.25, 0.0, 0.5, 1.0])
+    unit, small = ElementAxis(breaks, 12), ElementAxis(scale * breaks, 12)
+    f = np.cos(3 * unit.flat) + unit.flat**3  # nodal values of a smooth function
+    x = np.concatenate([np.linspace(-1, 1, 57), unit.flat[5:9]])  # nodes among them
+    with np.errstate(over="raise", under="ignore"):
+        got = small.interpolate(f, scale * x)
+    np.testing.assert_allclose(got, unit.interpolate(f, x), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(unit.interpolate(f, x), np.cos(3 * x) + x**3, atol=1e-9)
