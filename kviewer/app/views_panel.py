@@ -52,18 +52,10 @@ from .model import SessionModel
 
 __all__ = ["MOST_CELLS", "PANEL_VIEWS", "BuildPlayer", "ViewsPanel", "install"]
 
-PANEL_VIEWS = {
-    "gauss": "Gauss map",
-    "domain": "Parameter plane",
-    "bianchi": "Bianchi quadrilateral",
-}
-"""The views the panel offers (the 3D surface stays in the main view), by name."""
+PANEL_VIEWS = {name: v.title for name, v in views.VIEWS.items() if v.panel}
+"""The views the panel offers (the 3D surface stays in the main view): their titles by
+name, from the views' registry (:data:`kviewer.scene.views.VIEWS`)."""
 
-_BUSY = {
-    "gauss": "Computing the Gauss map (star normals and the smooth normals) …",
-    "domain": "Computing phi on the parameter plane and its curves sin phi = 0 …",
-    "bianchi": "Solving the two Baecklund transforms and the fourth surface …",
-}
 _REDRAW_MS = 150  # after a resize: the views are laid out in pixels
 _SLOP = 4  # pixels a click may move
 
@@ -81,7 +73,7 @@ def _prepare(ctx, view: str, s: Session, pipe: Pipeline, aspect: float):
             f"the teaching views are computed up to 1024 x 1024 cells, this net has "
             f"{nx} x {ny}: lower n to see them"
         )
-    options = {"aspect": aspect} if view == "bianchi" else {}
+    options = {"aspect": aspect} if "aspect" in views.VIEWS[view].prepare_options else {}
     return views.prepare_view(view, s, pipeline=pipe, cancel=ctx.check, **options)
 
 
@@ -122,7 +114,9 @@ class ViewsPanel(QWidget):
         # like the main view: no MSAA (software GL), we render when something changed
         self.plotter = QtInteractor(self.stack, multi_samples=0, auto_update=False)
         self.stack.addWidget(self.plotter.interactor)
-        self._grid: QtInteractor | None = None  # the Bianchi grid's 2 x 2, made when needed
+        # the plotters of views drawn in several panels (the Bianchi grid's 2 x 2), by
+        # shape, made when needed
+        self._grids: dict[tuple[int, int], QtInteractor] = {}
         top = QHBoxLayout()
         top.addWidget(self.combo, 1)
         top.addWidget(self.overlay)
@@ -177,30 +171,31 @@ class ViewsPanel(QWidget):
         return "overlay" if self.overlay.isChecked() else "grid"
 
     def current_plotter(self) -> QtInteractor:
-        if self.view() == "bianchi" and self.layout_name() == "grid":
-            return self._grid_plotter()
-        return self.plotter
+        shape = views.VIEWS[self.view()].plotter_shape(self.layout_name())
+        return self.plotter if shape == (1, 1) else self._grid_plotter(shape)
 
-    def _grid_plotter(self) -> QtInteractor:
-        if self._grid is None:
-            self._grid = QtInteractor(
-                self.stack, shape=(2, 2), border=True, border_color="#c8ccd2", border_width=1,
+    def _grid_plotter(self, shape: tuple[int, int]) -> QtInteractor:
+        grid = self._grids.get(shape)
+        if grid is None:
+            grid = self._grids[shape] = QtInteractor(
+                self.stack, shape=shape, border=True, border_color="#c8ccd2", border_width=1,
                 multi_samples=0, auto_update=False,
             )  # fmt: skip
-            self._grid.iren.clear_key_event_callbacks()
-            self.stack.addWidget(self._grid.interactor)
-        return self._grid
+            grid.iren.clear_key_event_callbacks()
+            self.stack.addWidget(grid.interactor)
+        return grid
 
     def _show_note(self) -> None:
         name = "build" if self.building else self.view()
         note = views.NOTES[name]
         self.note.setText(note)
-        self.overlay.setVisible(self.view() == "bianchi" and not self.building)
+        has_grid = views.VIEWS[self.view()].grid is not None
+        self.overlay.setVisible(has_grid and not self.building)
         self.back.setVisible(self.building)
         for w in (self.plotter.interactor, self.note, self.combo):
             w.setToolTip(note)
-        if self._grid is not None:
-            self._grid.interactor.setToolTip(note)
+        for grid in self._grids.values():
+            grid.interactor.setToolTip(note)
 
     def _set_status(self, text: str, error: bool = False) -> None:
         self.status.setText(text)
@@ -217,13 +212,8 @@ class ViewsPanel(QWidget):
 
     def _caption_text(self) -> str:
         r = self.result
-        if r is None or self.building:
-            return ""
-        if r.view == "bianchi":
-            return f"max |F12 - F21| = {r.numbers['closing']:.2e}"
-        if r.view == "gauss" and "max_normal_error" in r.numbers:
-            return f"max |N_eps - N| = {r.numbers['max_normal_error']:.2e} at the shown vertices"
-        return ""
+        v = None if r is None or self.building else views.VIEWS.get(r.view)
+        return "" if v is None or v.report is None else v.report(r)
 
     @property
     def busy(self) -> bool:
@@ -287,7 +277,7 @@ class ViewsPanel(QWidget):
         job.failed.connect(lambda message, j=job: self._job_failed(j, message))
         job.finished.connect(self._job_finished)
         self._job = job
-        self._set_busy(_BUSY[view])
+        self._set_busy(views.VIEWS[view].busy)
 
     def _arrived(self, job: jobs.Job, data) -> None:
         if self._closed:
@@ -323,9 +313,8 @@ class ViewsPanel(QWidget):
         fit_key = (view, layout, s.r, s.chain, s.shown_stage)
         if fit is None:
             fit = fit_key != self._fit_key
-        views.clear_view(self.plotter, self.result if plotter is self.plotter else None)
-        if self._grid is not None:
-            views.clear_view(self._grid, self.result if plotter is self._grid else None)
+        for p in (self.plotter, *self._grids.values()):
+            views.clear_view(p, self.result if plotter is p else None)
         self.result = None
         self.stack.setCurrentWidget(plotter.interactor)
         w, h = self.stack.width(), self.stack.height()
@@ -335,9 +324,10 @@ class ViewsPanel(QWidget):
         # no caption in the picture: the box names the view, the line under it has the
         # view's number, and a caption long enough to say it is cut in a narrow dock
         options: dict = {"fit": fit, "caption": False}
-        if view in ("gauss", "domain"):
+        takes = views.VIEWS[view].draw_options
+        if "pick" in takes:
             options["pick"] = self._pick
-        if view == "bianchi":
+        if "layout" in takes:
             options["layout"] = layout
         for ren in plotter.renderers:
             ren.set_background(COLORS["background"])
@@ -357,11 +347,13 @@ class ViewsPanel(QWidget):
         have = self._data.get(view)
         plotter = self.current_plotter()
         if have is not None and tuple(plotter.window_size) != self._drawn[3]:
-            self._draw(view, have[1], fit=view == "bianchi" and self.layout_name() == "grid")
+            # a view in several panels is framed for each panel's new shape
+            panels = views.VIEWS[view].plotter_shape(self.layout_name())
+            self._draw(view, have[1], fit=panels != (1, 1))
 
     @staticmethod
     def _style(plotter: QtInteractor, view: str) -> None:
-        if view == "domain":  # seen straight from above: clicks pick, nothing turns it
+        if views.VIEWS[view].vertex_at is not None:  # flat: clicks pick, nothing turns it
             plotter.iren.interactor.SetInteractorStyle(vtk.vtkInteractorStyleUser())
         else:
             plotter.enable_trackball_style()
@@ -386,7 +378,8 @@ class ViewsPanel(QWidget):
 
     def _mark(self) -> None:
         r = self.result
-        if r is None or r.view not in ("gauss", "domain") or self.building:
+        v = None if r is None else views.VIEWS.get(r.view)
+        if v is None or v.mark is None or self.building:
             return
         have = self._data.get(r.view)
         if have is None:
@@ -414,10 +407,11 @@ class ViewsPanel(QWidget):
         bottom left): in the parameter plane, marks the nearest vertex and emits
         ``picked(i, j)``; elsewhere nothing."""
         r = self.result
-        if r is None or r.view != "domain" or self.building:
+        v = None if r is None else views.VIEWS.get(r.view)
+        if v is None or v.vertex_at is None or self.building:
             return None
-        data = self._data["domain"][1]
-        vertex = views.domain_vertex_at(self.plotter.renderer, data, x, y)
+        data = self._data[r.view][1]
+        vertex = v.vertex_at(self.plotter.renderer, data, x, y)
         if vertex is None:
             return None
         self._pick = vertex
@@ -435,9 +429,8 @@ class ViewsPanel(QWidget):
         self._resize.stop()
         if self._job is not None:
             self._job.cancel()
-        for p in (self.plotter, self._grid):
-            if p is not None:
-                p.close()
+        for p in (self.plotter, *self._grids.values()):
+            p.close()
 
 
 def _build_job(ctx, s: Session):

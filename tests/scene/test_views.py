@@ -6,6 +6,8 @@ projection matrix), so that what the view wrote into the camera is checked too."
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 import pyvista as pv
@@ -329,3 +331,38 @@ def test_gauss_map_of_a_coarse_net_lies_on_the_sphere_not_under_it():
     centres = P[q].mean(axis=1)
     assert len(q) >= 16 * 16
     assert np.linalg.norm(centres, axis=1).min() > 0.996
+
+
+# --- the registry ------------------------------------------------------------------------
+
+
+def test_a_view_is_one_registry_entry_for_every_front_end(monkeypatch, generic):
+    """A view added to VIEWS (its module's ``View``) is rendered by render_view with its
+    own options checked, and offered by the CLI's ``--view``."""
+    from kviewer.cli.render import parser
+
+    @dataclass
+    class DiscData:
+        session: Session
+        radius: float
+        view: str = "disc"
+
+    def prepare(s, *, pipeline=None, cancel=None, radius=1.0):
+        return DiscData(s, radius)
+
+    def draw(plotter, data, *, caption=True, note=False, fit=True):
+        disc = pv.Disc(outer=data.radius, c_res=48)
+        plotter.add_mesh(disc, color="#d1603d", lighting=False, reset_camera=False)
+        plotter.view_xy()
+        return views.ViewResult("disc", {"disc": disc}, note="a disc")
+
+    disc = views.View(
+        "disc", "Disc", "a disc", prepare, draw, prepare_options=frozenset({"radius"})
+    )
+    monkeypatch.setitem(views.VIEWS, "disc", disc)
+    img = render_view(generic, "disc", None, size=(W, H), radius=0.5)
+    assert near(img, "#d1603d", 30).mean() > 0.1
+    with pytest.raises(ValueError, match="has no option pick"):
+        render_view(generic, "disc", None, pick=(1, 1))
+    (action,) = [a for a in parser()._actions if "--view" in a.option_strings]
+    assert tuple(action.choices) == tuple(views.VIEWS) and "disc" in action.choices
