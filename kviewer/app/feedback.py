@@ -109,7 +109,9 @@ def submit(target: Target, emit: Callable[[], object]) -> str | None:
     try:
         emit()
     finally:
-        _pending.remove(entry)
+        # by identity: a submit nested in this one (a field handing its value over again
+        # while a question about it is open) has an equal entry
+        del _pending[next(i for i, e in enumerate(_pending) if e is entry)]
     return entry[1]
 
 

@@ -33,7 +33,7 @@ from PySide6.QtWidgets import (
 from pyvistaqt import QtInteractor
 
 from ..core.animation import AnimationSettings
-from ..core.budget import OverBudget, picture_estimate
+from ..core.budget import OverBudget, available_memory, picture_estimate
 from ..core.files import check_output
 from ..core.grid import check_cells
 from ..core.net import sample_points
@@ -94,6 +94,7 @@ class MainWindow(QMainWindow):
         self._fit_key = None  # the frame key the camera was last fitted to
         self._drag_frames: list[float] = []
         self.presenting = False  # presentation mode (F11)
+        self._asking = False  # the large-solve question is open
 
         self.editor_a = CurveEditor("a0", "x")
         self.editor_b = CurveEditor("b0", "y")
@@ -315,31 +316,56 @@ class MainWindow(QMainWindow):
 
     def _panel_edited(self, text: str, merge, changes: dict) -> None:
         n = changes.get("n")
-        if n is not None and not self._confirm_large(n):
-            self.controls.show(self.model.session)  # the spinner goes back to the session
-            return
+        if n is not None:
+            if self._asking:
+                # the question's dialog took the focus, and the field handed its value
+                # over again on leaving: the question that is open decides
+                return
+            reason = self._large_solve_refusal(n)
+            if reason is not None:
+                self.show_error(reason)  # the field is marked and shows the session again
+                return
         self.model.apply(text, merge, **changes)
 
-    def _confirm_large(self, n) -> bool:
-        """Ask before a solve of n (or (nx, ny)) cells that has more vertices than the
-        session's and takes long or much memory (see LARGE_SOLVE)."""
+    def _large_solve_refusal(self, n) -> str | None:
+        """Why a solve of n (or (nx, ny)) cells is not started, None to go ahead. Only a
+        net with more vertices than the session's is judged: one beyond the memory this
+        machine has is refused at once; one that takes long or much memory (see
+        LARGE_SOLVE) is asked for first, and No is the reason."""
         try:
             nx, ny = check_cells(n)
         except ValueError:
-            return True  # the model refuses it with the reason
-        sx, sy = self.model.session.cells
-        if (nx + 1) * (ny + 1) <= (sx + 1) * (sy + 1):
-            return True
-        seconds, nbytes = estimate_net((nx, ny), len(self.model.session.chain) + 1)
-        if seconds < LARGE_SOLVE[0] and nbytes < LARGE_SOLVE[1]:
-            return True
+            return None  # the model refuses it with the reason
+        s = self.model.session
+        sx, sy = s.cells
+        vertices = (nx + 1) * (ny + 1)
+        if vertices <= (sx + 1) * (sy + 1):
+            return None
+        seconds, nbytes = estimate_net((nx, ny), len(s.chain) + 1)
         cells = f"n = {nx}" if nx == ny else f"{nx} x {ny} cells"
+        have = available_memory()
+        if have and nbytes > have:
+            return (
+                f"A net of {cells} ({vertices:,} vertices) needs about "
+                f"{nbytes / 2**30:.1f} GiB, more than the {have / 2**30:.1f} GiB of memory "
+                "this machine has available: refused (choose a smaller n)"
+            )
+        if seconds < LARGE_SOLVE[0] and nbytes < LARGE_SOLVE[1]:
+            return None
         text = (
-            f"A net of {cells} ({(nx + 1) * (ny + 1):,} vertices) takes about "
+            f"A net of {cells} ({vertices:,} vertices) takes about "
             f"{seconds:.0f} s and {nbytes / 2**30:.1f} GiB "
             "(the window stays usable, and Cancel stops it). Solve it?"
         )
-        return bool(ask(self, "confirm", text))
+        self._asking = True
+        try:
+            yes = bool(ask(self, "confirm", text))
+        finally:
+            self._asking = False
+        if yes:
+            return None
+        now = f"n = {sx}" if sx == sy else f"{sx} x {sy} cells"
+        return f"A net of {cells} not solved (answered No): the net stays {now}"
 
     def load_preset(self, name: str) -> bool:
         """Start a new untitled document on a preset (after Save / Discard / Cancel if the
