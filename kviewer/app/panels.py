@@ -29,7 +29,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import Constant, Curve, Spline
+from ..core.curves import Constant, Curve, Spline, extend_knots, fit_knots
 from ..core.grid import MAX_N, Box, Grid, check_box, check_grid
 from ..core.session import COLOR_MODES, Session, cells_spec
 from ..core.text import format_number
@@ -102,34 +102,17 @@ def origin_cells(intervals, n: int) -> int | None:
     return int(cand[np.argmin(2 * np.abs(cand - n) - (cand > n))])
 
 
-def fit_knots(curve: Curve, lo: float, hi: float) -> Curve:
-    """``curve`` with its knots inside [lo, hi]: of the knots beyond an end, the nearest
-    moves to that end (taking the curve's value there, so that the curve inside changes
-    little) and the others are dropped. A curve without knots, or with all of them inside,
-    is returned as it is (beyond its knots a spline extrapolates)."""
-    if not isinstance(curve, Spline) or (curve.x[0] >= lo and curve.x[-1] <= hi):
-        return curve
-    gap = 1e-3 * (hi - lo)  # as close as a dragged knot comes to its neighbour
-    knots = [(x, y) for x, y in zip(curve.x, curve.y) if lo <= x <= hi]
-    if curve.x[0] < lo and not (knots and knots[0][0] == lo):
-        knots = [(lo, float(curve(lo)))] + [k for k in knots if k[0] > lo + gap]
-    if curve.x[-1] > hi and not (knots and knots[-1][0] == hi):
-        knots = [k for k in knots if k[0] < hi - gap] + [(hi, float(curve(hi)))]
-    if len(knots) < 2:  # the interval lies between two knots, or beyond them all
-        knots = [(lo, float(curve(lo))), (hi, float(curve(hi)))]
-    xs, ys = zip(*knots)
-    return curve.with_knots(xs, ys)
-
-
 def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
     """The one edit that puts session ``s`` on the domain ``r`` (any domain form).
 
-    The knots of a0 and b0 are kept inside the new intervals (:func:`fit_knots`); the
-    cells stay unless the origin would leave the lattice, when the nearest counts that
-    keep it a vertex are chosen (one n for both axes while ``same_n`` and nx = ny).
-    Returns (changes, note): the session fields to replace and a sentence saying which
-    cells were chosen ("" if they stayed). ValueError with the reason if ``r`` is not a
-    domain or no count keeps the origin a vertex.
+    The knots of a0 and b0 are kept inside the new intervals (:func:`fit_knots`) and
+    cover them (:func:`~kviewer.core.curves.extend_knots`: a spline is mirrored beyond
+    its ends, never extrapolated; a formula keeps its own values); the cells stay
+    unless the origin would leave the lattice, when the nearest counts that keep it a
+    vertex are chosen (one n for both axes while ``same_n`` and nx = ny).
+    Returns (changes, note): the session fields to replace and one line saying which
+    cells were chosen and which curves were extended ("" if neither). ValueError with
+    the reason if ``r`` is not a domain or no count keeps the origin a vertex.
     """
     box = check_box(r)
     nx, ny = s.cells
@@ -155,11 +138,30 @@ def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
         now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
         note = f"n = {now} (not {was}): the origin stays a vertex"
     changes = {"r": box.spec(), "n": cells}
+    extended = []
     for name, curve, (lo, hi) in (("a0", s.a0, box.ranges[0]), ("b0", s.b0, box.ranges[1])):
-        fitted = fit_knots(curve, lo, hi)
+        fitted = extend_knots(fit_knots(curve, lo, hi), lo, hi)
         if fitted != curve:
             changes[name] = fitted
+        spans = _new_spans(curve, fitted)
+        if spans:
+            extended.append(f"{name} on {' and '.join(spans)}")
+    if extended:
+        mirrored = f"new knots for {', '.join(extended)}: mirrored at the ends, not extrapolated"
+        note = f"{note}; {mirrored}" if note else mirrored
     return changes, note
+
+
+def _new_spans(old: Curve, new: Curve) -> list[str]:
+    """The intervals beyond the old knots that the new curve's knots cover ("[-4, 0]")."""
+    if not (isinstance(old, Spline) and isinstance(new, Spline)):
+        return []
+    spans = []
+    if new.x[0] < old.x[0]:
+        spans.append(f"[{new.x[0]:g}, {old.x[0]:g}]")
+    if new.x[-1] > old.x[-1]:
+        spans.append(f"[{old.x[-1]:g}, {new.x[-1]:g}]")
+    return spans
 
 
 class LogSlider(QWidget):
@@ -232,7 +234,8 @@ class ControlsPanel(QWidget):
     without the origin, a reversed one, the origin off the lattice) marks its field with
     the reason and changes nothing. A new range that would leave the origin off the
     lattice takes the nearest cells that keep it a vertex (the status bar says which), and
-    keeps the knots of a0 and b0 inside the new intervals (:func:`domain_changes`)."""
+    the knots of a0 and b0 are kept inside the new intervals and extended to cover them
+    (:func:`domain_changes`; the status bar says so)."""
 
     edited = Signal(str, object, dict)
     resetCamera = Signal()

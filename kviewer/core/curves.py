@@ -53,6 +53,8 @@ __all__ = [
     "as_curve",
     "check_curve",
     "curve_from_dict",
+    "extend_knots",
+    "fit_knots",
     "real_number",
 ]
 
@@ -240,6 +242,115 @@ class Spline(Curve):
         if self.method != "cubic":  # files of cubic splines stay as they always were
             d["method"] = self.method
         return d
+
+
+# --- knots for another interval ------------------------------------------------------
+
+
+def fit_knots(curve: Curve, lo: float, hi: float) -> Curve:
+    """``curve`` with its knots inside [lo, hi]: of the knots beyond an end, the nearest
+    moves to that end (taking the curve's value there, so that the curve inside changes
+    little) and the others are dropped. A curve without knots, or with all of them inside,
+    is returned as it is (:func:`extend_knots` covers an interval beyond the knots)."""
+    if not isinstance(curve, Spline) or (curve.x[0] >= lo and curve.x[-1] <= hi):
+        return curve
+    gap = 1e-3 * (hi - lo)  # as close as a dragged knot comes to its neighbour
+    knots = [(x, y) for x, y in zip(curve.x, curve.y) if lo <= x <= hi]
+    if curve.x[0] < lo and not (knots and knots[0][0] == lo):
+        knots = [(lo, float(curve(lo)))] + [k for k in knots if k[0] > lo + gap]
+    if curve.x[-1] > hi and not (knots and knots[-1][0] == hi):
+        knots = [k for k in knots if k[0] < hi - gap] + [(hi, float(curve(hi)))]
+    if len(knots) < 2:  # the interval lies between two knots, or beyond them all
+        knots = [(lo, float(curve(lo))), (hi, float(curve(hi)))]
+    xs, ys = zip(*knots)
+    return curve.with_knots(xs, ys)
+
+
+def _fold(t: np.ndarray, a: float, b: float) -> np.ndarray:
+    """``t`` folded into [a, b] by reflections at a and b (a triangle wave of period
+    2 (b - a)): the abscissa of [a, b] whose value the mirrored curve takes at t."""
+    span = b - a
+    u = np.mod(np.asarray(t, dtype=float) - a, 2.0 * span)
+    return a + np.where(u <= span, u, 2.0 * span - u)
+
+
+def extend_knots(curve: Curve, lo: float, hi: float) -> Curve:
+    """``curve`` with knots that cover [lo, hi]: beyond an end of its knots, a spline
+    continues as its mirror image in that end.
+
+    The knots are reflected at the end knot, x -> 2 x_end - x, with their values (and
+    reflected again at the far knot when the new side is longer than the knots' span),
+    and one more knot on ``lo`` (``hi``) takes the mirrored curve's value there. So the
+    old knots stay as they are, the new side has the old knots' spacing (handles to edit
+    where the user edits anyway), the curve meets its mirror image smoothly (with zero
+    slope at the end) and its values stay within the range they had: a cubic spline
+    extrapolated instead grows like the cube of the distance (the generic b0 reaches
+    about -22 at y = -4). A formula or a constant has its own values beyond and is
+    returned as it is, as is a spline whose knots already cover [lo, hi].
+
+    Parameters
+    ----------
+    curve : the curve.
+    lo, hi : the interval, lo < hi.
+
+    Returns
+    -------
+    The curve, or a :class:`Spline` of the same method through the old knots and the new
+    ones (at most :data:`MAX_KNOTS` in all: beyond, every k-th new knot is kept).
+
+    >>> s = Spline((0.0, 1.0, 2.0), (1.0, 0.5, 0.75))
+    >>> t = extend_knots(s, -2.0, 2.0)
+    >>> t.x, t.y
+    ((-2.0, -1.0, 0.0, 1.0, 2.0), (0.75, 0.5, 1.0, 0.5, 0.75))
+    """
+    if not isinstance(curve, Spline):
+        return curve
+    x, y = np.asarray(curve.x), np.asarray(curve.y)
+    a, b = x[0], x[-1]
+    if lo >= a and hi <= b:
+        return curve
+    span = b - a
+    gap = 1e-3 * (max(hi, b) - min(lo, a))  # as close as a dragged knot comes to another
+    sides = []
+    for end, new_end, sign in ((a, lo, -1.0), (b, hi, 1.0)):
+        reach = sign * (new_end - end)
+        if reach <= 0:
+            sides.append(([], []))
+            continue
+        # the images of the knots in the copies 1, 2, ... of [a, b] unfolded beyond `end`
+        px, py = [], []
+        for r in range(1, int(math.ceil(reach / span)) + 1):
+            base = end + sign * (r - 1) * span
+            # odd copies mirror the knots at the copy's first end, even ones repeat them
+            d = (x - end) if end == a else (end - x)
+            if r % 2 == 1:
+                px.append(base + sign * d)
+            else:
+                px.append(base + sign * (span - d))
+            py.append(y)
+        px, py = np.concatenate(px), np.concatenate(py)
+        inner = (sign * (px - end) > gap) & (sign * (new_end - px) > -gap)
+        order = np.argsort(sign * px[inner])  # outwards from the end
+        px, py = list(px[inner][order]), list(py[inner][order])
+        keep = [k for k in range(len(px)) if k == 0 or abs(px[k] - px[k - 1]) > gap]
+        px, py = [px[k] for k in keep], [float(py[k]) for k in keep]  # a copy's first
+        if px and abs(px[-1] - new_end) <= gap:  # knot is the one before's last
+            px[-1] = new_end  # an image on the new end: exactly there, with its value
+        else:
+            px.append(new_end)
+            py.append(float(curve(_fold(new_end, a, b))))
+        sides.append((px, py))
+    room = MAX_KNOTS - len(x)
+    new = len(sides[0][0]) + len(sides[1][0])
+    if new > room:  # every k-th image outwards from the end, and the new end
+        k = int(math.ceil(new / max(room - 2, 1)))
+        sides = [
+            (px[k - 1 : -1 : k] + px[-1:], py[k - 1 : -1 : k] + py[-1:]) for px, py in sides
+        ]
+    xs = np.concatenate([sides[0][0], x, sides[1][0]])
+    ys = np.concatenate([sides[0][1], y, sides[1][1]])
+    order = np.argsort(xs)
+    return curve.with_knots(tuple(map(float, xs[order])), tuple(map(float, ys[order])))
 
 
 # --- safe formulas -------------------------------------------------------------------

@@ -73,17 +73,62 @@ def test_the_symmetric_square_puts_the_origin_in_the_middle(window, qtbot):
         assert ed.graph.interval == (-2.0, 2.0) and ed.graph.xrange == (-2.0, 2.0)
         np.testing.assert_array_equal(ed.graph.samples, t)
         assert t.min() < 0 < t.max()
-    # the knots beyond x = 2 went with the edit that moved the range; the rest stayed
-    assert max(s.a0.x) == 2.0 and s.a0.x == s0.a0.x[: len(s.a0.x)]
-    assert s.a0.y == s0.a0.y[: len(s.a0.y)]
+    # the knots beyond x = 2 went with the edit that moved the range; the rest stayed,
+    # and the side x < 0 has the mirror images of the knots (issue 15)
+    assert max(s.a0.x) == 2.0 and min(s.a0.x) == -2.0
+    old = dict(zip(s0.a0.x, s0.a0.y))
+    assert all(old[x] == y for x, y in zip(s.a0.x, s.a0.y) if x >= 0)
+    assert all(old[-x] == y for x, y in zip(s.a0.x, s.a0.y) if x < 0)
     assert window.model.undo_stack.count() == 2  # the kind, then r: one edit each
     assert c.eps.text() == f"eps = {4 / n:.4g}" and c.k.text() == "k = 5"
-    # a double-click left of the origin adds a knot there
+    # a double-click left of the origin, between two knots, adds a knot there
     g = window.editor_a.graph
-    y = float(s.a0(np.array([-1.0]))[0])
-    qtbot.mouseDClick(g, Qt.LeftButton, pos=g.to_px(-1.0, y).toPoint())
+    y = float(s.a0(np.array([-1.25]))[0])
+    qtbot.mouseDClick(g, Qt.LeftButton, pos=g.to_px(-1.25, y).toPoint())
     a0 = window.model.session.a0
-    assert len(a0.x) == len(s.a0.x) + 1 and a0.x[0] == pytest.approx(-1.0, abs=0.03)
+    added = sorted(set(a0.x) - set(s.a0.x))
+    assert len(a0.x) == len(s.a0.x) + 1 and added == [pytest.approx(-1.25, abs=0.03)]
+
+
+def test_the_symmetric_square_mirrors_the_splines_instead_of_extrapolating_them(window, qtbot):
+    """Issue 15: [-r, r]^2 from [0, r]^2 extrapolated the cubic splines beyond their knots
+    (far outside the values drawn); now each gets knots on the new side, the mirror image
+    of its own, the old knots stay, and the status bar says so in one line."""
+    c, s0 = window.controls, window.model.session
+    choose(qtbot, c.domain, "[-r, r]^2")
+    s = window.model.session
+    assert s.box == Box(-4.0, 4.0, -4.0, 4.0)
+    t = np.linspace(-4.0, 4.0, 1601)
+    for name, editor in (("a0", window.editor_a), ("b0", window.editor_b)):
+        old, new = getattr(s0, name), getattr(s, name)
+        assert (new.x[0], new.x[-1]) == (-4.0, 4.0)  # the knots cover the new interval
+        assert set(zip(old.x, old.y)) <= set(zip(new.x, new.y))  # the old ones unchanged
+        lo, hi = min(old.y), max(old.y)
+        slack = 0.01 * (hi - lo)
+        assert lo - slack <= new(t).min() and new(t).max() <= hi + slack
+        assert np.ptp(old(t)) > 2 * (hi - lo)  # what it was: extrapolated far beyond
+        assert editor.graph.curve == new  # the editor shows the knots on [-4, 0]
+    message = window.statusBar().currentMessage()
+    assert "a0 on [-4, 0]" in message and "b0 on [-4, 0]" in message and "mirrored" in message
+    assert "\n" not in message
+    window.undo_action.trigger()  # one edit: the domain and both curves
+    assert window.model.session == s0
+
+
+def test_a_formula_keeps_its_own_values_on_the_symmetric_square(window, qtbot):
+    ed = window.editor_a
+    ed.kind.setCurrentIndex(1)
+    ed.kind.activated.emit(1)
+    ed.formula.setText("1 + 0.3*sin(x)")
+    qtbot.keyClick(ed.formula, Qt.Key_Return)
+    s0 = window.model.session
+    choose(qtbot, window.controls.domain, "[-r, r]^2")
+    s = window.model.session
+    assert s.box == Box(-4.0, 4.0, -4.0, 4.0)
+    assert s.a0 == Formula("1 + 0.3*sin(x)")  # its own values, no knots to add
+    assert s.b0.x[0] == -4.0 and set(s0.b0.x) <= set(s.b0.x)
+    message = window.statusBar().currentMessage()
+    assert "b0 on [-4, 0]" in message and "a0" not in message
 
 
 # --- a box, nx != ny, undo ------------------------------------------------------------------
@@ -98,7 +143,10 @@ def test_a_box_with_its_own_nx_and_ny_and_undo_back_to_the_square(window, qtbot)
     # [-1, 4] with 128 cells misses the origin: the nearest n that keeps it is chosen
     assert window.model.session.box == Box(-1.0, 4.0, 0.0, 4.0)
     assert window.model.session.n == 130
-    assert window.statusBar().currentMessage() == "n = 130 (not 128): the origin stays a vertex"
+    assert window.statusBar().currentMessage() == (
+        "n = 130 (not 128): the origin stays a vertex; "
+        "new knots for a0 on [-1, 0]: mirrored at the ends, not extrapolated"
+    )
     type_into_spinbox(qtbot, c.x1, "3")
     type_into_spinbox(qtbot, c.y0, "-2")
     type_into_spinbox(qtbot, c.y1, "2")
@@ -274,7 +322,10 @@ def test_domain_changes_is_one_edit_with_the_curves_and_cells():
     assert new.box == Box(-1.0, 2.0, -2.0, 2.0) and new.n == 126 and note
     assert max(new.a0.x) == 2.0 and max(new.b0.x) == 2.0
     changes, note = domain_changes(s, ((-1.0, 3.0), (0.0, 4.0)), same_n=False)
-    assert s.replace(**changes).n == 128 and note == ""
+    assert s.replace(**changes).n == 128
+    assert note == "new knots for a0 on [-1, 0]: mirrored at the ends, not extrapolated"
+    changes, note = domain_changes(s, ((0.0, 3.0), (0.0, 4.0)), same_n=False)
+    assert note == ""  # knots cut at 3, none new
     with pytest.raises(ValueError, match="must contain 0"):
         domain_changes(s, ((0.5, 3.0), (0.0, 4.0)))
 
