@@ -145,7 +145,8 @@ def prepare_gauss(
             family: line_runs(1.0015 * Nsm_mesh, axis, k * m, (origin[1 - axis] * m) % (k * m))
             for axis, family in ((0, "smooth_x"), (1, "smooth_y"))
         }
-        err = float(np.nanmax(np.linalg.norm(Nsm - Ns, axis=-1)))
+        gap = np.linalg.norm(Nsm - Ns, axis=-1)  # NaN where a star spans no plane
+        err = float(np.nanmax(gap)) if np.isfinite(gap).any() else math.nan  # (vacuum seed)
     # look at the image from outside the sphere, from where most of it faces the camera;
     # frame the image's front part and a rim of sphere around it
     d = facing_direction(Nclean, faces)
