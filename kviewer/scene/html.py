@@ -53,6 +53,7 @@ from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from ..core.text import format_number
 from .camera import best_direction, fit_view
+from .offscreen import offscreen_plotter
 from .render import check_finite, show_frames
 from .scene import COLORS, KScene
 
@@ -104,7 +105,7 @@ def frames_html(s: Session, net: NetFrame, smooth: SmoothFrame | None) -> str:
     check_finite(net.F, "the net")
     if smooth is not None:
         check_finite(smooth.F, "the smooth surface")
-    plotter = pv.Plotter(off_screen=True, window_size=list(FIT_SIZE))
+    plotter = offscreen_plotter(*FIT_SIZE)
     try:
         scene = KScene(plotter)
         show_frames(scene, s, net, smooth)

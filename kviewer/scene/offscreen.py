@@ -1,0 +1,36 @@
+"""Off-screen plotters that need no window system, for the front ends that only ever
+render off-screen (the notebook's picture, the HTML page's scene)."""
+
+from __future__ import annotations
+
+import ctypes.util
+import functools
+import os
+import sys
+
+import pyvista as pv
+
+__all__ = ["offscreen_plotter"]
+
+_KEY = "VTK_DEFAULT_OPENGL_WINDOW"
+
+
+@functools.cache
+def _egl() -> bool:
+    return sys.platform.startswith("linux") and ctypes.util.find_library("EGL") is not None
+
+
+def offscreen_plotter(w: int, h: int) -> pv.Plotter:
+    """An off-screen plotter of w x h pixels. On Linux, where Mesa's libEGL is found, its
+    render window is an EGL one: a Jupyter kernel on a server has no X server, and under
+    Xvfb a second X off-screen window in one process was seen to fail in GLX's
+    MakeCurrent (BadAccess), which kills a kernel. Elsewhere, or when the variable VTK
+    reads (VTK_DEFAULT_OPENGL_WINDOW) is set, VTK's choice. Only this plotter's window is
+    chosen so: the variable is put back at once."""
+    if not _egl() or _KEY in os.environ:
+        return pv.Plotter(off_screen=True, window_size=[int(w), int(h)])
+    os.environ[_KEY] = "vtkEGLRenderWindow"
+    try:
+        return pv.Plotter(off_screen=True, window_size=[int(w), int(h)])
+    finally:
+        del os.environ[_KEY]
