@@ -117,7 +117,7 @@ async def student(
             def on_state(changes: dict) -> None:
                 if "lam_text" in changes:
                     frames.append((time.monotonic(), changes["lam_text"]))
-                scene = changes.get("kv_scene")
+                scene = changes.get("scene_kview")
                 if scene is not None:
                     for h in _hashes(scene, set()) - have:
                         have.add(h)

@@ -210,7 +210,10 @@ class Front:
         return response
 
     async def _proxy_http(self, request: web.Request, scene: Scene) -> web.Response:
-        url = f"http://127.0.0.1:{scene.port}{request.rel_url}"
+        # the page itself at "/" (the scene would redirect, and a client without cookies
+        # would come back as a new browser)
+        path = "/index.html" if request.path == "/" else request.rel_url
+        url = f"http://127.0.0.1:{scene.port}{path}"
         headers = {}
         if "Accept-Encoding" in request.headers:
             headers["Accept-Encoding"] = request.headers["Accept-Encoding"]

@@ -97,7 +97,7 @@ class WebScene:
         self._anim: asyncio.Task | None = None
         self.last_frame_ms = 0.0
         self._helper = None
-        self._scene_key = "kv_scene"
+        self._scene_key = "scene_kview"  # the state key VtkLocalView(ref="kview") reads
         self._build_layout()
         self._connect()
         self._sync_widgets()
@@ -303,6 +303,7 @@ class WebScene:
                 hide_details="auto",
                 classes="ml-2",
                 hint="Enter applies",
+                __events=[("keydown_enter", "keydown.enter")],
                 keydown_enter=f"trigger('curve_text', ['{name}', {name}_text])",
             )
         html.Div(
@@ -659,13 +660,13 @@ class WebScene:
         self._caption()
 
     def _push_scene(self, camera: bool = False) -> None:
-        """The scene's actors to vtk.js (one serialisation: only arrays it does not have
-        are fetched), and the server's camera when the view was framed anew."""
+        """The scene's actors to vtk.js (the local view's delta, which the browser draws,
+        and its full state for a reload), and the server's camera when the view was
+        framed anew."""
         if self._helper is None or not self.server.protocol:
             return
-        state = self._helper.scene(self.plotter.ren_win, new_state=True)
+        self.view.update()
         if camera:
-            state.setdefault("extra", {})["resetCamera"] = 0
             cam = self.plotter.camera
             self.server.js_call(
                 "kview",
@@ -677,7 +678,6 @@ class WebScene:
                     "viewAngle": cam.GetViewAngle(),
                 },
             )
-        self.state[self._scene_key] = state
 
     def _lam_text(self) -> None:
         lam = getattr(self, "_shown_lam", self.session.lam)

@@ -51,7 +51,8 @@ def stop_server(proc: subprocess.Popen) -> None:
 
 @pytest.fixture(scope="module")
 def server():
-    proc, url = start_server("--preset", "generic", "--max-sessions", "4", "--idle", "120")
+    # every test's browser gets a scene of its own; a closed one ends after 20 s
+    proc, url = start_server("--preset", "generic", "--max-sessions", "6", "--idle", "20")
     yield url
     stop_server(proc)
 

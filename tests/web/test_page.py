@@ -144,7 +144,7 @@ def test_a_refused_knot_and_a_refused_file_say_why(server, browser, tmp_path):
 
     open_page(browser, server)
     cell = browser.find_element(_by().ID, "a0_x_1")  # the second knot's x
-    cell.clear()
+    cell.send_keys(Keys.CONTROL, "a")
     cell.send_keys("-3", Keys.TAB)
     assert "strictly increasing" in error_text(browser)
     wait_for(lambda: cell.get_attribute("value") == "0.5", what="the knot's value back")
@@ -222,7 +222,7 @@ def test_sigterm_stops_the_server_and_its_scenes_within_seconds():
 
 
 def test_beyond_the_cap_a_new_browser_is_refused_politely():
-    proc, url = start_server("--max-sessions", "1")
+    proc, url = start_server("--max-sessions", "1", "--idle", "600")
     try:
         with urllib.request.urlopen(url, timeout=180) as r:
             assert COOKIE in r.headers.get("Set-Cookie", "")
