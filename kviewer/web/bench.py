@@ -211,7 +211,9 @@ def main(argv: list[str] | None = None) -> int:
         )  # fmt: skip
         try:
             url = proc.stdout.readline().strip()
-            r = asyncio.run(run_class(url, n, seconds=30.0))
+            r = asyncio.run(
+                run_class(url, n, seconds=float(os.environ.get("KVIEWER_BENCH_SECONDS", 30)))
+            )
         finally:
             proc.send_signal(signal.SIGTERM)
             proc.wait(30)

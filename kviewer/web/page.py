@@ -538,7 +538,8 @@ class WebScene:
     # --- the session -------------------------------------------------------------------
     def edit(self, prefix: str = "", keep: tuple[str, ...] = (), **changes) -> bool:
         """Apply ``changes`` to the session (True), or refuse them with the session's
-        reason and show the session's values again (False)."""
+        reason and show the session's values again, but for the state keys ``keep``
+        (False)."""
         try:
             new = self.session.replace(**changes)
             if "n" in changes or "chain" in changes:
@@ -551,7 +552,7 @@ class WebScene:
             return True
         self.session = new
         self._set(error="")
-        self._sync_widgets(keep=keep)
+        self._sync_widgets()
         self._request(refit=_refits(changes))
         return True
 

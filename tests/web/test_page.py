@@ -136,7 +136,8 @@ def test_a_refused_formula_shows_its_reason_and_keeps_the_surface(server, browse
     assert reason.startswith("a0:") and "1/(x - 1)" not in reason[:3]
     assert field.get_attribute("value") == "1/(x - 1)"  # kept for correction
     time.sleep(1.0)
-    assert picture_change(before, canvas_pixels(browser)) < 0.01  # the last good surface
+    # the last good surface (below the alert, which lies over the top of the view)
+    assert picture_change(before[160:], canvas_pixels(browser)[160:]) < 0.01
 
 
 def test_a_refused_knot_and_a_refused_file_say_why(server, browser, tmp_path):
