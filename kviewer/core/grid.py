@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .budget import available_memory
 from .curves import _short, real_number
 
 __all__ = [
@@ -51,14 +52,9 @@ _ORIGIN_TOL = 1e-9  # x0 / eps_x may miss a whole number by this (relative) much
 
 
 def _available_bytes() -> int:
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+    """:func:`kviewer.core.budget.available_memory` (the free memory and the process's
+    limits), or the free pages where that is not known."""
+    return available_memory() or os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
 
 
 def check_memory(need: float, what: str, hint: str) -> None:
