@@ -65,6 +65,7 @@ __all__ = [
     "check_integer",
     "check_lam",
     "check_memory",
+    "iter_net_rows",
     "iter_surface_rows",
     "net_bytes_per_vertex",
     "sample_goursat",
@@ -263,10 +264,7 @@ class KNet:
         return len(self.chain) + 1
 
     def _stage(self, stage: int) -> int:
-        stage = stage if stage >= 0 else self.stages + stage
-        if not 0 <= stage < self.stages:
-            raise IndexError(f"stage {stage} out of range 0..{self.stages - 1}")
-        return stage
+        return _stage_index(stage, len(self.chain))
 
     def axis_frame(self, lam: float) -> np.ndarray:
         """The frame along the x-axis row j0 (discrU from Psi(0, 0) = 1, both ways):
@@ -362,21 +360,33 @@ class KNet:
         if stage > 0:
             phi = self.phi(stage - 1) + 2 * self.theta(stage)
         else:
-            b0, j0, ny = self.b_col, g.j0, g.ny
-            if ny == 1:
-                phi00 = b0[0]
-            elif j0 == 0:
-                phi00 = (3 * b0[0] - b0[1]) / 2
-            elif j0 == ny:
-                phi00 = (3 * b0[-1] - b0[-2]) / 2
-            else:
-                phi00 = (b0[j0 - 1] + b0[j0]) / 2
-            # phi(0, j + 1) = 2 b(0, j) - phi(0, j): (-1)^(j - j0) phi(0, j) is a running sum
-            sign = (-1.0) ** (np.arange(ny + 1) - j0)
-            phi_y = sign * _outward(phi00, 2 * sign[1:] * b0, j0, 0)
-            phi = _outward(phi_y, g.eps_x * self.a(0), g.i0, 0)
+            phi = _outward(_phi_axis(self.b_col, g), g.eps_x * self.a(0), g.i0, 0)
         self._phi[stage] = phi
         return phi
+
+
+def _stage_index(stage: int, steps: int) -> int:
+    """Stage ``stage`` (negative: from the end) of a chain of ``steps`` steps, 0..steps."""
+    stage = stage if stage >= 0 else steps + 1 + stage
+    if not 0 <= stage <= steps:
+        raise IndexError(f"stage {stage} out of range 0..{steps}")
+    return stage
+
+
+def _phi_axis(b_col: np.ndarray, grid: Grid) -> np.ndarray:
+    """phi of the seed on the y-axis column i0, float (ny + 1,) (see :meth:`KNet.phi`)."""
+    b0, j0, ny = b_col, grid.j0, grid.ny
+    if ny == 1:
+        phi00 = b0[0]
+    elif j0 == 0:
+        phi00 = (3 * b0[0] - b0[1]) / 2
+    elif j0 == ny:
+        phi00 = (3 * b0[-1] - b0[-2]) / 2
+    else:
+        phi00 = (b0[j0 - 1] + b0[j0]) / 2
+    # phi(0, j + 1) = 2 b(0, j) - phi(0, j): (-1)^(j - j0) phi(0, j) is a running sum
+    sign = (-1.0) ** (np.arange(ny + 1) - j0)
+    return sign * _outward(phi00, 2 * sign[1:] * b0, j0, 0)
 
 
 # --- solving ---------------------------------------------------------------------------
@@ -522,24 +532,106 @@ def iter_surface_rows(
     """
     lam = check_lam(lam)
     grid, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling)
+    for j, F, _ in _net_rows(grid, chain, a_row, b_col, lam, [-1], False, band):
+        yield j, F[0]
+
+
+def iter_net_rows(
+    a0: CurveLike,
+    b0: CurveLike,
+    r,
+    n,
+    *,
+    lam: float = 1.0,
+    stages: Sequence[int] = (-1,),
+    backlund: BacklundChain = (),
+    sampling: str = "midpoint",
+    band: int = 64,
+) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
+    """Surfaces F_lambda and angles phi of the chain's ``stages`` (0 the seed, -1 the
+    last), in bands of rows, in O(nx * band) memory: what :meth:`KNet.surfaces` and
+    :meth:`KNet.phi` give, for a net too large to hold (pictures of it keep every k-th
+    row of the bands).
+
+    Yields
+    ------
+    (j, F, phi) with F float (S, nx + 1, m, 3) and phi float (S, nx + 1, m): the
+    stages at the vertices (i, j + l), l < m, in the order of ``stages``; the bands in
+    the order of :func:`iter_surface_rows`. phi is summed outward along the columns
+    from the x-axis row, band after band, as :meth:`KNet.a` and :meth:`KNet.theta` sum
+    it over the whole net (the same up to rounding).
+    """
+    lam = check_lam(lam)
+    grid, chain, a_row, b_col = _prepare(a0, b0, r, n, backlund, sampling)
+    yield from _net_rows(grid, chain, a_row, b_col, lam, stages, True, band)
+
+
+def _net_rows(grid: Grid, chain, a_row, b_col, lam: float, stages, phi: bool, band: int):
+    """The bands of :func:`iter_net_rows` (without phi unless ``phi``)."""
+    st = [_stage_index(int(s), len(chain)) for s in stages]
+    order = sorted(set(st))
+    pick = [order.index(s) for s in st]
     A_row, B_col, T_rows = _start(a_row, b_col, grid, chain)
     psi = _axis_frame(A_row, grid, lam)
-    j0 = grid.j0
-    up = _bands(A_row, B_col[j0:], T_rows, psi.copy(), grid, chain, lam, 1, band)
-    for start, F in up:  # rows start..start + m - 1 and, in the last band, the top row
-        m = F.shape[1] - 1
-        yield j0 + start, F if j0 + start + m == grid.ny else F[:, :m]
-    down = _bands(A_row, B_col[j0 - 1 :: -1], T_rows, psi, grid, chain, lam, -1, band)
-    for start, F in down if j0 else ():
-        m = F.shape[1] - 1
-        yield j0 - start - m, np.ascontiguousarray(F[:, :0:-1])
+    j0, ny = grid.j0, grid.ny
+    phi_y = _phi_axis(b_col, grid) if phi else None
+    theta_row = [  # the angles of the steps phi needs on the x-axis row (KNet.theta)
+        _outward(chain[k][1], np.angle(T_rows[k][1:] * T_rows[k][:-1].conj()), grid.i0, 0)
+        for k in range(max(order) if phi else 0)
+    ]
+    halves = [(1, B_col[j0:], psi.copy())] + ([(-1, B_col[j0 - 1 :: -1], psi)] if j0 else [])
+    for sy, edges, p in halves:
+        carry = [a_row] + theta_row  # a, then theta_k, on the row before the band's first
+        bands = _bands(A_row, edges, T_rows, p, grid, chain, lam, sy, band, order)
+        for start, F, A, T in bands:
+            m = F.shape[2] - 1
+            P = None
+            if phi:
+                rows = j0 + sy * (start + np.arange(m + 1))
+                carry[0] = a = _walk(carry[0], A, sy, 2.0 / grid.eps_x)
+                P = np.empty(F.shape[:3])
+                now = _outward(phi_y[rows], grid.eps_x * a, grid.i0, 0)
+                for k in range(max(order) + 1):  # phi of stage k + 1 = of k + 2 theta_k+1
+                    if k in order:
+                        P[order.index(k)] = now
+                    if k < max(order):
+                        carry[k + 1] = theta = _walk(carry[k + 1], T[k], sy, 1.0)
+                        now = now + 2 * theta
+                carry = [c[:, -1] for c in carry]
+            if pick != list(range(len(order))):
+                F, P = F[pick], None if P is None else P[pick]
+            if sy > 0:  # rows start..start + m - 1 and, in the last band, the top row
+                keep = slice(None) if j0 + start + m == ny else slice(0, m)
+                yield j0 + start, F[:, :, keep], None if P is None else P[:, :, keep]
+            else:  # the band's row 0 is the row before it (the x-axis row at first)
+                yield (
+                    j0 - start - m,
+                    np.ascontiguousarray(F[:, :, :0:-1]),
+                    None if P is None else np.ascontiguousarray(P[:, :, :0:-1]),
+                )
 
 
-def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band):
-    """Bands of rows outward from a row: yields (start, F (nx + 1, m + 1, 3)), F's row 0
-    the band's first row, ``start`` rows from the first band's row 0."""
+def _walk(start: np.ndarray, Z: np.ndarray, sy: int, scale: float) -> np.ndarray:
+    """Values v (rows, m + 1) on the band's rows of unit numbers Z (rows, m + 1), outward
+    ordered, from v[:, 0] = start: v steps by scale x the angle of Z from row to row, as
+    :func:`_outward` sums it over a whole net (up: angle(Z[l + 1] conj Z[l]); down, the
+    same angle taken the other way round and subtracted)."""
+    v = np.empty(Z.shape)
+    v[:, 0] = start
+    if sy > 0:
+        v[:, 1:] = start[:, None] + np.cumsum(np.angle(Z[:, 1:] * Z[:, :-1].conj()) * scale, 1)
+    else:
+        v[:, 1:] = start[:, None] - np.cumsum(np.angle(Z[:, :-1] * Z[:, 1:].conj()) * scale, 1)
+    return v
+
+
+def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band, stages):
+    """Bands of rows outward from a row: yields (start, F (S, nx + 1, m + 1, 3), A, T)
+    with F the ascending ``stages`` and A (nx, m + 1), T (R, nx + 1, m + 1) the band's
+    fields, outward ordered; column 0 the band's first row, ``start`` rows from the first
+    band's row 0."""
     alpha = np.array([s[0] for s in chain], dtype=float)
-    stage = np.array([len(chain)], dtype=np.int64)
+    stage = np.array(stages, dtype=np.int64)
     nx = grid.nx
     start = 0
     while True:
@@ -548,11 +640,11 @@ def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band):
         B = np.empty((nx + 1, m), dtype=np.complex128)
         T = np.empty((len(chain), nx + 1, m + 1), dtype=np.complex128)
         _solve_rows(A_row, edges[start : start + m], T_rows, grid, chain, sy, A, B, T)
-        F = np.empty((1, nx + 1, m + 1, 3))
+        F = np.empty((len(stage), nx + 1, m + 1, 3))
         # psi advances to the band's last row; the next band recomputes that row through
         # frame_band's j = 0 branch, which does not advance psi
         K.frame_band(psi, B, sy * grid.eps_y, lam, T, alpha, stage, F)
-        yield start, F[0]
+        yield start, F, A, T
         start += m
         if start >= len(edges):
             return

@@ -18,7 +18,12 @@ The steps and what invalidates them:
 
 A view asks for frames with ``most=DISPLAY_MAX``: the solve and the distance to the smooth
 surface use the full n, the arrays it shows have at most ``most`` cells a side (every k-th
-vertex). Exports ask for the full arrays (the default).
+vertex). Exports ask for the full arrays (the default). Pictures and movies ask for
+``most`` cells a side (one a pixel, :func:`~kviewer.core.budget.picture_cells`) with
+``full=False``: a net too large to keep is then streamed in bands of rows and only its
+shown vertices are kept (:func:`~kviewer.core.net.iter_net_rows`), so that a picture of
+a net of 16384^2 cells needs the memory of the picture, not of the net;
+:func:`estimate_frame` says what a frame costs before it is asked for.
 
 Long steps call ``cancel()`` between phases (a job's cancellation check), so that a solve
 overtaken by a newer edit stops early. One :class:`Pipeline` belongs to one thread at a
@@ -27,20 +32,22 @@ time; its kept smooth frames may be looked up from any thread.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 import weakref
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .budget import Estimate, picture_cells, picture_estimate
 from .grid import Grid, check_cells, check_grid
 from .instruments import frame_normals
-from .net import KNet, net_bytes_per_vertex, solve_net
+from .net import KNet, iter_net_rows, net_bytes_per_vertex, solve_net
 from .session import Session, cells_spec
-from .smooth import SmoothSolution, solve_smooth
+from .smooth import SmoothSolution, estimate_smooth, solve_smooth
 
 __all__ = [
     "DISPLAY_MAX",
@@ -51,7 +58,10 @@ __all__ = [
     "SmoothFrame",
     "display_indices",
     "shown_indices",
+    "estimate_frame",
     "estimate_net",
+    "estimate_picture",
+    "estimate_smooth_frame",
     "needs_smooth",
 ]
 
@@ -67,6 +77,10 @@ PREVIEW_DEGREE = 8
 KEEP_NET_VERTICES = 1025**2
 # measured cost of a net frame (solve, one F_lambda, phi) on this project's 2-core machine
 NET_NS_PER_VERTEX = 200.0
+# measured: a streamed frame (the bands' solve, F and phi, the shown rows kept), generic
+# preset at n = 4096, band 64: 330 ns a vertex with a parallel job beside it
+STREAM_NS_PER_VERTEX = 400.0
+STREAM_BAND_VERTICES = 2**18  # vertices a band of a streamed frame holds (about 100 MiB)
 
 
 def _nothing() -> None:
@@ -123,6 +137,61 @@ def shown_indices(n, most: int | None = DISPLAY_MAX) -> tuple[np.ndarray, np.nda
     return display_indices(nx, most), display_indices(ny, most)
 
 
+def estimate_frame(
+    s: Session,
+    n=None,
+    *,
+    most: int | None = None,
+    full: bool = True,
+    stages: bool = False,
+) -> Estimate:
+    """What :meth:`Pipeline.net_frame` (same arguments) costs: the net held (``full``, or
+    a net small enough to keep), or streamed in bands, and the shown arrays; before any
+    allocation (ValueError for cells that are none)."""
+    nx, ny = check_cells(s.n if n is None else n)
+    v = (nx + 1) * (ny + 1)
+    R = len(s.chain)
+    S = R + 1 if stages else 2  # the stages a frame evaluates
+    mx, my = (len(i) for i in shown_indices((nx, ny), most))
+    shown = (S + 3) * 32 * mx * my  # F and phi of each stage, the blend, its copies
+    cells = f"n = {nx}" if nx == ny else f"{nx} x {ny} cells"
+    if full or v <= KEEP_NET_VERTICES:
+        seconds, memory = estimate_net((nx, ny), S)
+        return Estimate(f"a net of {cells}", seconds, int(memory + shown * (mx * my < v)))
+    band = _band(nx) + 1
+    # per vertex of a band: A, B, T, F and phi of each stage, phi's sums and the copies
+    memory = (96 + 16 * R + 64 * S) * (nx + 1) * band + shown + 48 * (nx + ny) * S
+    seconds = STREAM_NS_PER_VERTEX * 1e-9 * v * (1 + 0.3 * R)
+    return Estimate(f"a net of {cells} (streamed)", seconds, int(memory))
+
+
+def estimate_picture(s: Session, size, scale: int = 1, fmt: str = "png") -> Estimate:
+    """What a picture of the session's 3D view costs (``kviewer render``): the renderer
+    and its buffers (:func:`~kviewer.core.budget.picture_estimate`), the net at the
+    picture's display budget, streamed (:func:`estimate_frame`), and the smooth surface
+    if it is shown; ValueError for a size that is none, before any work."""
+    picture = picture_estimate(size, scale, fmt)
+    net = estimate_frame(
+        s, most=picture_cells(size, scale), full=False, stages=s.display.show_chain
+    )
+    est = picture + net
+    if needs_smooth(s):
+        est = est + estimate_smooth_frame(s)
+    return replace(est, what=f"{picture.what} of {net.what}")
+
+
+def estimate_smooth_frame(s: Session) -> Estimate:
+    """The smooth solve of a session (:func:`~kviewer.core.smooth.estimate_smooth`) as an
+    Estimate; ValueError for data it cannot solve."""
+    sm = estimate_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=(s.lam, 1.0))
+    return Estimate("the smooth surface", sm.seconds, int(sm.bytes))
+
+
+def _band(nx: int) -> int:
+    """Rows a band of a streamed frame of nx cells along x holds."""
+    return max(8, min(1024, STREAM_BAND_VERTICES // (nx + 1)))
+
+
 def estimate_net(n, stages: int = 1) -> tuple[float, float]:
     """Rough (seconds, bytes) of a net frame with n (or (nx, ny)) cells and ``stages``
     surfaces, for asking before a very large solve."""
@@ -163,14 +232,17 @@ class NetFrame(_Keyed):
     unless the frame was asked for with a display budget: :func:`shown_indices`);
     F_prev: the stage before it or None; phi : float (mx + 1, my + 1), the angle of the
     shown stage; F_full : float (nx + 1, ny + 1, 3), the shown stage at every vertex (the
-    same array as F when nothing is left out); session : the session it was computed from.
+    same array as F when nothing is left out), None for a frame streamed without the
+    full net (``net_frame(full=False)``); session : the session it was computed from;
+    axes : the shown stage on the x-axis row j0 and the y-axis column i0 at every vertex,
+    float (nx + 1, 3) and (ny + 1, 3).
     """
 
     key: FrameKey
     F: np.ndarray
     F_prev: np.ndarray | None
     phi: np.ndarray
-    F_full: np.ndarray
+    F_full: np.ndarray | None
     solve_ms: float
     session: Session | None = None
     # every stage 0..R of the chain at the shown vertices, when asked for (``stages``)
@@ -180,6 +252,7 @@ class NetFrame(_Keyed):
     phi_full: np.ndarray | None = None
     # the full lattice's vertex indices (along x, along y) that F shows
     shown: tuple[np.ndarray, np.ndarray] | None = None
+    axes: tuple[np.ndarray, np.ndarray] | None = None
 
     def matches(self, other: NetFrame | SmoothFrame | None) -> bool:
         """Whether ``other`` is a frame of the same key."""
@@ -192,7 +265,8 @@ class SmoothFrame(_Keyed):
 
     distance : float (mx + 1, my + 1), |F^eps - F| at the shown vertices, and
     max_distance its maximum over every vertex of the full net; both None when the frame
-    was computed without its net. preview : computed at the preview degree.
+    was computed without its net, max_distance None with a streamed net (no full
+    arrays). preview : computed at the preview degree.
     """
 
     key: FrameKey
@@ -249,6 +323,7 @@ class Pipeline:
         most: int | None = None,
         cancel: Callable[[], None] = _nothing,
         stages: bool = False,
+        full: bool = True,
     ) -> NetFrame:
         """The shown stage of the net (n defaults to the session's, lam likewise).
 
@@ -257,26 +332,29 @@ class Pipeline:
         most : display budget (cells a side of the arrays shown), None for all.
         stages : also every stage of the chain at the shown vertices (``F_stages``), for
         a view of the chain together.
+        full : False for a frame that needs only the shown vertices (a picture, a movie):
+        a net of more than KEEP_NET_VERTICES is then streamed in bands of rows, never
+        held (the frame has no F_full, net or phi_full); see :func:`estimate_frame`.
         """
         t = time.perf_counter()
         key = FrameKey.of(s, n, lam, morph)
+        want, weights = _shown_stages(s, key)
+        every = list(range(len(s.chain) + 1)) if stages else []
+        ix, iy = shown_indices(key.n, most)
+        nx, ny = check_cells(key.n)
+        if not full and (nx + 1) * (ny + 1) > KEEP_NET_VERTICES:
+            return self._streamed_frame(s, key, want, weights, every, (ix, iy), cancel, t)
         net = self.net(s, key.n)
         cancel()
-        if morph is None:
-            stage = s.shown_stage
-            stages = [stage - 1, stage] if stage > 0 else [stage]
-            F = net.surfaces(key.lam, stages)
-            F_now, F_prev, phi = F[-1], (F[0] if stage > 0 else None), net.phi(stage)
-        else:
-            k, w = _blend(key.stage, len(s.chain))
-            F = net.surfaces(key.lam, [k, k + 1])
-            F_now, F_prev = (1 - w) * F[0] + w * F[1], F[0]
-            phi = (1 - w) * net.phi(k) + w * net.phi(k + 1)
+        F = net.surfaces(key.lam, want)
+        F_now, F_prev = _mix(F, weights), (F[0] if len(want) == 2 else None)
+        phi = _mix([net.phi(k) for k in want], weights)
         del F
         cancel()
         _check_finite(F_now, "the net")
         phi_full = phi
-        ix, iy = shown_indices(key.n, most)
+        g = net.grid
+        axes = (F_now[:, g.j0].copy(), F_now[g.i0, :].copy())
         whole = len(ix) * len(iy) == F_now.shape[0] * F_now.shape[1]
         if not whole:
             sub = np.ix_(ix, iy)
@@ -284,14 +362,57 @@ class Pipeline:
         else:
             shown, prev = F_now, F_prev
         F_stages = None
-        if stages:
-            every = net.surfaces(key.lam, list(range(len(s.chain) + 1)))
-            F_stages = tuple(G if whole else G[np.ix_(ix, iy)] for G in every)
+        if every:
+            F_stages = tuple(
+                G if whole else G[np.ix_(ix, iy)] for G in net.surfaces(key.lam, every)
+            )
         ms = (time.perf_counter() - t) * 1e3
         keep = F_now.shape[0] * F_now.shape[1] <= KEEP_NET_VERTICES
         return NetFrame(
             key, shown, prev, phi, F_now, ms, s, F_stages,
-            net if keep else None, phi_full if keep else None, (ix, iy),
+            net if keep else None, phi_full if keep else None, (ix, iy), axes,
+        )  # fmt: skip
+
+    def _streamed_frame(self, s, key, want, weights, every, shown, cancel, t) -> NetFrame:
+        """:meth:`net_frame` from the net streamed in bands (``full=False``): the stages
+        ``want`` mixed by ``weights`` and the stages ``every``, at the vertices
+        ``shown`` = (ix, iy) of each band's rows, and the axes at every vertex."""
+        ix, iy = shown
+        g = check_grid(s.r, key.n)
+        order = sorted(set(want) | set(every))
+        S = len(order)
+        F = np.empty((S, len(ix), len(iy), 3))
+        P = np.empty((S, len(ix), len(iy)))
+        row, col = np.empty((S, g.nx + 1, 3)), np.empty((S, g.ny + 1, 3))
+        bands = iter_net_rows(
+            s.a0, s.b0, s.r, key.n, lam=key.lam, stages=order, backlund=s.chain,
+            sampling=s.sampling, band=_band(g.nx),
+        )  # fmt: skip
+        for j, Fb, Pb in bands:
+            m = Fb.shape[2]
+            if not math.isfinite(float(np.sum(Fb))):  # NaN and inf survive a sum
+                raise ValueError(
+                    f"the discrete surface is not finite at lambda = {key.lam:g}: "
+                    "try a lambda nearer 1"
+                )
+            cols = np.flatnonzero((iy >= j) & (iy < j + m))
+            F[:, :, cols] = Fb[:, ix[:, None], iy[cols] - j]
+            P[:, :, cols] = Pb[:, ix[:, None], iy[cols] - j]
+            col[:, j : j + m] = Fb[:, g.i0]
+            if j <= g.j0 < j + m:
+                row[:] = Fb[:, :, g.j0 - j]
+            cancel()
+        at = [order.index(k) for k in want]
+        F_now, phi = _mix(F[at], weights), _mix(P[at], weights)
+        _check_finite(F_now, "the net")
+        axes = (_mix(row[at], weights), _mix(col[at], weights))
+        F_prev = F[at[0]] if len(want) == 2 else None
+        F_stages = tuple(F[order.index(k)] for k in every) if every else None
+        whole = len(ix) == g.nx + 1 and len(iy) == g.ny + 1
+        ms = (time.perf_counter() - t) * 1e3
+        return NetFrame(
+            key, F_now, F_prev, phi, F_now if whole else None, ms, s, F_stages,
+            None, None, (ix, iy), axes,
         )  # fmt: skip
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
@@ -368,20 +489,18 @@ class Pipeline:
         if net is not None and net.key != key:
             raise ValueError("the net frame given belongs to another key")
         kept = self.kept_smooth_frame(key, preview=preview, most=most)
-        if kept is not None and (net is None or kept.max_distance is not None):
+        streamed = net is not None and net.F_full is None
+        if kept is not None and (
+            net is None or kept.max_distance is not None or (streamed and kept.distance is not None)
+        ):
             return kept
 
-        if morph is None:
-            st = s.shown_stage
-            stages, weights = ([st - 1, st], (0.0, 1.0)) if st > 0 else ([st], (1.0,))
-        else:
-            k, w = _blend(key.stage, len(s.chain))
-            stages, weights = [k, k + 1], (1 - w, w)
+        stages, weights = _shown_stages(s, key)
         degree = PREVIEW_DEGREE if preview else 20
         sol, nodes = self._smooth_nodes(s, key.lam, stages, degree)
         cancel()
-        values = sum(w * v for w, v in zip(weights, nodes) if w != 0.0)
-        b = sum(w * sol.b[k] for w, k in zip(weights, stages) if w != 0.0)
+        values = _mix(nodes, weights)
+        b = _mix([sol.b[k] for k in stages], weights)
         ix, iy = shown_indices(key.n, most)
         grid = check_grid(s.r, key.n)
         tx, ty = grid.xs[ix], grid.ys[iy]
@@ -389,7 +508,9 @@ class Pipeline:
         phi = sol.y.interpolate(sol.x.interpolate(b, tx, 0), ty, 1)  # the smooth b is phi
         _check_finite(F, "the smooth surface")
         distance = dmax = None
-        if net is not None:
+        if streamed:  # no full net to measure: the shown vertices
+            distance = np.linalg.norm(F - net.F, axis=-1)
+        elif net is not None:
             distance, dmax = _distance(sol, values, net.F_full, grid, ix, iy, cancel)
         ms = (time.perf_counter() - t) * 1e3
         nbytes = F.nbytes + phi.nbytes + (0 if distance is None else distance.nbytes)
@@ -449,6 +570,24 @@ def _distance(
 def _check_finite(F: np.ndarray, what: str) -> None:
     if not np.all(np.isfinite(F)):
         raise ValueError(f"{what} is not finite (the data or lambda are too extreme)")
+
+
+def _shown_stages(s: Session, key: FrameKey) -> tuple[list[int], tuple[float, ...]]:
+    """The stages a frame evaluates and the weights that mix them into the shown one:
+    the shown stage (after the one before it, F_prev), or the two stages of a blend."""
+    if isinstance(key.stage, int):  # no morph: FrameKey.of keeps the int stage
+        st = s.shown_stage
+        return ([st - 1, st], (0.0, 1.0)) if st > 0 else ([st], (1.0,))
+    k, w = _blend(key.stage, len(s.chain))
+    return [k, k + 1], (1 - w, w)
+
+
+def _mix(arrays, weights: tuple[float, ...]) -> np.ndarray:
+    """sum w a over the weights that are not 0; a weight 1 alone: the array itself."""
+    terms = [(w, a) for w, a in zip(weights, arrays) if w != 0.0]
+    if len(terms) == 1 and terms[0][0] == 1.0:
+        return terms[0][1]
+    return sum(w * a for w, a in terms)
 
 
 def _blend(u: float, steps: int) -> tuple[int, float]:
