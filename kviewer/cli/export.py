@@ -4,8 +4,17 @@ or the 3D view as a self-contained HTML page (``--out scene.html``)."""
 from __future__ import annotations
 
 import argparse
+import sys
 
-from .common import Parser, UserError, headless, load_session, session_args, session_overrides
+from .common import (
+    Parser,
+    UserError,
+    headless,
+    load_session,
+    session_args,
+    session_overrides,
+    yes_option,
+)
 
 __all__ = ["parser", "run"]
 
@@ -35,6 +44,7 @@ def parser() -> argparse.ArgumentParser:
         "--stage", type=int, help="stage of the Baecklund chain (default: the session's)"
     )
     session_overrides(p)
+    yes_option(p)
     return p
 
 
@@ -54,9 +64,12 @@ def run(argv: list[str]) -> int:
         size = export_html(s, args.out)
         print(f"wrote {args.out} ({size / 2**20:.1f} MiB)")
         return 0
-    from ..scene.export import export_session_mesh
+    from ..scene.export import check_mesh_export, export_session_mesh
 
     what = "smooth" if args.smooth else "lines" if args.lines else "net"
-    mesh = export_session_mesh(s, args.out, what)
+    est = check_mesh_export(s, args.out, what, yes=args.yes)  # before the solve
+    if est.over:
+        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+    mesh = export_session_mesh(s, args.out, what, yes=args.yes)
     print(f"wrote {args.out} ({mesh.n_points} points)")
     return 0

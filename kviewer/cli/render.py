@@ -4,6 +4,7 @@ session: ``kviewer render picture.png --out ...`` renders the scene it shows aga
 from __future__ import annotations
 
 import argparse
+import sys
 
 from .common import (
     Parser,
@@ -57,6 +58,7 @@ def run(argv: list[str]) -> int:
         raise UserError("--out must be a .png, .svg or .pdf file")
     from ..core.budget import picture_estimate
     from ..core.files import check_output
+    from ..core.pipeline import estimate_frame, estimate_picture
 
     if args.view != "surface" and (
         not args.out.lower().endswith(".png") or args.scale != 1 or args.transparent
@@ -65,6 +67,15 @@ def run(argv: list[str]) -> int:
     picture_estimate(tuple(args.size), args.scale).check(args.yes)  # before any work
     check_output(args.out)
     session = load_session(args)
+    # the whole job before any work: the picture, its net (streamed at the picture's
+    # display budget; the teaching views hold the full net) and the smooth surface
+    if args.view == "surface":
+        fmt = args.out.lower().rsplit(".", 1)[-1]
+        est = estimate_picture(session, tuple(args.size), args.scale, fmt)
+    else:
+        est = picture_estimate(tuple(args.size)) + estimate_frame(session)
+    if est.check(args.yes).over:
+        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
     headless()
     if args.view != "surface":
         from ..scene.views import render_view

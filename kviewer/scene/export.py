@@ -12,6 +12,7 @@ import os
 import numpy as np
 import pyvista as pv
 
+from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
 from ..core.provenance import SESSION_KEY
 from .meshes import grid_mesh, grid_points, polylines
@@ -19,6 +20,7 @@ from .render import check_finite
 
 __all__ = [
     "MESH_FORMATS",
+    "check_mesh_export",
     "check_mesh_path",
     "export_session_mesh",
     "lines_polydata",
@@ -290,17 +292,39 @@ def write_convergence(result, prefix: str) -> tuple[str, str]:
     return csv, png
 
 
-def export_session_mesh(session, path: str, what: str = "net", pipeline=None) -> pv.DataSet:
-    """Write the session's net, smooth surface ("smooth", at the net's vertices) or the
-    asymptotic polylines ("lines") to ``path``; returns the mesh written."""
-    from ..core.pipeline import Pipeline
+def check_mesh_export(session, path: str, what: str = "net", yes: bool = False) -> Estimate:
+    """Everything a mesh export needs checked before its solve: what (net, smooth,
+    lines), the format for it, the folder, and the estimated time and memory
+    (:func:`~kviewer.core.budget.mesh_estimate`: OverBudget unless ``yes``, ValueError
+    beyond the memory this process can have). Returns the estimate."""
+    from ..core.budget import mesh_estimate
+    from ..core.pipeline import estimate_smooth_frame
 
     if what not in ("net", "smooth", "lines"):
         raise ValueError(f"export what? {what!r} (net, smooth or lines)")
-    ext = check_mesh_path(None, path)  # the format and the folder before the solve
+    ext = check_mesh_path(None, path)
     if what == "lines" and ext in ("stl", "gltf", "vts"):
         check_mesh_path(lines_polydata(np.zeros((2, 2, 3))), path)
+    est = mesh_estimate(session.grid.vertices, ext)
+    if what == "smooth":
+        est = est + estimate_smooth_frame(session)
+    est.check(yes)
     check_output(path)
+    return est
+
+
+def export_session_mesh(
+    session, path: str, what: str = "net", pipeline=None, yes: bool = False
+) -> pv.DataSet:
+    """Write the session's net, smooth surface ("smooth", at the net's vertices) or the
+    asymptotic polylines ("lines") to ``path``; returns the mesh written. Every vertex of
+    the net is written: what that costs is estimated first
+    (:func:`~kviewer.core.budget.mesh_estimate`), over the budget it needs ``yes``, and
+    beyond the memory this process can have it is refused (ValueError), before the solve."""
+    from ..core.pipeline import Pipeline
+
+    ext = check_mesh_path(None, path)
+    check_mesh_export(session, path, what, yes)
     pipe = pipeline or Pipeline()
     frame = pipe.smooth_frame(session) if what == "smooth" else pipe.net_frame(session)
     check_finite(frame.F, "the smooth surface" if what == "smooth" else "the net")

@@ -22,15 +22,16 @@ import os
 import subprocess
 import tempfile
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pyvista as pv
 
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec, animation_frames
-from ..core.budget import Estimate, movie_estimate, movie_frames, movie_size
+from ..core.budget import MEMORY_BUDGET, Estimate, movie_estimate, movie_frames, movie_size
 from ..core.files import atomic_path, check_output, write_atomic
 from ..core.grid import check_cells
-from ..core.pipeline import Pipeline, needs_smooth
+from ..core.pipeline import KEEP_NET_VERTICES, Pipeline, estimate_frame, needs_smooth
 from ..core.session import Session
 from .camera import fixed_views, follow_views
 from .legend import sci
@@ -78,16 +79,29 @@ def check_movie(
     if settings.kind == "backlund" and not s.chain:
         raise ValueError("the session has no Baecklund step to animate")
     specs = settings.frames(s)
-    # the estimate counts (n + 1)^2 vertices: the square of as many as the largest lattice
-    vertices = max((nx + 1) * (ny + 1) for nx, ny in (check_cells(sp.n) for sp in specs))
+    w, h = movie_size(size, ext)
+    # the largest lattice of the frames, at the frames' display budget (one cell a pixel)
+    cells = max((check_cells(sp.n) for sp in specs), key=lambda c: (c[0] + 1) * (c[1] + 1))
+    vertices = (cells[0] + 1) * (cells[1] + 1)
+    full = holds_net(s, specs)
+    net = estimate_frame(s, cells, most=max(w, h), full=full, stages=s.display.show_chain)
+    if not full and vertices > KEEP_NET_VERTICES:  # streamed twice a frame: camera, view
+        net = replace(net, seconds=2 * net.seconds)
     n = math.ceil(math.sqrt(vertices)) - 1
-    est = movie_estimate(len(specs), size, ext, n=n, smooth=needs_smooth(s))
+    est = movie_estimate(len(specs), size, ext, n=n, smooth=needs_smooth(s), net=net)
     if ext == "gif":  # the encoder keeps every frame (one byte a pixel) until the end
-        w, h = movie_size(size, ext)
-        est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(specs))
+        est = replace(est, memory=est.memory + 2 * w * h * len(specs))
     est.check(yes)
     check_output(path)
     return specs, est
+
+
+def holds_net(s: Session, specs: list[FrameSpec]) -> bool:
+    """Whether a movie's frames keep their net (solved once, each frame an F_lambda of
+    it: fast) rather than stream it in bands for every frame (slower, in the memory of
+    the frames shown): kept while the largest net is within the memory budget."""
+    cells = max((check_cells(sp.n) for sp in specs), key=lambda c: (c[0] + 1) * (c[1] + 1))
+    return estimate_frame(s, cells, stages=s.display.show_chain).memory <= MEMORY_BUDGET
 
 
 def provenance_text(s: Session) -> str:
@@ -115,6 +129,7 @@ def write_movie(
     specs, _ = check_movie(s, settings, path, size, yes)
     ext = _ext(path)
     w, h = movie_size(size, ext)
+    most, full = max(w, h), holds_net(s, specs)
     pipe = Pipeline()
     want_smooth = needs_smooth(s)
     chain = s.display.show_chain
@@ -126,11 +141,11 @@ def write_movie(
             state["scene"].set_quality(export=True)
         scene, spec = state["scene"], specs[i]
         si = s if spec.n == s.n else s.replace(n=spec.n)
-        net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, stages=chain)
+        # a frame needs at most a cell a pixel: a finer net is streamed, every k-th vertex
+        kw = dict(lam=spec.lam, morph=spec.morph, most=most)
+        net = pipe.net_frame(si, **kw, stages=chain, full=full)
         check_finite(net.F, "the net")
-        smooth = (
-            pipe.smooth_frame(si, lam=spec.lam, morph=spec.morph, net=net) if want_smooth else None
-        )
+        smooth = pipe.smooth_frame(si, **kw, net=net) if want_smooth else None
         if smooth is not None:
             check_finite(smooth.F, "the smooth surface")
         show_frames(scene, si, net, smooth)
@@ -141,7 +156,9 @@ def write_movie(
             text = spec.label
         scene.set_caption(text)
         if "views" not in state:  # after the first frame: the legend's height is known
-            state["views"] = movie_views(pipe, s, settings, specs, w / h, scene.box(top=0.08))
+            state["views"] = movie_views(
+                pipe, s, settings, specs, w / h, scene.box(top=0.08), full=full
+            )
         scene.set_view(state["views"][i])
 
     return _encode(
@@ -232,13 +249,15 @@ def write_build_movie(
     ext = _ext(path)
     AnimationSettings(kind="family", fps=fps, seconds=seconds).validate()  # fps, seconds
     w, h = movie_size(size, ext)
-    anim = build_frames(s)
-    ts = build_movie_frames(len(anim), fps, seconds)
-    est = movie_estimate(len(ts), size, ext, n=64)
+    count = movie_frames(fps, seconds)
+    # the build holds the whole net, solved once, before its first frame
+    est = movie_estimate(count, size, ext, n=64) + estimate_frame(s)
     if ext == "gif":
-        est = Estimate(est.what, est.seconds, est.memory + 2 * w * h * len(ts))
+        est = replace(est, memory=est.memory + 2 * w * h * count)
     est.check(yes)
     check_output(path)
+    anim = build_frames(s)
+    ts = build_movie_frames(len(anim), fps, seconds)
     return _encode(
         path, ext, (w, h), float(fps), len(ts), provenance_text(s),
         lambda plotter, i: anim.show(plotter, ts[i]), progress, cancelled,
@@ -367,13 +386,15 @@ def movie_views(
     specs: list[FrameSpec],
     aspect: float,
     box: tuple[float, float, float, float],
+    full: bool = True,
 ) -> list:
     """The camera of every frame (:class:`~kviewer.scene.camera.View`), by the
     settings' framing: "follow" fits each frame (smoothed over a tenth of a second,
     wrapped around: a movie loops), "fixed" fits all of them at once. The convergence
     movie turns slowly (40 degrees): frames that hold one eps still differ, and GIF
-    encoders would merge identical frames, changing the frame count."""
-    sets = _frame_points(pipe, s, specs, s.display.show_chain)
+    encoders would merge identical frames, changing the frame count. ``full``: as the
+    frames are computed (:func:`holds_net`)."""
+    sets = _frame_points(pipe, s, specs, s.display.show_chain, full)
     orbit = 40.0 if settings.kind == "convergence" else 0.0
     if settings.view_framing == "follow":
         return follow_views(
@@ -383,7 +404,7 @@ def movie_views(
 
 
 def _frame_points(
-    pipe: Pipeline, s: Session, specs: list[FrameSpec], chain: bool
+    pipe: Pipeline, s: Session, specs: list[FrameSpec], chain: bool, full: bool = True
 ) -> list[np.ndarray]:
     """A sample of the points of every frame (with the ghosted stages when the chain is
     shown), one array (M, 3) per frame; frames of the same (lambda, blend, n) share one
@@ -395,7 +416,9 @@ def _frame_points(
         key = (spec.lam, spec.morph, spec.n)
         if key not in seen:
             si = s if spec.n == s.n else s.replace(n=spec.n)
-            net = pipe.net_frame(si, lam=spec.lam, morph=spec.morph, most=32, stages=chain)
+            net = pipe.net_frame(
+                si, lam=spec.lam, morph=spec.morph, most=32, stages=chain, full=full
+            )
             check_finite(net.F, "the net")
             shown = [net.F] + (
                 list(net.F_stages[: int(np.ceil(net.key.stage))]) if chain and net.F_stages else []

@@ -9,9 +9,9 @@ import re
 import numpy as np
 import pyvista as pv
 
-from ..core.budget import picture_estimate
+from ..core.budget import picture_cells, picture_estimate
 from ..core.files import check_output, write_atomic
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, estimate_picture, needs_smooth
 from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from .scene import KScene
@@ -70,7 +70,8 @@ def axis_lines(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
     g = net.grid
     ix, iy = frame_indices(net)
     ix, iy = np.union1d(ix, [g.i0]), np.union1d(iy, [g.j0])
-    return net.F_full[ix, g.j0], net.F_full[g.i0, iy]
+    row, col = net.axes
+    return row[ix], col[iy]
 
 
 def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | None) -> None:
@@ -197,15 +198,19 @@ def render_session(
 ) -> np.ndarray:
     """Render the session's 3D view off-screen to a PNG, SVG or PDF (written atomically,
     the PNG with the session in it); returns the image array. The format, the picture's
-    size and the output folder are checked before any work (ValueError / OSError); a
-    picture over the memory budget needs ``yes``. See :func:`render_frames`."""
-    picture_format(path)
+    size and the output folder are checked before any work (ValueError / OSError), and
+    what it costs (:func:`~kviewer.core.pipeline.estimate_picture`): over the budget it
+    needs ``yes``, beyond the memory this process can have it is refused. The net is
+    shown at one cell a pixel at most (a finer one streamed, every k-th vertex kept).
+    See :func:`render_frames`."""
+    fmt = picture_format(path)
     background = check_background(background)
-    picture_estimate(size, scale).check(yes)
+    estimate_picture(s, size, scale, fmt).check(yes)
     check_output(path)
     pipe = pipeline or Pipeline()
-    net = pipe.net_frame(s, stages=s.display.show_chain)
-    smooth = pipe.smooth_frame(s, net=net) if needs_smooth(s) else None
+    most = picture_cells(size, scale)
+    net = pipe.net_frame(s, most=most, full=False, stages=s.display.show_chain)
+    smooth = pipe.smooth_frame(s, net=net, most=most) if needs_smooth(s) else None
     return render_frames(
         s,
         net,
@@ -239,7 +244,9 @@ def render_frames(
     part for SVG / PDF). Safe on a worker thread beside an on-screen view (its own
     off-screen render window; tried with pyvistaqt's QtInteractor rendering at 50 Hz)."""
     fmt = picture_format(path)
-    picture_estimate(size, scale).check(True)  # the size's bounds (16384 px a side)
+    # the size's bounds (16384 px a side), and VTK's buffers against the memory there is:
+    # VTK aborts the process (std::bad_alloc) where it cannot allocate them
+    picture_estimate(size, scale, fmt).check(True)
     check_output(path)
     check_finite(net.F, "the net")
     if smooth is not None:
