@@ -27,7 +27,7 @@ import sys
 import time
 
 import msgpack
-from aiohttp import ClientSession, WSMsgType
+from aiohttp import ClientSession, CookieJar, WSMsgType
 
 __all__ = ["main", "student"]
 
@@ -98,7 +98,7 @@ async def student(
     of each drag and the frame rate to ``results``. Starts dragging once the whole class
     (``class_in``) has its page."""
     rng = random.Random(seed)
-    async with ClientSession() as http:
+    async with ClientSession(cookie_jar=CookieJar(unsafe=True)) as http:  # 127.0.0.1
         async with http.get(url) as r:
             await r.read()
         if r.status != 200:
@@ -172,6 +172,7 @@ def _pct(values: list[float], q: float) -> float:
 async def run_class(url: str, n: int, seconds: float) -> dict:
     results: list = []
     class_in = asyncio.Barrier(n + 1)  # the class logs in first (scenes take seconds)
+    # a student that fails still lets the class start (and its failure is raised below)
     students = [
         asyncio.ensure_future(student(url, seconds, results, k, class_in)) for k in range(n)
     ]
