@@ -277,7 +277,7 @@ MOVIE = "movie --preset dini --animate family"
         ("render --preset dini --size 1200 900 --scale 20", "at most 16384 px a side"),
         ("render --preset dini --size 0 0", "at least 16 x 16"),
         ("render --preset dini --size 8000 8000 --scale 2", "run it anyway with --yes"),
-        ("convergence --preset generic --k 5 40", "refused"),
+        ("convergence --preset generic --k 5 40", "k may be at most 14 here"),
         ("convergence --preset generic --r 4 --k 5 14", "run it anyway with --yes"),
         ("convergence --preset generic --k 9 5", "K1 <= K2"),
     ],
@@ -517,7 +517,7 @@ def test_a_negative_number_is_the_value_of_every_numeric_option(command):
         (f"{MOVIE} --seconds -1e-300", "seconds must be positive"),
         (f"{MOVIE} --L -2", "L must be above 1"),
         ("convergence --preset generic --r -.5", "r must be between"),
-        ("convergence --preset generic --k -3 -1", "does not nest at eps = 2^3: x1 = 4"),
+        ("convergence --preset generic --k -3 -1", "the coarsest k is -3, k must be at least 0"),
     ],
 )
 def test_a_negative_value_that_makes_no_sense_is_refused_with_the_reason(
@@ -652,3 +652,121 @@ def test_box_and_cells_are_in_every_subcommands_help():
     for mod in (render, movie, export):
         text = mod.parser().format_help()
         assert "--box X0 X1 Y0 Y1" in text and "--n N [NY]" in text
+
+
+# --- messages name what was typed and what is accepted (issue 18) ------------------------
+
+
+@pytest.mark.parametrize(
+    "command,message",
+    [
+        (
+            "movie --preset generic --animate convergence --k 5 20",
+            "kviewer: --k 5 20: the finest k is 20, k may be at most 14 here (eps = 2^-k on "
+            "[0, 4]^2 needs n = 4 * 2^k cells a side, at most 65536)",
+        ),
+        (
+            "movie --preset generic --animate convergence --k 5 16",
+            "kviewer: --k 5 16: the finest k is 16, k may be at most 14 here (eps = 2^-k on "
+            "[0, 4]^2 needs n = 4 * 2^k cells a side, at most 65536)",
+        ),
+        (
+            "movie --preset generic --r 0.25 --n 8 --animate convergence --k 5 20",
+            "kviewer: --k 5 20: the finest k is 20, k may be at most 16 here (the finest eps "
+            "of the convergence animation is 2^-16)",
+        ),
+        (
+            "movie --preset dini --animate convergence --k 5 14",
+            "kviewer: --k 5 14: the finest k is 14, k may be at most 13 here (eps = 2^-k on "
+            "[-1.5, 1.5] x [-4, 4] needs ny = 8 * 2^k cells along y, at most 65536)",
+        ),
+        (
+            "movie --preset pseudosphere --animate convergence --k 0 3",
+            "kviewer: --k 0 3: the coarsest k is 0, k must be at least 1 here (eps = 2^-k "
+            "must divide every side of [-1.5, 1.5]^2, so that the nets share their vertices; "
+            "x0 = -1.5 is not a multiple of eps = 2^-0 = 1)",
+        ),
+        (
+            "movie --preset amsler --animate convergence --k 5 3",
+            "kviewer: --k 5 3: needs K1 <= K2 (the coarsest k first: --k 3 5)",
+        ),
+        (
+            "convergence --preset generic --k 5 20",
+            "kviewer: --k 5 20: the finest k is 20, k may be at most 14 here (eps = 2^-k on "
+            "[0, 4]^2 needs n = 4 * 2^k cells a side, at most 65536)",
+        ),
+        (
+            "export --preset generic --stage 3",
+            "kviewer: --stage 3: the session has stages 0..0 (the seed only; add Baecklund "
+            "steps with --backlund ALPHA THETA0)",
+        ),
+        (
+            "export --preset vacuum --stage -2",
+            "kviewer: --stage -2: the session has stages 0..1 (0 the seed, 1 after one step; "
+            "-1 the last)",
+        ),
+        (
+            "export --preset generic --backlund 0.8 0.5 --backlund 1.5 -1 --stage 3",
+            "kviewer: --stage 3: the session has stages 0..2 (0 the seed, 2 after 2 steps; "
+            "-1 the last)",
+        ),
+        (
+            "movie --preset generic --animate baecklund",
+            "kviewer: --animate baecklund: the session has no Baecklund step to animate (add "
+            "steps with --backlund ALPHA THETA0, or take --preset vacuum)",
+        ),
+    ],
+)
+def test_a_refusal_names_what_was_typed_and_what_is_accepted(
+    tmp_path, capsys, no_work, command, message
+):
+    """Before: "k must be between 0 and 16, got 17" for --k 5 20, "nx = 131072 is too
+    large" for --k 5 16, "stage 3 out of range -1..0" for --stage 3. A user's mistake
+    exits with status 2 (1 is kept for a bug in kviewer, see kviewer.cli)."""
+    ext = {"movie": "mp4", "export": "vtp", "convergence": "c"}[command.split()[0]]
+    assert run(command, tmp_path / f"out.{ext}") == 2
+    err = capsys.readouterr().err
+    assert err.strip() == message
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_animations_are_listed_with_the_proper_name_baecklund(tmp_path):
+    """--help and the refusal of an unknown animation list "baecklund"; "backlund" (the
+    window's and older scripts' spelling) and "Bäcklund" are still taken."""
+    from kviewer.cli.movie import parser
+
+    text = parser().format_help()
+    assert "{family,baecklund,convergence,build}" in text
+    assert "backlund" not in text.replace("--backlund", "")  # the option of the Python API's name
+    r = subprocess.run(
+        [sys.executable, "-m", "kviewer", "movie", "--preset", "vacuum", "--animate", "nope",
+         "--out", str(tmp_path / "x.gif")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1] == (
+        "kviewer movie: error: argument --animate: 'nope' is no animation; choose family, "
+        "baecklund, convergence or build"
+    )
+    for typed in ("baecklund", "backlund", "Bäcklund"):
+        args = parser().parse_args(["--preset", "vacuum", "--animate", typed, "--out", "x.gif"])
+        assert args.animate == "backlund"  # the kind of kviewer.core.animation
+
+
+def test_the_chains_movie_stands_on_its_last_stage_as_f2_not_f2_to_f2(tmp_path):
+    """Before: the frame where the loop turns (u = R) was captioned "F2 -> F2"."""
+    s = Session.from_preset("generic").replace(n=8, chain=((0.8, 0.5), (1.5, 1.0)))
+    frames = AnimationSettings("backlund", fps=5, seconds=1).frames(s)
+    labels = [f.label for f in frames]
+    assert labels == ["F0", "F0 -> F1", "F1", "F1 -> F2", "F2"]
+    pingpong = AnimationSettings("backlund", fps=8, seconds=1, mode="ping-pong").frames(s)
+    for f in pingpong:
+        a, _, b = f.label.partition(" -> ")
+        assert a != b and (not b or int(b[1:]) == int(a[1:]) + 1), f.label
+
+
+def test_backlund_adds_steps_after_the_sessions_chain(tmp_path):
+    out = tmp_path / "v.vtp"
+    assert run("export --preset vacuum --n 16 --backlund 1.4 0.3 --stage 2", out) == 0
+    s = Session.from_json(str(pv.read(out).field_data["kviewer-session"][0]))
+    assert s.chain == ((1.0, np.pi / 2), (1.4, 0.3)) and s.stage == 2

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from ..core.presets import PRESETS
-from ..core.session import Session
+from ..core.session import Session, stages_text
 
 __all__ = [
     "Parser",
@@ -36,6 +36,7 @@ __all__ = [
     "one_line_warnings",
     "session_args",
     "session_overrides",
+    "stage_of",
     "yes_option",
 ]
 
@@ -89,6 +90,15 @@ def session_overrides(p: argparse.ArgumentParser) -> None:
     p.add_argument("--r", type=float, help="domain [0, r]^2")
     domain_options(p)
     p.add_argument("--sampling", choices=("midpoint", "vertex"))
+    p.add_argument(
+        "--backlund",
+        nargs=2,
+        type=float,
+        action="append",
+        metavar=("ALPHA", "THETA0"),
+        help="add a Baecklund step (alpha > 0, theta0 = theta(0, 0)) after the session's "
+        "chain; repeat it for more steps",
+    )
 
 
 def domain_options(p: argparse.ArgumentParser, n: bool = True) -> None:
@@ -198,9 +208,24 @@ def load_session(args: argparse.Namespace) -> Session:
         domain = domain_of(args)
         if domain is not None:
             changes["r"] = domain  # with the session's n, unless --n is given too
+        if getattr(args, "backlund", None):
+            changes["chain"] = s.chain + tuple(tuple(step) for step in args.backlund)
         return s.replace(**changes) if changes else s
     except ValueError as exc:
         raise UserError(str(exc)) from None
+
+
+def stage_of(s: Session, stage: int | None) -> Session:
+    """The session at ``--stage STAGE`` (None: as it is); UserError naming the stages it
+    has otherwise."""
+    if stage is None:
+        return s
+    steps = len(s.chain)
+    if not -1 <= stage <= steps:
+        hint = "; add Baecklund steps with --backlund ALPHA THETA0" if steps == 0 else ""
+        text = stages_text(steps)
+        raise UserError(f"--stage {stage}: {text[:-1]}{hint})")
+    return s.replace(stage=stage)
 
 
 def headless() -> None:

@@ -41,16 +41,27 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _is_domain(r) -> bool:
+    from ..core.grid import check_box
+
+    try:
+        check_box(r)
+    except ValueError:
+        return False
+    return True
+
+
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
     rs, box = args.r, getattr(args, "box", None)
     if rs and box is not None:
         raise UserError("--box and --r both give the domain: use one of them")
     args.r = args.box = None  # the study picks its own lattices, not the session's n
-    if args.k[0] > args.k[1]:
-        raise UserError("--k K1 K2 needs K1 <= K2")
+    k1, k2 = args.k
+    if k1 > k2:
+        raise UserError(f"--k {k1} {k2}: needs K1 <= K2 (the coarsest k first: --k {k2} {k1})")
     from ..core.budget import convergence_estimate
-    from ..core.convergence import convergence_grids
+    from ..core.convergence import check_ks, convergence_grids
     from ..core.files import check_output
     from ..core.grid import check_box
 
@@ -62,6 +73,12 @@ def run(argv: list[str]) -> int:
         domains = rs or [s.r]
     jobs = []
     for r in domains:  # every domain checked before any work
+        try:  # the lattices first (--yes cannot make them), on a domain (else below)
+            if _is_domain(r):
+                check_ks(r, ks)
+        except ValueError as exc:
+            where = f" on --r {r:g}" if len(domains) > 1 else ""
+            raise UserError(f"--k {k1} {k2}{where}: {exc}") from None
         est = convergence_estimate(r, ks).check(args.yes)
         convergence_grids(r, ks)  # ValueError: which k does not nest, and why
         if est.over:

@@ -13,6 +13,7 @@ from .common import (
     load_session,
     session_args,
     session_overrides,
+    stage_of,
     yes_option,
 )
 
@@ -41,7 +42,10 @@ def parser() -> argparse.ArgumentParser:
         "--lines", action="store_true", help="the two families of asymptotic polylines"
     )
     p.add_argument(
-        "--stage", type=int, help="stage of the Baecklund chain (default: the session's)"
+        "--stage",
+        type=int,
+        help="stage of the Baecklund chain: 0 the seed, k after k steps, -1 the last "
+        "(default: the session's)",
     )
     session_overrides(p)
     yes_option(p)
@@ -51,8 +55,7 @@ def parser() -> argparse.ArgumentParser:
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
     s = load_session(args)
-    if args.stage is not None:
-        s = s.replace(stage=args.stage)
+    s = stage_of(s, args.stage)
     headless()
     from ..scene.html import export_html, is_html_path
 

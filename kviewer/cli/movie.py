@@ -8,6 +8,7 @@ import sys
 from .common import (
     Parser,
     Progress,
+    UserError,
     headless,
     load_session,
     session_args,
@@ -15,7 +16,16 @@ from .common import (
     yes_option,
 )
 
-__all__ = ["parser", "run", "settings_of"]
+__all__ = ["KINDS", "parser", "run", "settings_of"]
+
+KINDS = {
+    "family": "family",
+    "baecklund": "backlund",
+    "convergence": "convergence",
+    "build": "build",
+}
+"""--animate's values as shown (the proper name Baecklund, without the umlaut) and the
+animation kinds of :mod:`kviewer.core.animation` they stand for."""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -24,9 +34,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--animate",
         required=True,
-        choices=("family", "backlund", "convergence", "build"),
-        help="build: the net filled in diagonal by diagonal from the two axes (Hirota), "
-        "then each Baecklund step along the x-axis and the columns",
+        type=_animation,
+        metavar="{" + ",".join(KINDS) + "}",
+        help="family: the associated family, lambda over [1/L, L]; baecklund: the "
+        "Baecklund chain F0 -> F1 -> ..., blended vertex by vertex; convergence: eps = 2^-k "
+        "for k = K1..K2; build: the net filled in diagonal by diagonal from the two axes "
+        "(Hirota), then each Baecklund step along the x-axis and the columns",
     )
     p.add_argument("--out", required=True, metavar="FILE.mp4|.gif")
     p.add_argument("--fps", type=float, default=24.0, help="frames a second, 1 to 120")
@@ -47,7 +60,7 @@ def parser() -> argparse.ArgumentParser:
         "--framing",
         choices=("follow", "fixed"),
         help="camera: follow each frame (smoothly) or fit all frames at once "
-        "(default: follow for family, fixed for backlund and convergence)",
+        "(default: follow for family, fixed for baecklund and convergence)",
     )
     p.add_argument(
         "--k",
@@ -62,12 +75,32 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
-def settings_of(args: argparse.Namespace):
-    """The AnimationSettings of the command line (validated)."""
-    from ..core.animation import AnimationSettings
+def _animation(text: str) -> str:
+    """--animate's value: the animation's kind in the core's name ("backlund"), from the
+    name shown (baecklund) or the core's own (what the window passes)."""
+    name = text.strip().lower().replace("ä", "ae")  # Bäcklund
+    kind = KINDS.get(name, name)
+    if kind not in KINDS.values():
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is no animation; choose {', '.join(list(KINDS)[:-1])} or {list(KINDS)[-1]}"
+        )
+    return kind
 
-    if args.k[0] > args.k[1]:
-        raise ValueError("--k K1 K2 needs K1 <= K2")
+
+def settings_of(args: argparse.Namespace, s=None):
+    """The AnimationSettings of the command line (validated); with the session ``s``,
+    the convergence animation's k are checked against its domain first."""
+    from ..core.animation import MAX_K, AnimationSettings
+    from ..core.convergence import check_ks
+
+    k1, k2 = args.k
+    if k1 > k2:
+        raise UserError(f"--k {k1} {k2}: needs K1 <= K2 (the coarsest k first: --k {k2} {k1})")
+    if s is not None and args.animate == "convergence":
+        try:
+            check_ks(s.r, range(k1, k2 + 1), MAX_K)
+        except ValueError as exc:
+            raise UserError(f"--k {k1} {k2}: {exc}") from None
     return AnimationSettings(
         kind=args.animate,
         fps=args.fps,
@@ -82,8 +115,13 @@ def settings_of(args: argparse.Namespace):
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
     build = args.animate == "build"
-    settings = None if build else settings_of(args)
     s = load_session(args)
+    settings = None if build else settings_of(args, s)
+    if args.animate == "backlund" and not s.chain:
+        raise UserError(
+            "--animate baecklund: the session has no Baecklund step to animate (add steps "
+            "with --backlund ALPHA THETA0, or take --preset vacuum)"
+        )
     headless()
     from ..scene.movie import check_movie, write_build_movie, write_movie
 

@@ -32,6 +32,7 @@ __all__ = [
     "animation_frames",
     "family_lambdas",
     "stage_parameters",
+    "stage_label",
     "sweep",
 ]
 
@@ -44,6 +45,7 @@ DEFAULT_MODES = {"family": "ping-pong", "backlund": "loop", "convergence": "loop
 # surface; the chain's stages move apart (a fixed camera shows where they go)
 FRAMINGS = ("follow", "fixed")
 DEFAULT_FRAMINGS = {"family": "follow", "backlund": "fixed", "convergence": "fixed"}
+_KINDS = "'family', 'backlund' (the Baecklund chain) or 'convergence'"
 MAX_L = 1e3  # lambda over [1e-3, 1e3] already leaves the surface unreadable
 MAX_K = 16  # eps = 2^-16: a net of r 65536 cells a side; the net's own budget decides
 
@@ -71,6 +73,16 @@ def family_lambdas(L: float, frames: int, mode: str = "ping-pong") -> np.ndarray
     if not (np.isfinite(L) and 1.0 < L <= MAX_L):
         raise ValueError(f"the family range L must be above 1 and at most {MAX_L:g}, got {L!r}")
     return np.exp(np.log(L) * (2.0 * sweep(frames, mode) - 1.0))
+
+
+def stage_label(u: float, steps: int) -> str:
+    """The caption of the chain's frame at u in [0, steps]: "F0 -> F1" on the way from
+    stage 0 to 1, and the stage itself where the sweep stands on one ("F2" at the end
+    of a chain of two steps, where the loop turns; not "F2 -> F2")."""
+    k = min(int(u), steps)
+    if u == k:
+        return f"F{k}"
+    return f"F{k} -> F{k + 1}"
 
 
 def stage_parameters(stages: int, frames: int, mode: str = "loop") -> np.ndarray:
@@ -135,9 +147,7 @@ class AnimationSettings:
         :data:`~kviewer.core.budget.MAX_FRAMES` frames, L outside (1, 1000], ks empty or
         out of range. Returns self."""
         if self.kind not in ANIMATIONS:
-            raise ValueError(
-                f"unknown animation {self.kind!r}; choose one of {', '.join(ANIMATIONS)}"
-            )
+            raise ValueError(f"unknown animation {self.kind!r}; choose one of {_KINDS}")
         if self.mode is not None and self.mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if self.framing is not None and self.framing not in FRAMINGS:
@@ -153,7 +163,10 @@ class AnimationSettings:
             if isinstance(k, bool) or not isinstance(k, numbers.Integral):
                 raise ValueError(f"k must be a whole number, got {k!r}")
             if not 0 <= k <= MAX_K:
-                raise ValueError(f"k must be between 0 and {MAX_K}, got {k}")
+                raise ValueError(
+                    f"k = {k} is out of range: the convergence animation takes k = 0..{MAX_K} "
+                    "(eps = 2^-k; the domain may allow fewer)"
+                )
         return self
 
     def frames(self, s) -> list[FrameSpec]:
@@ -174,23 +187,21 @@ def animation_frames(
     """The ``frames`` frames of an animation of session ``s`` (a
     :class:`~kviewer.core.session.Session`)."""
     if kind not in ANIMATIONS:
-        raise ValueError(f"unknown animation {kind!r}; choose one of {', '.join(ANIMATIONS)}")
+        raise ValueError(f"unknown animation {kind!r}; choose one of {_KINDS}")
     mode = mode or DEFAULT_MODES[kind]
     if kind == "family":
         lams = family_lambdas(L, frames, mode)
         return [FrameSpec(float(v), None, s.n, f"lambda = {v:.3f}") for v in lams]
     if kind == "backlund":
         us = stage_parameters(len(s.chain) + 1, frames, mode)
-        return [
-            FrameSpec(s.lam, float(u), s.n, f"F{int(u)} -> F{min(int(u) + 1, len(s.chain))}")
-            for u in us
-        ]
+        return [FrameSpec(s.lam, float(u), s.n, stage_label(u, len(s.chain))) for u in us]
     ks = tuple(ks)
     if not ks:
         raise ValueError("the convergence animation needs at least one k")
-    from .convergence import convergence_grids  # the study's lattices: eps = 2^-k, nested
+    from .convergence import check_ks, convergence_grids  # the study's lattices, nested
 
-    grids = [convergence_grids(s.r, [k])[0] for k in ks]  # ValueError: which k, which side
+    check_ks(s.r, ks, MAX_K)  # which k, and the k this domain takes
+    grids = [convergence_grids(s.r, [k])[0] for k in ks]
     ns = [g.nx if g.nx == g.ny else (g.nx, g.ny) for g in grids]
     idx = np.minimum((sweep(frames, mode) * len(ks)).astype(int), len(ks) - 1)
     return [FrameSpec(s.lam, None, ns[i], f"eps = 2^-{ks[i]}") for i in idx]

@@ -33,16 +33,18 @@ import numpy as np
 from numba import njit
 
 from .curves import CurveLike, as_curve
-from .grid import Box, Grid, check_box, check_grid
+from .grid import MAX_N, Box, Grid, check_box, check_grid
 from .net import SAMPLINGS, BacklundChain, check_backlund, iter_surface_rows
 from .smooth import solve_smooth
 
 __all__ = [
     "ConvergenceResult",
+    "check_ks",
     "convergence_grids",
     "convergence_study",
     "eps_text",
     "fit_slope",
+    "k_range",
 ]
 
 Progress = Callable[[float, str], None]
@@ -67,6 +69,83 @@ def eps_text(k: int) -> str:
 def _whole(v: float) -> int | None:
     k = round(v)
     return int(k) if abs(v - k) <= _WHOLE_TOL * max(1.0, abs(v)) else None
+
+
+_MOST_K = 60  # eps = 2^-60: far below any side a float can be a multiple of
+
+
+def _nests(box: Box, k: int) -> str | None:
+    """The first side of ``box`` that is no multiple of eps = 2^-k ("x0 = -1.5"), or None."""
+    scale = 2.0**k
+    for name, v in (("x0", box.x0), ("x1", box.x1), ("y0", box.y0), ("y1", box.y1)):
+        if _whole(v * scale) is None:
+            return f"{name} = {v:g}"
+    return None
+
+
+def _finest_k(box: Box) -> int:
+    """The largest k with at most MAX_N cells a side (-1 if none)."""
+    side = max(box.width, box.height)
+    hi = int(np.floor(np.log2(MAX_N / side)))
+    while hi >= 0 and round(side * 2.0**hi) > MAX_N:  # log2 rounded up at a power of 2
+        hi -= 1
+    return max(hi, -1)
+
+
+def k_range(r, most: int | None = None) -> range:
+    """The k for which eps = 2^-k gives a lattice of the study on the domain ``r`` (any
+    form of :func:`~kviewer.core.grid.check_box`): eps below 2 (Hirota needs
+    eps_x eps_y / 4 < 1, so k >= 0), every side a multiple of eps (the origin a vertex
+    and the lattices nested) and at most :data:`~kviewer.core.grid.MAX_N` cells a side;
+    at most ``most`` too when given. Empty when no k does it (a side like 0.3).
+
+    >>> k_range(4.0), k_range(((-1.5, 1.5), (-4.0, 4.0))), k_range(0.3)
+    (range(0, 15), range(1, 14), range(0, 0))
+    """
+    box = r if isinstance(r, Box) else check_box(r)
+    hi = _finest_k(box) if most is None else min(_finest_k(box), most)
+    lo = next((k for k in range(hi + 1) if _nests(box, k) is None), None)
+    return range(0, 0) if lo is None else range(lo, hi + 1)
+
+
+def check_ks(r, ks: Sequence[int], most: int | None = None) -> None:
+    """ValueError unless every k of ``ks`` is in :func:`k_range` (``r``, ``most``): the
+    message names the coarsest or the finest k asked for, the k the domain takes and
+    why, e.g. "the finest k is 20, k may be at most 14 here (eps = 2^-k on [0, 4]^2
+    needs n = 4 * 2^k cells a side, at most 65536)"."""
+    box = r if isinstance(r, Box) else check_box(r)
+    ks = sorted(set(int(k) for k in ks))
+    if not ks:
+        raise ValueError("give at least one k")
+    ok = k_range(box, most)
+    if ks[0] in ok and ks[-1] in ok:
+        return
+    hi = _finest_k(box) if most is None else min(_finest_k(box), most)
+    if most is not None and most < _finest_k(box):
+        finest = f"the finest eps of the convergence animation is {eps_text(most)}"
+    else:
+        square = box.width == box.height
+        side, ax = (box.width, "x") if box.width >= box.height else (box.height, "y")
+        cells, along = ("n", "a side") if square else (f"n{ax}", f"along {ax}")
+        finest = (
+            f"eps = 2^-k on {box} needs {cells} = {side:g} * 2^k cells {along}, at most {MAX_N}"
+        )
+    nest = f"eps = 2^-k must divide every side of {box}, so that the nets share their vertices"
+    if not ok:
+        raise ValueError(
+            f"no k works on {box}: {nest}, and {_nests(box, max(hi, 0))} is a multiple of no "
+            f"eps = 2^-k with k at most {hi} ({finest})"
+        )
+    if ks[-1] > ok.stop - 1:
+        raise ValueError(
+            f"the finest k is {ks[-1]}, k may be at most {ok.stop - 1} here ({finest})"
+        )
+    if ks[0] < 0 and ok.start == 0:
+        why = "eps = 2^-k must be below 2: Hirota's equation needs eps^2 / 4 < 1"
+    else:
+        k = ok.start - 1
+        why = f"{nest}; {_nests(box, k)} is not a multiple of eps = {eps_text(k)} = {2.0**-k:g}"
+    raise ValueError(f"the coarsest k is {ks[0]}, k must be at least {ok.start} here ({why})")
 
 
 def convergence_grids(r, ks: Sequence[int]) -> list[Grid]:

@@ -36,7 +36,7 @@ from .provenance import (
     png_session_text,
 )
 
-__all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session"]
+__all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session", "stages_text"]
 
 FORMAT = "kviewer-session"
 VERSION = 2
@@ -50,6 +50,16 @@ MAX_SESSION_BYTES = 2**20
 the size is checked before reading (``/dev/zero`` would otherwise be read for ever)."""
 
 _MAX_NAME = 200  # longest preset name kept in a session
+
+
+def stages_text(steps: int) -> str:
+    """The stages a chain of ``steps`` Baecklund steps has, in words: "the session has
+    stages 0..2 (0 the seed, 2 after 2 steps; -1 the last)", "stages 0..0 (the seed
+    only)"."""
+    if steps == 0:
+        return "the session has stages 0..0 (the seed only)"
+    after = "one step" if steps == 1 else f"{steps} steps"
+    return f"the session has stages 0..{steps} (0 the seed, {steps} after {after}; -1 the last)"
 
 
 def _number(d: dict, key: str, default: Any = None) -> float:
@@ -198,7 +208,9 @@ class Session:
         check_backlund(self.chain, grid.eps)
         stage = check_integer(self.stage, "stage")
         if not -1 <= stage <= len(self.chain):
-            raise ValueError(f"stage {stage} out of range -1..{len(self.chain)}")
+            raise ValueError(
+                f"stage {stage} is not one of the chain's: {stages_text(len(self.chain))}"
+            )
         if not isinstance(self.preset, str):
             raise ValueError("preset must be a string")
         if not isinstance(self.display, Display):

@@ -199,7 +199,7 @@ def test_the_convergence_animation_walks_the_lattices_of_a_box():
     s = Session.from_preset("generic").replace(r=((-1.0, 1.0), (-0.25, 1.0)), n=(16, 10))
     frames = animation_frames(s, "convergence", 3, ks=(2, 3, 4))
     assert [f.n for f in frames] == [(8, 5), (16, 10), (32, 20)]
-    with pytest.raises(ValueError, match=re.escape("2^-1: y0 = -0.25")):
+    with pytest.raises(ValueError, match=re.escape("y0 = -0.25 is not a multiple of eps = 2^-1")):
         animation_frames(s, "convergence", 3, ks=(1, 2))
 
 
@@ -255,3 +255,21 @@ def test_a_cancelled_study_stops_its_band_thread():
         convergence_study(A0, B0, BOX, range(4, 10), progress=progress, band=4)
     alive = [t for t in threading.enumerate() if t.name == "kviewer-convergence-bands"]
     assert alive == [] and 0 < calls[-1] < 0.1
+
+
+@pytest.mark.parametrize("r", [4.0, 1.5, ((-1.5, 1.5), (-4.0, 4.0)), (0.75, 3.0), 0.25])
+def test_k_range_is_exactly_the_k_whose_lattices_exist(r):
+    """k_range(r): every k in it gives the study's lattice, the k just outside do not
+    (what the command line's "--k K1 K2: ... k may be at most ..." is made of)."""
+    from kviewer.core.convergence import check_ks, k_range
+
+    ks = k_range(r)
+    assert len(ks) > 3
+    for k in (ks.start, ks.stop - 1):
+        convergence_grids(r, [k])
+        check_ks(r, [k])
+    for k in (ks.start - 1, ks.stop):
+        with pytest.raises(ValueError):
+            convergence_grids(r, [k])
+        with pytest.raises(ValueError, match=f"the (coarsest|finest) k is {k}, k m"):
+            check_ks(r, [k])
