@@ -770,3 +770,23 @@ def test_backlund_adds_steps_after_the_sessions_chain(tmp_path):
     assert run("export --preset vacuum --n 16 --backlund 1.4 0.3 --stage 2", out) == 0
     s = Session.from_json(str(pv.read(out).field_data["kviewer-session"][0]))
     assert s.chain == ((1.0, np.pi / 2), (1.4, 0.3)) and s.stage == 2
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (
+            ["--size", "100", "100"],
+            "kviewer: --size 100 100: W and H must be between 200 and 16384",
+        ),
+        (["web", "--idle", "0"], "kviewer: --idle 0: must be a positive number of seconds"),
+        (["web", "--max-sessions", "0"], "kviewer: --max-sessions 0: must be at least 1"),
+        (
+            ["render", "--preset", "dini", "--out", "x.jpg"],
+            "kviewer: --out x.jpg: must be a .png, .svg or .pdf file",
+        ),
+    ],
+)
+def test_the_gui_web_and_render_options_name_the_value_typed(capsys, no_work, argv, message):
+    assert main(argv) == 2
+    assert capsys.readouterr().err.strip() == message

@@ -35,7 +35,8 @@ def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
     session = load_session(args)
     if args.size and not (200 <= min(args.size) and max(args.size) <= 16384):
-        raise UserError("--size W H must be between 200 and 16384")
+        w, h = args.size
+        raise UserError(f"--size {w} {h}: W and H must be between 200 and 16384")
     if args.screenshot:
         from ..core.files import check_output
 

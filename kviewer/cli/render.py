@@ -55,7 +55,7 @@ def parser() -> argparse.ArgumentParser:
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
     if not args.out.lower().endswith((".png", ".svg", ".pdf")):
-        raise UserError("--out must be a .png, .svg or .pdf file")
+        raise UserError(f"--out {args.out}: must be a .png, .svg or .pdf file")
     from ..core.budget import picture_estimate
     from ..core.files import check_output
     from ..core.pipeline import estimate_frame, estimate_picture

@@ -43,9 +43,9 @@ def run(argv: list[str]) -> int:
     if not 0 <= args.port <= 65535:
         raise UserError(f"--port must be between 0 and 65535, got {args.port}")
     if args.max_sessions < 1:
-        raise UserError("--max-sessions must be at least 1")
+        raise UserError(f"--max-sessions {args.max_sessions}: must be at least 1")
     if not args.idle > 0:
-        raise UserError("--idle must be a positive number of seconds")
+        raise UserError(f"--idle {args.idle:g}: must be a positive number of seconds")
     session = load_session(args)  # a bad file is refused here, before anything starts
     from ..web.rules import check_size
 
