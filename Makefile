@@ -35,6 +35,7 @@ test: env
 lint: env
 	$(BIN)/ruff check kviewer tests
 	$(BIN)/ruff format --check kviewer tests
+	$(BIN)/lint-imports
 
 bench: env
 	$(BIN)/python -m kviewer.bench

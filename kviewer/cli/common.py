@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import sys
 import time
 import traceback
@@ -22,6 +21,7 @@ import numpy as np
 
 from ..core.presets import PRESETS
 from ..core.session import Session, stages_text
+from ..core.text import debug_enabled
 
 __all__ = [
     "Parser",
@@ -70,10 +70,6 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _Number()  # argparse's hook (-1, -1.5 only)
-
-
-def debug_enabled() -> bool:
-    return os.environ.get("KVIEWER_DEBUG", "") not in ("", "0")
 
 
 def session_args(p: argparse.ArgumentParser, required: bool = True) -> None:
@@ -229,14 +225,11 @@ def stage_of(s: Session, stage: int | None) -> Session:
 
 
 def headless() -> None:
-    """Off-screen rendering without an X server: VTK through EGL, and VTK's own error
-    printing off (kviewer checks every writer's result and says what failed)."""
-    if not os.environ.get("DISPLAY"):
-        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    if not debug_enabled():
-        import vtk
+    """Off-screen rendering without an X server (:func:`kviewer.scene.offscreen.headless`),
+    VTK's own warnings only with KVIEWER_DEBUG."""
+    from ..scene.offscreen import headless as offscreen_headless
 
-        vtk.vtkObject.GlobalWarningDisplayOff()
+    offscreen_headless(vtk_warnings=debug_enabled())
 
 
 _progress_open = False  # a Progress line is on stderr, not yet ended by a newline

@@ -9,9 +9,11 @@ table), and signs folded into sums (``x - 4.1``, never ``x + -4.1``).
 from __future__ import annotations
 
 import math
+import os
 from fractions import Fraction
 
 __all__ = [
+    "debug_enabled",
     "format_bytes",
     "format_duration",
     "format_number",
@@ -20,6 +22,12 @@ __all__ = [
     "signed",
     "times",
 ]
+
+
+def debug_enabled() -> bool:
+    """Whether KVIEWER_DEBUG asks for tracebacks and VTK's own warnings beside kviewer's
+    one-line messages."""
+    return os.environ.get("KVIEWER_DEBUG", "") not in ("", "0")
 
 
 def format_bytes(b: float) -> str:

@@ -10,7 +10,7 @@ import sys
 
 import pyvista as pv
 
-__all__ = ["offscreen_plotter"]
+__all__ = ["headless", "offscreen_plotter"]
 
 _KEY = "VTK_DEFAULT_OPENGL_WINDOW"
 
@@ -34,3 +34,15 @@ def offscreen_plotter(w: int, h: int) -> pv.Plotter:
         return pv.Plotter(off_screen=True, window_size=[int(w), int(h)])
     finally:
         del os.environ[_KEY]
+
+
+def headless(vtk_warnings: bool = False) -> None:
+    """Off-screen rendering for the whole process, without an X server: where there is no
+    DISPLAY, VTK's render windows are EGL ones; VTK's own error printing is off unless
+    ``vtk_warnings`` (kviewer checks every writer's result and says what failed)."""
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault(_KEY, "vtkEGLRenderWindow")
+    if not vtk_warnings:
+        import vtk
+
+        vtk.vtkObject.GlobalWarningDisplayOff()

@@ -27,9 +27,10 @@ def _orphan_watch() -> None:
 
 def main() -> int:
     first = sys.stdin.buffer.readline()
-    from ..cli.common import headless
+    from ..core.text import debug_enabled
+    from ..scene.offscreen import headless
 
-    headless()
+    headless(vtk_warnings=debug_enabled())
     from trame.app import get_server
 
     from ..core.session import Session
