@@ -10,7 +10,6 @@ drops it. The smooth overlay follows as its worker delivers.
 
 from __future__ import annotations
 
-import numpy as np
 from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import (
     QComboBox,
@@ -199,6 +198,7 @@ class ConvergenceDialog(QDialog):
         self.figure = Figure(figsize=(6, 4.2), dpi=100)
         self.canvas = FigureCanvasQTAgg(self.figure)
         self.status = QLabel("running...")
+        self.status.setWordWrap(True)  # "no slope against the finest net (why)" is long
         self.save = QPushButton("Save CSV and PNG...")
         self.save.setEnabled(False)
         lay = QVBoxLayout(self)
@@ -213,32 +213,14 @@ class ConvergenceDialog(QDialog):
         self.finished.connect(self.job.cancel)  # closing the dialog stops the study
 
     def _show(self, res: ConvergenceResult) -> None:
+        from ..scene.convergence_plot import draw_convergence  # the CLI's Fig. 3, too
+
         self.result = res
-        ax = self.figure.add_subplot(111)
-        eps = res.eps
-        ax.loglog(
-            eps,
-            res.err_smooth,
-            "o-",
-            label=f"against the smooth surface: slope {res.slope_smooth:.2f}",
-        )
-        if res.err_finest is not None:
-            ok = np.isfinite(res.err_finest)
-            ax.loglog(
-                eps[ok],
-                res.err_finest[ok],
-                "s--",
-                label=f"against the finest net: slope {res.slope_finest:.2f}",
-            )
-        ax.set_xlabel("eps")
-        ax.set_ylabel("max |F^eps - F|")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        self.figure.tight_layout()
+        self.figure.clear()
+        draw_convergence(self.figure, res)
         self.canvas.draw()
         self.status.setText(
-            f"slope {res.slope_smooth:.3f} against the smooth surface, "
-            f"{res.slope_finest:.3f} against the finest net ({res.seconds:.1f} s)"
+            f"{res.slope_text('smooth')}, {res.slope_text('finest')} ({res.seconds:.1f} s)"
         )
         self.save.setEnabled(True)
 

@@ -16,6 +16,7 @@ from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
 from ..core.provenance import SESSION_KEY
 from .meshes import grid_mesh, grid_points, polylines
+from .offscreen import offscreen_plotter
 from .render import check_finite
 
 __all__ = [
@@ -156,7 +157,7 @@ def _gltf_bytes(mesh: pv.PolyData, note: str | None = None) -> bytes:
 
     import vtk
 
-    plotter = pv.Plotter(off_screen=True)
+    plotter = offscreen_plotter(300, 300)
     try:
         plotter.add_mesh(mesh.triangulate(), color="#d8d2c4")
         exporter = vtk.vtkGLTFExporter()
@@ -237,50 +238,20 @@ def _stl_bytes(pts, faces) -> bytes:
 
 def write_convergence(result, prefix: str) -> tuple[str, str]:
     """The Fig. 3 table as PREFIX.csv and its log-log plot as PREFIX.png (atomically)."""
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .convergence_plot import draw_convergence
 
     csv, png = prefix + ".csv", prefix + ".png"
     check_output(csv)
     check_output(png)
     table = result.table().encode()
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
-    eps = result.eps
-    for err, reference, note, style in (
-        (result.err_smooth, "smooth", "", "o-"),
-        (result.err_finest, "finest", " (the paper's way)", "s--"),
-    ):
-        if err is None:
-            continue
-        ok = np.isfinite(err) & (err > 0)
-        ax.loglog(eps[ok], err[ok], style, label=result.slope_text(reference, 2, why=False) + note)
-    ax.loglog(
-        eps,
-        eps * (result.err_smooth[0] if result.err_smooth is not None else 1) / eps[0],
-        ":",
-        color="gray",
-        label="slope 1",
-    )
-    ax.loglog(
-        eps,
-        eps**2 * (result.err_smooth[0] if result.err_smooth is not None else 1) / eps[0] ** 2,
-        "-.",
-        color="gray",
-        label="slope 2",
-    )
-    ax.set_xlabel("eps")
-    ax.set_ylabel("max |F^eps - F|")
-    box = result.box
-    where = f"r = {box.x1:g}" if box.is_quadrant and box.x1 == box.y1 else str(box)
-    ax.set_title(f"{where}, {result.sampling} sampling")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig = Figure(figsize=(6.4, 4.8), dpi=120)  # no pyplot: no global backend, no figure kept
+    FigureCanvasAgg(fig)
+    draw_convergence(fig, result)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
-    plt.close(fig)
     picture = buf.getvalue()
     check_output(csv, need_bytes=len(table) + len(picture))  # room for both, or neither
     write_atomic(csv, table)

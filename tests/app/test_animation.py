@@ -195,3 +195,23 @@ def test_convergence_study_dialog_plots_the_slope(window, qtbot):
     assert 1.9 < dlg.result.slope_smooth < 2.1
     assert "slope" in dlg.status.text() and dlg.save.isEnabled()
     dlg.close()
+
+
+def test_convergence_dialog_says_a_missing_slope_in_words_not_nan(window, qtbot):
+    """Before: two values of k gave "slope nan against the finest net" in the status and
+    the legend (a rate against the finest net needs three)."""
+    window.animation.k1.setValue(3)
+    window.animation.k2.setValue(4)
+    dlg = window.open_convergence_study()
+    qtbot.waitUntil(lambda: dlg.result is not None, timeout=60000)
+    res = dlg.result
+    assert dlg.status.text() == (
+        f"{res.slope_text('smooth')}, {res.slope_text('finest')} ({res.seconds:.1f} s)"
+    )
+    assert dlg.status.text().startswith("slope ") and 1.9 < res.slope_smooth < 2.1
+    assert "no slope against the finest net (a rate needs two nets coarser" in dlg.status.text()
+    (ax,) = dlg.figure.axes
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "nan" not in dlg.status.text() and not any("nan" in t for t in legend)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["$2^{-3}$", "$2^{-4}$"]  # Fig. 3's
+    dlg.close()
