@@ -35,6 +35,7 @@ from ..core.pipeline import KEEP_NET_VERTICES, Pipeline, estimate_frame, needs_s
 from ..core.session import Session
 from .camera import fixed_views, follow_views
 from .legend import sci
+from .offscreen import offscreen_plotter
 from .render import check_finite, distance, show_frames
 from .scene import KScene
 
@@ -186,7 +187,7 @@ def _encode(
     with contextlib.nullcontext() if sink else atomic_path(path) as tmp:
         if sink is None:
             sink = _Mp4Sink(tmp, w, h, fps, count, note)
-        plotter = pv.Plotter(off_screen=True, window_size=[w, h])
+        plotter = offscreen_plotter(w, h)
         try:
             for i in range(count):
                 if cancelled is not None and cancelled():

@@ -14,6 +14,7 @@ from ..core.files import check_output, write_atomic
 from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, estimate_picture, needs_smooth
 from ..core.provenance import SESSION_KEY
 from ..core.session import Session
+from .offscreen import offscreen_plotter
 from .scene import KScene
 
 __all__ = [
@@ -254,7 +255,7 @@ def render_frames(
     background = check_background(background)
     # rendered at its final size (not tiled up by VTK): the legend's fonts and the lines
     # are sized from the picture's height, and the camera is framed for its aspect
-    plotter = pv.Plotter(off_screen=True, window_size=[int(v) * int(scale) for v in size])
+    plotter = offscreen_plotter(*(int(v) * int(scale) for v in size))
     try:
         scene = KScene(plotter)
         if background is not None:

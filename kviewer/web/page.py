@@ -27,12 +27,12 @@ import tempfile
 import time
 
 import numpy as np
-import pyvista as pv
 
 from ..core.animation import AnimationSettings, family_lambdas
 from ..core.pipeline import Pipeline, needs_smooth
 from ..core.presets import PRESETS
 from ..core.session import COLOR_MODES, Session
+from ..scene.offscreen import offscreen_plotter
 from ..scene.render import render_session, show_frames
 from ..scene.scene import KScene
 from .curves import (
@@ -87,7 +87,7 @@ class WebScene:
         self.session = session
         self._good = session  # the session of the frames on screen
         self.pipeline = Pipeline()
-        self.plotter = pv.Plotter(off_screen=True, window_size=(1200, 800))
+        self.plotter = offscreen_plotter(1200, 800)
         self.scene = KScene(self.plotter)
         self.family = AnimationSettings(kind="family")
         self._mine: dict[str, object] = {}  # state values the server set (not edits)

@@ -19,6 +19,7 @@ from kviewer.core.session import Session
 from kviewer.scene.camera import View, apply_view, needs_refit
 from kviewer.scene.legend import sci
 from kviewer.scene.movie import movie_views
+from kviewer.scene.offscreen import offscreen_plotter
 from kviewer.scene.render import show_frames
 from kviewer.scene.scene import COLORS, KScene
 
@@ -28,7 +29,7 @@ def plotters():
     made = []
 
     def make(w: int, h: int) -> pv.Plotter:
-        p = pv.Plotter(off_screen=True, window_size=[w, h])
+        p = offscreen_plotter(w, h)
         made.append(p)
         return p
 

@@ -50,15 +50,15 @@ def test_a_net_too_large_for_a_shared_machine_is_refused():
 
 
 def test_the_legend_is_the_scenes_lookup_table_over_its_range():
-    import pyvista as pv
 
     from kviewer.core.pipeline import Pipeline
+    from kviewer.scene.offscreen import offscreen_plotter
     from kviewer.scene.render import show_frames
     from kviewer.scene.scene import KScene
     from kviewer.web.legend import legend_of
 
     s = Session.from_preset("generic").replace(show_smooth=False)
-    plotter = pv.Plotter(off_screen=True, window_size=(300, 200))
+    plotter = offscreen_plotter(300, 200)
     try:
         scene = KScene(plotter)
         show_frames(scene, s, Pipeline().net_frame(s, most=32), None)

@@ -45,6 +45,7 @@ from ...core.budget import picture_estimate
 from ...core.files import check_output
 from ...core.pipeline import Pipeline
 from ...core.session import Session
+from ..offscreen import offscreen_plotter
 from ..render import check_background, save_png
 from . import bianchi, domain, gauss, surface
 from ._base import View, ViewResult, check_pick, nothing, picture_quality, replace_mark
@@ -183,13 +184,12 @@ def clear_view(plotter: pv.Plotter, result: ViewResult | None) -> None:
 
 
 def make_plotter(
-    view: str, size: tuple[int, int] = (1200, 900), *, layout: str = "grid", off_screen: bool = True
+    view: str, size: tuple[int, int] = (1200, 900), *, layout: str = "grid"
 ) -> pv.Plotter:
     """An off-screen plotter for ``view`` at ``size`` (the Bianchi grid has four panels)."""
     shape = _view(view).plotter_shape(layout)
-    return pv.Plotter(
-        off_screen=off_screen,
-        window_size=[int(v) for v in size],
+    return offscreen_plotter(
+        *(int(v) for v in size),
         shape=shape,
         border=shape != (1, 1),
         border_color="#c8ccd2",
