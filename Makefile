@@ -23,12 +23,10 @@ run: env
 # Two pytest processes: the GUI tests (hundreds of windows) and the rest. In one process,
 # after all of them, off-screen pictures were seen to come out black (not explained yet;
 # every subset passes together, and each command kviewer runs is a process of its own).
-# tests/web drive `kviewer web` in Debian's headless chromium (.ci/web-deps.sh installs it);
-# `pytest -m web` runs them alone
-# .ci/browser-deps.sh: Debian's chromium for the tests that open pages (tests/test_html.py)
+# The tests that open pages (tests/web: `kviewer web`, `pytest -m web` runs them alone;
+# tests/test_html.py: the HTML scene) drive Debian's headless chromium.
 test: env
-	bash .ci/browser-deps.sh
-	bash .ci/web-deps.sh
+	bash .ci/system-deps.sh browser
 	$(XVFB) $(BIN)/python -m pytest --ignore=tests/app $(PYTEST_ARGS)
 	$(XVFB) $(BIN)/python -m pytest tests/app $(PYTEST_ARGS)
 

@@ -10,7 +10,6 @@ import io
 import json
 import os
 import re
-import shutil
 import time
 
 import matplotlib
@@ -21,6 +20,8 @@ from kviewer.cli import main
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
 from kviewer.scene.html import MOST, export_html, frames_html
+
+from .browser import new_browser
 
 SESSION = re.compile(r'<script type="application/json" id="kviewer-session">(.*?)</script>', re.S)
 SCENE = re.compile(r'<script type="application/json" id="kviewer-scene">(.*?)</script>', re.S)
@@ -142,32 +143,9 @@ def test_kviewer_export_writes_the_page_and_refuses_mesh_options(tmp_path, capsy
 
 
 # --- in a real browser --------------------------------------------------------------
-CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-
-
 @pytest.fixture(scope="module")
 def browser():
-    if not (CHROMIUM and DRIVER):
-        if os.environ.get("CI"):
-            pytest.fail("chromium and chromium-driver are missing (.ci/web-deps.sh installs them)")
-        pytest.skip("chromium and chromium-driver are not installed (bash .ci/web-deps.sh)")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for a in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-dev-shm-usage",
-        "--enable-unsafe-swiftshader",  # WebGL without a GPU
-        "--use-angle=swiftshader",
-        "--window-size=1200,800",
-    ):
-        options.add_argument(a)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    driver = webdriver.Chrome(options=options, service=Service(DRIVER))
-    driver.set_page_load_timeout(120)
+    driver = new_browser((1200, 800), logs=True)
     yield driver
     driver.quit()
 

@@ -4,9 +4,7 @@ Debian's headless chromium driven by selenium (WebGL through SwiftShader)."""
 from __future__ import annotations
 
 import io
-import os
 import selectors
-import shutil
 import signal
 import subprocess
 import sys
@@ -15,8 +13,7 @@ import time
 import numpy as np
 import pytest
 
-CHROMIUM = shutil.which("chromium")
-DRIVER = shutil.which("chromedriver")
+from ..browser import new_browser
 
 
 def start_server(*args: str, timeout: float = 120.0) -> tuple[subprocess.Popen, str]:
@@ -55,30 +52,6 @@ def server():
     proc, url = start_server("--preset", "generic", "--max-sessions", "6", "--idle", "20")
     yield url
     stop_server(proc)
-
-
-def new_browser():
-    if not (CHROMIUM and DRIVER):
-        if os.environ.get("CI"):
-            pytest.fail("chromium and chromium-driver are missing (.ci/web-deps.sh installs them)")
-        pytest.skip("chromium and chromium-driver are not installed (bash .ci/web-deps.sh)")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for a in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-dev-shm-usage",
-        "--enable-unsafe-swiftshader",  # WebGL without a GPU
-        "--use-angle=swiftshader",
-        "--window-size=1400,900",
-    ):
-        options.add_argument(a)
-    driver = webdriver.Chrome(options=options, service=Service(DRIVER))
-    driver.set_page_load_timeout(180)
-    return driver
 
 
 @pytest.fixture
