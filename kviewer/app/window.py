@@ -53,6 +53,7 @@ from .curve_editor import CurveEditor
 from .document import Document, ask
 from .export_dialogs import MovieDialog, PictureDialog
 from .feedback import refused
+from .help import install as install_help
 from .inspector import HINT, InspectorPanel, VertexPicker, nearest_vertex
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
@@ -113,6 +114,7 @@ class MainWindow(QMainWindow):
         self._build_menus()
         self._build_status()
         install_views(self)  # View > Teaching views (F9), Animate > Build the net
+        install_help(self)  # after every other menu: the shortcuts are read when asked
         self.views_panel.picked.connect(self.inspect_vertex)
 
         self.controller.frameReady.connect(self._show)
