@@ -47,20 +47,21 @@ import vtk
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
 from ..core.files import check_output, write_atomic
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, check_finite, needs_smooth
 from ..core.presets import PRESETS
 from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from ..core.text import format_number
 from .camera import best_direction, fit_view
 from .offscreen import offscreen_plotter
-from .render import check_finite, show_frames
+from .render import show_frames
 from .scene import COLORS, KScene
 
 __all__ = [
     "HTML_EXTENSIONS",
     "MOST",
     "caption",
+    "page_legend",
     "export_html",
     "frames_html",
     "is_html_path",
@@ -204,14 +205,16 @@ def scene_content(scene: KScene) -> dict:
             "aspect": scene.aspect(),
         },
         "background": [float(c) for c in pv.Color(COLORS["background"]).float_rgb],
-        "legend": _legend(scene),
+        "legend": page_legend(scene),
         "labels": _labels(scene),
     }
 
 
-def _legend(scene: KScene) -> dict | None:
-    """The scene's colour legend as the page draws it: title, a CSS gradient of the
-    lookup table over the legend's range, and the ticks at their percentages."""
+def page_legend(scene: KScene) -> dict | None:
+    """The scene's colour legend as a page draws it (this file, and ``kviewer web``: vtk.js
+    and WebGL show no VTK 2D actors): ``{"title", "gradient"`` (a CSS linear-gradient of the
+    lookup table over the legend's range), ``"ticks": [{"at": percent, "text"}]}``, or None
+    where the scene shows no legend."""
     content = scene.legend_content()
     if content is None:
         return None
@@ -224,7 +227,7 @@ def _legend(scene: KScene) -> dict | None:
     return {
         "title": title,
         "gradient": f"linear-gradient(to right, {stops})",
-        "ticks": [(round(100 * (v - lo) / span, 2), text) for v, text in ticks],
+        "ticks": [{"at": round(100 * (v - lo) / span, 2), "text": text} for v, text in ticks],
     }
 
 
@@ -303,7 +306,7 @@ def _legend_html(legend: dict | None) -> str:
     if legend is None:
         return ""
     ticks = "".join(
-        f'<span style="left: {at}%">{html.escape(text)}</span>' for at, text in legend["ticks"]
+        f'<span style="left: {t["at"]}%">{html.escape(t["text"])}</span>' for t in legend["ticks"]
     )
     return (
         '<div id="kviewer-legend">'

@@ -32,6 +32,7 @@ from ..core.animation import AnimationSettings, family_lambdas
 from ..core.pipeline import Pipeline, needs_smooth
 from ..core.presets import PRESETS
 from ..core.session import COLOR_MODES, Session
+from ..scene.html import page_legend
 from ..scene.offscreen import offscreen_plotter
 from ..scene.render import render_session, show_frames
 from ..scene.scene import KScene
@@ -46,7 +47,6 @@ from .curves import (
     with_knot,
     with_text,
 )
-from .legend import legend_of
 from .rules import MAX_UPLOAD_BYTES, TRIGGERS, check_size
 from .upload import session_from_upload
 
@@ -656,7 +656,7 @@ class WebScene:
         self._good = s
         self._shown_lam = net.lam
         self._push_scene(camera=camera)
-        self._set(legend=legend_of(self.scene))
+        self._set(legend=page_legend(self.scene))
         self._lam_text()
         self._caption()
 

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.web
 
 
 def test_an_uploaded_session_and_a_kviewer_png_open_as_their_scene():
-    from kviewer.scene.render import png_bytes
+    from kviewer.core.provenance import png_bytes
 
     s = Session.from_preset("breather").replace(lam=0.7)
     assert session_from_upload(s.to_json().encode()) == s
@@ -52,24 +52,24 @@ def test_a_net_too_large_for_a_shared_machine_is_refused():
 def test_the_legend_is_the_scenes_lookup_table_over_its_range():
 
     from kviewer.core.pipeline import Pipeline
+    from kviewer.scene.html import page_legend
     from kviewer.scene.offscreen import offscreen_plotter
     from kviewer.scene.render import show_frames
     from kviewer.scene.scene import KScene
-    from kviewer.web.legend import legend_of
 
     s = Session.from_preset("generic").replace(show_smooth=False)
     plotter = offscreen_plotter(300, 200)
     try:
         scene = KScene(plotter)
         show_frames(scene, s, Pipeline().net_frame(s, most=32), None)
-        legend = legend_of(scene)
+        legend = page_legend(scene)
         lut = scene.actors["net"].mapper.lookup_table
         first = tuple(int(v) for v in np.asarray(lut.values)[0, :3])
         assert legend["gradient"].startswith(f"linear-gradient(to right, rgb{first} 0.0%")
         assert [t["text"] for t in legend["ticks"]] == ["0", "π/2", "π"]
         assert [t["at"] for t in legend["ticks"]] == [0.0, 50.0, 100.0]
         scene.set_color_by("plain")
-        assert legend_of(scene) is None
+        assert page_legend(scene) is None
     finally:
         plotter.close()
 
