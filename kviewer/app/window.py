@@ -57,6 +57,7 @@ from .help import install as install_help
 from .inspector import HINT, InspectorPanel, VertexPicker, nearest_vertex
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
+from .presentation import Slides
 from .views_panel import install as install_views
 
 __all__ = ["MainWindow", "PREVIEW_N"]
@@ -115,6 +116,7 @@ class MainWindow(QMainWindow):
         self._build_status()
         install_views(self)  # View > Teaching views (F9), Animate > Build the net
         install_help(self)  # after every other menu: the shortcuts are read when asked
+        self.slides = Slides(self)  # PageDown / PageUp in presentation mode
         self.views_panel.picked.connect(self.inspect_vertex)
 
         self.controller.frameReady.connect(self._show)
@@ -290,7 +292,13 @@ class MainWindow(QMainWindow):
             self._before_presentation = self.windowState()
             self._hidden_for_presentation = [
                 w
-                for w in (self.editor_panel, self.panel_scroll, self.menuBar(), self.statusBar())
+                for w in (
+                    self.editor_panel,
+                    self.panel_scroll,
+                    self.menuBar(),
+                    self.statusBar(),
+                    *self.findChildren(QDockWidget),  # the inspector, the teaching views
+                )
                 if w.isVisible()
             ]
             for w in self._hidden_for_presentation:
