@@ -138,6 +138,17 @@ class FrameController(QObject):
             return f"failed: {fail[1]}"
         return "computing"
 
+    def shown_is_stale(self) -> bool:
+        """The net shown is of another surface than the one wanted (other curves, domain,
+        chain, lambda, stage or sampling: a preset or a file just chosen, an edit being
+        solved), outside drags and animations, which show their latest frame by design.
+        The same surface at another n is not stale: it is what a finer solve will show."""
+        f = self.net_frame
+        if f is None or self.dragging or self.animating:
+            return False
+        want = self.wanted()
+        return replace(f.key, n=want.n) != want
+
     # --- overrides (animations) -----------------------------------------------------
     def set_override(self, **values) -> None:
         """Show an animation frame: lam, n and/or morph (None removes one)."""

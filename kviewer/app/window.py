@@ -14,7 +14,7 @@ import tempfile
 import time
 
 import numpy as np
-from PySide6.QtCore import QSettings, Qt, Signal
+from PySide6.QtCore import QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QDockWidget,
@@ -66,6 +66,9 @@ __all__ = ["MainWindow", "PREVIEW_N"]
 LARGE_SOLVE = (20.0, 3 * 2**30)
 MAX_RECENT = 8
 MOVIE_SIZE = (960, 720)  # the size of `kviewer movie`'s frames unless asked
+# an edit whose surface takes longer than this dims the previous one (a quicker one
+# shows its new surface without a flash of the dimmed old one)
+STALE_MS = 300
 
 
 def _frame_text(values: dict) -> str:
@@ -96,6 +99,10 @@ class MainWindow(QMainWindow):
         self._fit_key = None  # the frame key the camera was last fitted to
         self._drag_frames: list[float] = []
         self.presenting = False  # presentation mode (F11)
+        self._busy = ""  # what the controller computes ("" when idle)
+        self._drawn = None  # (the net frame drawn, the session whose display it was drawn with)
+        self._stale_timer = QTimer(self, singleShot=True, interval=STALE_MS)
+        self._stale_timer.timeout.connect(self._check_stale)
         self._asking = False  # the large-solve question is open
 
         self.editor_a = CurveEditor("a0", "x")
@@ -410,6 +417,22 @@ class MainWindow(QMainWindow):
         self._refresh_widgets(new)
         if not self.model.dragging:
             self._drag_frames.clear()
+            if self.scene.dimmed and not self.controller.shown_is_stale():
+                self._check_stale()  # back to the surface shown (an undo): not dimmed
+            self._stale_timer.start()
+
+    def _check_stale(self) -> None:
+        """Dim the surface shown once it has been the previous one for STALE_MS, or show
+        it plainly again when it is the one wanted."""
+        stale = self.controller.shown_is_stale()
+        if self.net_frame is None or self.scene.dimmed == stale:
+            return
+        if self._drawn is None or self._drawn[0] is not self.net_frame:
+            self._show()
+            return
+        self.scene.set_dimmed(stale)  # the frame is drawn already: only the veil changes
+        self._refresh_busy()
+        self.plotter.render()
 
     # the frames shown are the controller's
     @property
@@ -430,7 +453,15 @@ class MainWindow(QMainWindow):
             return
         s = self.model.session
         smooth = self.smooth_frame if self.controller.smooth_ok(net) else None
-        show_frames(self.scene, s, net, smooth)
+        # a frame that is not the one wanted (the previous preset's net while the new one
+        # is solved) is drawn as it was, with the display options it had, and dimmed: the
+        # new session's lines (Amsler's axes, the singular curves) never go over it
+        stale = self.controller.shown_is_stale()
+        if not stale or self._drawn is None or self._drawn[0] is not net:
+            self._drawn = (net, net.session if stale and net.session is not None else s)
+        show_frames(self.scene, self._drawn[1], net, smooth)
+        self.scene.set_dimmed(stale)
+        self._refresh_busy()
         if not self._shown_once and net.key.data == FrameKey.of(s).data:  # not a stale frame
             self.scene.reset_camera()
             self._shown_once = True
@@ -501,9 +532,18 @@ class MainWindow(QMainWindow):
             self._update_status()  # at once: the frame may be the session's already
 
     def _on_busy(self, text: str) -> None:
+        self._busy = text
+        self._refresh_busy()
+
+    def _refresh_busy(self) -> None:
+        """The busy state: what is computed, and whether the surface shown is the previous
+        one."""
+        text = self._busy
+        if self.scene.dimmed:
+            text = "previous surface (dimmed)" + (f" while {text}" if text else "")
         self.status_busy.setText(text)
-        self.busy_bar.setVisible(bool(text))
-        self.cancel_button.setVisible(bool(text))
+        self.busy_bar.setVisible(bool(self._busy))
+        self.cancel_button.setVisible(bool(self._busy))
 
     def cancel_work(self) -> None:
         """Stop the solve in flight; the edit that asked for it is undone, so that what is

@@ -61,6 +61,7 @@ class KScene:
         self.line_width = 1.0
         self._tubes = False
         self.font_scale = 1.0  # see set_font_scale
+        self._veil = None  # the 2D actor that dims the view (see set_dimmed)
 
     # --- generic in-place update ---------------------------------------------------
     def _put(self, name: str, make, points: np.ndarray, layout=None, **style) -> pv.DataSet:
@@ -89,6 +90,40 @@ class KScene:
 
     def is_visible(self, name: str) -> bool:
         return name in self.actors and bool(self.actors[name].GetVisibility())
+
+    @property
+    def dimmed(self) -> bool:
+        return self._veil is not None and bool(self._veil.GetVisibility())
+
+    def set_dimmed(self, on: bool) -> None:
+        """Dim everything shown (surfaces, lines, legend) under a veil of the background
+        colour: the frame is not the one asked for (a newer one is being computed)."""
+        if not on:
+            if self._veil is not None:
+                self._veil.SetVisibility(False)
+            return
+        if self._veil is None:
+            corners = vtk.vtkPoints()
+            for x, y in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                corners.InsertNextPoint(x, y, 0)
+            quad = vtk.vtkCellArray()
+            quad.InsertNextCell(4, [0, 1, 2, 3])
+            poly = vtk.vtkPolyData()
+            poly.SetPoints(corners)
+            poly.SetPolys(quad)
+            where = vtk.vtkCoordinate()
+            where.SetCoordinateSystemToNormalizedViewport()
+            mapper = vtk.vtkPolyDataMapper2D()
+            mapper.SetInputData(poly)
+            mapper.SetTransformCoordinate(where)
+            self._veil = vtk.vtkActor2D()
+            self._veil.SetMapper(mapper)
+            self._veil.GetProperty().SetColor(pv.Color(COLORS["background"]).float_rgb)
+            self._veil.GetProperty().SetOpacity(0.6)
+        renderer = self.plotter.renderer
+        renderer.RemoveViewProp(self._veil)  # drawn last: over the legend and the labels
+        renderer.AddViewProp(self._veil)
+        self._veil.SetVisibility(True)
 
     # --- the net -------------------------------------------------------------------
     def update_net(

@@ -1,0 +1,82 @@
+"""What is on screen while a new surface is being solved (issue 15): the previous frame,
+drawn as it was (its lines, its legend, its display options) and dimmed, never the new
+session's lines over the old net; the busy state says so."""
+
+import numpy as np
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QAction
+
+from kviewer.core.curves import Constant
+from kviewer.core.pipeline import FrameKey
+from kviewer.core.session import Session
+from kviewer.scene.meshes import grid_points
+from kviewer.scene.render import axis_lines
+from kviewer.scene.scene import COLORS
+
+
+def ink(window) -> float:
+    """How far the 3D view's pixels are from the background, on average (0: empty)."""
+    img = np.asarray(window.scene.screenshot(None)[..., :3], dtype=float)
+    bg = np.array([int(COLORS["background"][k : k + 2], 16) for k in (1, 3, 5)], dtype=float)
+    return float(np.abs(img - bg).mean())
+
+
+def preset_action(window, title: str) -> QAction:
+    menu = next(m for m in window.menuBar().actions() if m.text() == "&Presets").menu()
+    return next(a for a in menu.actions() if a.text() == title)
+
+
+def test_a_chosen_preset_dims_the_old_surface_and_draws_none_of_the_new_lines_on_it(window, qtbot):
+    old = window.net_frame
+    assert not window.scene.is_visible("highlight")
+    clear = ink(window)
+    preset_action(window, "Amsler surface").trigger()  # Presets > Amsler surface
+    # at once, while the Amsler net is solved: the generic net as it was, dimmed
+    s = window.model.session
+    assert s.preset == "amsler" and s.display.highlight_axes
+    assert window.net_frame is old and not window.is_current()
+    net = window.scene.meshes["net"]
+    np.testing.assert_array_equal(np.asarray(net.points), grid_points(old.F))
+    assert not window.scene.is_visible("highlight")  # Amsler's axes: not over this net
+    assert window.scene.dimmed and ink(window) < 0.6 * clear
+    assert window.status_busy.text().startswith("previous surface (dimmed) while solving")
+    # the Amsler net arrives: with its axes, not dimmed, and the busy state says nothing
+    # of a previous surface
+    qtbot.waitUntil(
+        lambda: window.net_frame.key.data == FrameKey.of(window.model.session).data,
+        timeout=60000,
+    )
+    frame = window.net_frame
+    assert not window.scene.dimmed and window.scene.is_visible("highlight")
+    np.testing.assert_allclose(
+        np.asarray(window.scene.meshes["highlight"].points), np.concatenate(axis_lines(frame))
+    )
+    np.testing.assert_array_equal(np.asarray(net.points), grid_points(frame.F))
+    assert "previous" not in window.status_busy.text()
+    assert ink(window) > 0.6 * clear
+
+
+def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbot):
+    window.model.apply("lambda", lam=2.0)
+    window.model.undo_stack.undo()  # back to the frame shown before it was replaced
+    assert not window.controller.shown_is_stale()
+    qtbot.wait(400)  # longer than STALE_MS
+    assert not window.scene.dimmed and "previous" not in window.status_busy.text()
+
+
+def test_a_slow_edit_dims_the_surface_until_its_own_arrives(make_window, qtbot):
+    window = make_window(Session.from_preset("amsler").replace(n=2048))
+    old = window.net_frame
+    net = window.scene.meshes["net"]
+    window.controls.amsler.setFocus()
+    qtbot.keyClick(window.controls.amsler, Qt.Key_Right)  # b0 = 1.21: 2049^2 vertices
+    assert window.model.session.b0 == Constant(1.21)
+    qtbot.waitUntil(lambda: window.scene.dimmed or window.net_frame is not old, timeout=60000)
+    # after STALE_MS, and before the new net: the old one, as it was, dimmed
+    assert window.net_frame is old and window.scene.dimmed
+    np.testing.assert_array_equal(np.asarray(net.points), grid_points(old.F))
+    assert window.scene.is_visible("highlight")  # its own axes (the session's as well)
+    assert window.status_busy.text().startswith("previous surface (dimmed) while solving")
+    qtbot.waitUntil(lambda: window.net_frame is not old, timeout=60000)
+    assert not window.scene.dimmed and window.net_frame.key.data[1] == Constant(1.21)
+    assert "previous" not in window.status_busy.text()
