@@ -152,7 +152,8 @@ class SceneView(widgets.VBox):
         self._show(refit=True)
 
     def _show(self, refit: bool) -> None:
-        from .scene.render import png_bytes, show_frames
+        from .core.provenance import png_bytes
+        from .scene.render import show_frames
 
         s = self._session
         net = self.pipeline.net_frame(s, most=DISPLAY_MAX, stages=s.display.show_chain)

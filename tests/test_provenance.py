@@ -62,7 +62,7 @@ def _png_chunks(data: bytes):
 def test_a_png_without_a_session_or_broken_is_refused_in_one_line(tmp_path):
     from PIL import Image
 
-    from kviewer.scene.render import png_bytes
+    from kviewer.core.provenance import png_bytes
 
     plain = tmp_path / "plain.png"
     Image.new("RGB", (8, 8)).save(plain)
@@ -109,7 +109,7 @@ def _with_text_chunk(data: bytes, kind: bytes, body: bytes) -> bytes:
 
 def test_a_png_with_two_different_sessions_is_refused_as_ambiguous(tmp_path):
     """Before: the first of the two opened, silently (issue 15)."""
-    from kviewer.scene.render import png_bytes
+    from kviewer.core.provenance import png_bytes
 
     s, other = Session.from_preset("dini"), Session.from_preset("amsler")
     data = png_bytes(np.zeros((4, 4, 3), np.uint8), s)

@@ -56,6 +56,7 @@ __all__ = [
     "NetFrame",
     "Pipeline",
     "SmoothFrame",
+    "check_finite",
     "display_indices",
     "shown_indices",
     "estimate_frame",
@@ -351,7 +352,7 @@ class Pipeline:
         phi = _mix([net.phi(k) for k in want], weights)
         del F
         cancel()
-        _check_finite(F_now, "the net")
+        check_finite(F_now, "the net")
         phi_full = phi
         g = net.grid
         axes = (F_now[:, g.j0].copy(), F_now[g.i0, :].copy())
@@ -404,7 +405,7 @@ class Pipeline:
             cancel()
         at = [order.index(k) for k in want]
         F_now, phi = _mix(F[at], weights), _mix(P[at], weights)
-        _check_finite(F_now, "the net")
+        check_finite(F_now, "the net")
         axes = (_mix(row[at], weights), _mix(col[at], weights))
         F_prev = F[at[0]] if len(want) == 2 else None
         F_stages = tuple(F[order.index(k)] for k in every) if every else None
@@ -506,7 +507,7 @@ class Pipeline:
         tx, ty = grid.xs[ix], grid.ys[iy]
         F = sol.y.interpolate(sol.x.interpolate(values, tx, 0), ty, 1)
         phi = sol.y.interpolate(sol.x.interpolate(b, tx, 0), ty, 1)  # the smooth b is phi
-        _check_finite(F, "the smooth surface")
+        check_finite(F, "the smooth surface")
         distance = dmax = None
         if streamed:  # no full net to measure: the shown vertices
             distance = np.linalg.norm(F - net.F, axis=-1)
@@ -567,9 +568,13 @@ def _distance(
     return shown, dmax
 
 
-def _check_finite(F: np.ndarray, what: str) -> None:
+def check_finite(F: np.ndarray, what: str) -> None:
+    """A non-finite point is an error, never a NaN frame, mesh, picture or file: one-line
+    ValueError naming ``what`` ("the net", "the smooth surface", "the mesh")."""
     if not np.all(np.isfinite(F)):
-        raise ValueError(f"{what} is not finite (the data or lambda are too extreme)")
+        raise ValueError(
+            f"{what} has non-finite points (NaN or inf: the data or lambda are too extreme)"
+        )
 
 
 def _shown_stages(s: Session, key: FrameKey) -> tuple[list[int], tuple[float, ...]]:

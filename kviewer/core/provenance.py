@@ -2,10 +2,10 @@
 so that the file itself can be opened again as that exact scene.
 
 * PNG: an iTXt chunk with keyword :data:`SESSION_KEY` holding the session's JSON
-  (written by :func:`kviewer.scene.render.png_bytes`, read here by :func:`png_session_text`,
-  which :meth:`kviewer.core.session.Session.load` calls for a file that starts with the
-  PNG signature: only the chunk headers are read, the image data are skipped). A PNG
-  with two different sessions is refused as ambiguous.
+  (written by :func:`png_bytes`, read by :func:`png_session_text`, both on Pillow;
+  :meth:`kviewer.core.session.Session.load` calls the reader for a file that starts with
+  the PNG signature: only the chunk headers and text chunks are read, the image data are
+  skipped). A PNG with two different sessions is refused as ambiguous.
 * MP4: the container's ``comment`` tag; GIF: a comment extension; VTP / VTS: a string
   field-data array named :data:`SESSION_KEY`; PLY and OBJ: a comment line; glTF: the
   asset's ``extras`` (see :mod:`kviewer.scene.export` and :mod:`kviewer.scene.movie`).
@@ -13,15 +13,25 @@ so that the file itself can be opened again as that exact scene.
   type="application/json" id="kviewer-session">`` element first in the page's head, read
   here by :func:`html_session_text` from the top of the page only.
 
-Pure Python (struct, zlib): no Qt, no VTK.
+numpy and Pillow: no Qt, no VTK.
 """
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import struct
-import zlib
+from typing import TYPE_CHECKING
+
+import numpy as np
+from PIL import Image
+from PIL.PngImagePlugin import PngInfo, PngStream
+
+from .files import write_atomic
+
+if TYPE_CHECKING:
+    from .session import Session
 
 __all__ = [
     "MAX_PNG_BYTES",
@@ -30,7 +40,9 @@ __all__ = [
     "html_session_text",
     "is_html_page",
     "is_picture",
+    "png_bytes",
     "png_session_text",
+    "save_png",
 ]
 
 SESSION_KEY = "kviewer-session"
@@ -57,79 +69,91 @@ def _read_exact(fd: int, n: int) -> bytes:
     return bytes(out)
 
 
-def _inflate(data: bytes, limit: int) -> bytes:
-    d = zlib.decompressobj()
-    try:
-        out = d.decompress(data, limit + 1)
-    except zlib.error as exc:
-        raise ValueError(f"its kviewer session chunk is corrupt ({exc})") from None
-    if len(out) > limit:
-        raise ValueError(f"its kviewer session is too large (over {limit} bytes)")
-    return out
+def png_bytes(img: np.ndarray, session: Session | None = None) -> bytes:
+    """An RGB(A) uint8 image, array of shape (h, w, 3 or 4), as PNG bytes; with
+    ``session``, its JSON in an iTXt chunk :data:`SESSION_KEY`, so that the picture opens
+    as the scene it shows (:func:`png_session_text`). RuntimeError for an array that is
+    no picture (what a renderer that failed returns)."""
+    img = np.asarray(img)
+    if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8 or img.size == 0:
+        raise RuntimeError(f"the renderer returned no picture (array {img.shape}, {img.dtype})")
+    info = None
+    if session is not None:
+        info = PngInfo()
+        info.add_itxt(SESSION_KEY, session.to_json())
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG", pnginfo=info)
+    return buf.getvalue()
+
+
+def save_png(img: np.ndarray, path: str, session: Session | None = None) -> None:
+    """Write an image as PNG atomically (any case of extension: ``x.PNG`` too), with
+    ``session`` in it when given (see :func:`png_bytes`)."""
+    write_atomic(path, png_bytes(img, session))
 
 
 def png_session_text(fd: int, limit: int) -> bytes:
     """The session JSON (UTF-8 bytes, at most ``limit``) in the PNG open at ``fd`` (its
-    position just after the 8-byte signature). Every chunk up to IEND is looked at:
-    ValueError with a one-line reason for a truncated or corrupt PNG, a bad checksum,
-    no kviewer session in it, or two different ones (which one the picture shows is
-    ambiguous, so neither is taken). A PNG cut short after its session chunk still
-    gives that session (the picture is damaged, not the session)."""
+    position just after the 8-byte signature). Every chunk up to IEND is looked at
+    (Pillow's chunk reader decodes, decompresses and checks the text chunks; the others,
+    the image data among them, are skipped): ValueError with a one-line reason for a
+    truncated or corrupt PNG, a bad checksum, no kviewer session in it, or two different
+    ones (which one the picture shows is ambiguous, so neither is taken). A PNG cut short
+    after its session chunk still gives that session (the picture is damaged, not the
+    session)."""
+    key = SESSION_KEY.encode("latin-1")
     found: bytes | None = None
-    while True:
-        head = _read_exact(fd, 8)
-        if len(head) < 8 and found is not None:
-            return found
-        if len(head) < 8:
-            raise ValueError("a truncated PNG (it ends before its IEND chunk)")
-        length, kind = struct.unpack(">I4s", head)
-        if length > 2**31 - 1:
-            raise ValueError("a corrupt PNG (a chunk longer than 2^31 bytes)")
-        if kind == b"IEND":
+    with open(fd, "rb", closefd=False) as fh:
+        stream = PngStream(fh)
+        while True:
+            try:
+                kind, pos, length = stream.read()
+            except (SyntaxError, struct.error):  # fewer than 8 bytes, or no chunk type
+                if found is not None:
+                    return found
+                raise ValueError("a truncated PNG (it ends before its IEND chunk)") from None
+            if length > 2**31 - 1:
+                raise ValueError("a corrupt PNG (a chunk longer than 2^31 bytes)")
+            if kind == b"IEND":
+                if found is not None:
+                    return found
+                raise ValueError(
+                    "a PNG without a kviewer session (not written by kviewer, or its text "
+                    "chunks were stripped)"
+                )
+            head = fh.read(len(key) + 1) if kind in _TEXT_CHUNKS else b""
+            if head != key + b"\0" or length > 4 * limit:
+                fh.seek(pos + length + 4)  # another chunk: its data and CRC skipped
+                continue
+            fh.seek(pos)
+            text = _session_chunk(stream, kind, pos, length, limit)
+            if text == found:
+                continue  # the same session again
             if found is not None:
-                return found
-            raise ValueError(
-                "a PNG without a kviewer session (not written by kviewer, or its text "
-                "chunks were stripped)"
-            )
-        if kind not in _TEXT_CHUNKS or length > 4 * limit:
-            os.lseek(fd, length + 4, os.SEEK_CUR)  # the data and the CRC
-            continue
-        data = _read_exact(fd, length + 4)
-        if len(data) < length + 4:
-            raise ValueError("a truncated PNG (it ends inside a text chunk)")
-        text = _session_chunk(kind, data, length, limit)
-        if text is None or text == found:
-            continue  # another text chunk, or the same session again
-        if found is not None:
-            raise ValueError(
-                f"a PNG with two different kviewer sessions (two {SESSION_KEY!r} text "
-                "chunks): which one it shows is ambiguous, so neither is opened"
-            )
-        found = text
+                raise ValueError(
+                    f"a PNG with two different kviewer sessions (two {SESSION_KEY!r} text "
+                    "chunks): which one it shows is ambiguous, so neither is opened"
+                )
+            found = text
 
 
-def _session_chunk(kind: bytes, data: bytes, length: int, limit: int) -> bytes | None:
-    """The session JSON of one text chunk (``data``: its body and CRC), or None if the
-    chunk is some other text."""
-    body, crc = data[:length], struct.unpack(">I", data[length:])[0]
-    key, sep, rest = body.partition(b"\0")
-    if not sep or key != SESSION_KEY.encode("latin-1"):
-        return None
-    if zlib.crc32(kind + body) & 0xFFFFFFFF != crc:
-        raise ValueError("its kviewer session chunk is corrupt (bad checksum)")
-    if kind == b"tEXt":
-        text = rest
-    elif kind == b"zTXt":
-        text = _inflate(rest[1:], limit)
-    else:  # iTXt: flag, method, language\0, translated keyword\0, text
-        if len(rest) < 2:
-            raise ValueError("its kviewer session chunk is corrupt (too short)")
-        flag, rest = rest[0], rest[2:]
-        _lang, _, rest = rest.partition(b"\0")
-        _tkey, _, text = rest.partition(b"\0")
-        if flag:
-            text = _inflate(text, limit)
+def _session_chunk(stream: PngStream, kind: bytes, pos: int, length: int, limit: int) -> bytes:
+    """The session JSON of the text chunk at ``pos``, read by Pillow's handler for its kind
+    (tEXt latin-1, iTXt UTF-8, zTXt and compressed iTXt inflated)."""
+    try:
+        data = stream.call(kind, pos, length)
+        stream.crc(kind, data)
+    except OSError:  # Pillow's read of fewer bytes than the chunk has
+        raise ValueError("a truncated PNG (it ends inside a text chunk)") from None
+    except SyntaxError as exc:
+        reason = "bad checksum" if "checksum" in str(exc) else exc
+        raise ValueError(f"its kviewer session chunk is corrupt ({reason})") from None
+    except ValueError:  # Pillow's bound on decompressed text
+        raise ValueError(f"its kviewer session is too large (over {limit} bytes)") from None
+    value = stream.im_text.pop(SESSION_KEY, None)
+    if value is None:  # Pillow drops a text it cannot inflate or decode
+        raise ValueError("its kviewer session chunk is corrupt (not text Pillow can read)")
+    text = str(value).encode("latin-1" if kind == b"tEXt" else "utf-8")
     if len(text) > limit:
         raise ValueError(f"its kviewer session is too large ({len(text)} bytes)")
     return text

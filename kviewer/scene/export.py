@@ -14,10 +14,10 @@ import pyvista as pv
 
 from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
+from ..core.pipeline import check_finite
 from ..core.provenance import SESSION_KEY
 from .meshes import grid_mesh, grid_points, polylines
 from .offscreen import offscreen_plotter
-from .render import check_finite
 
 __all__ = [
     "MESH_FORMATS",

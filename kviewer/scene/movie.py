@@ -30,13 +30,20 @@ import pyvista as pv
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec, animation_frames
 from ..core.budget import MEMORY_BUDGET, Estimate, movie_estimate, movie_frames, movie_size
 from ..core.files import atomic_path, check_output, write_atomic
+from ..core.frame_lines import distance
 from ..core.grid import check_cells
-from ..core.pipeline import KEEP_NET_VERTICES, Pipeline, estimate_frame, needs_smooth
+from ..core.pipeline import (
+    KEEP_NET_VERTICES,
+    Pipeline,
+    check_finite,
+    estimate_frame,
+    needs_smooth,
+)
 from ..core.session import Session
 from .camera import fixed_views, follow_views
 from .legend import sci
 from .offscreen import offscreen_plotter
-from .render import check_finite, distance, show_frames
+from .render import show_frames
 from .scene import KScene
 
 __all__ = [

@@ -1,8 +1,11 @@
-"""Putting pipeline frames into a KScene, and rendering a session off-screen."""
+"""Putting pipeline frames into a KScene, and rendering a session off-screen.
+
+What a frame shows beside its surface (axis curves, singular curves, the chain's stages)
+is computed in :mod:`kviewer.core.frame_lines`, the PNG with its session written by
+:func:`kviewer.core.provenance.save_png`; here they are drawn and rendered."""
 
 from __future__ import annotations
 
-import io
 import os
 import re
 
@@ -10,69 +13,29 @@ import numpy as np
 import pyvista as pv
 
 from ..core.budget import picture_cells, picture_estimate
-from ..core.files import check_output, write_atomic
-from ..core.pipeline import NetFrame, Pipeline, SmoothFrame, estimate_picture, needs_smooth
-from ..core.provenance import SESSION_KEY
+from ..core.files import check_output
+from ..core.frame_lines import axis_lines, chain_view, distance, frame_origin, singular_lines
+from ..core.pipeline import (
+    NetFrame,
+    Pipeline,
+    SmoothFrame,
+    check_finite,
+    estimate_picture,
+    needs_smooth,
+)
+from ..core.provenance import save_png
 from ..core.session import Session
 from .offscreen import offscreen_plotter
 from .scene import KScene
 
 __all__ = [
-    "axis_lines",
-    "chain_view",
     "check_background",
-    "check_finite",
-    "distance",
-    "frame_indices",
-    "frame_origin",
     "PICTURE_FORMATS",
     "picture_format",
-    "png_bytes",
     "render_frames",
     "render_session",
-    "save_png",
     "show_frames",
 ]
-
-
-def check_finite(F: np.ndarray, what: str) -> None:
-    """A non-finite point is an error, never a NaN mesh, picture or file."""
-    if not np.all(np.isfinite(F)):
-        raise ValueError(f"{what} has non-finite points (NaN or inf): nothing was written")
-
-
-def distance(net: NetFrame, smooth: SmoothFrame | None) -> np.ndarray | None:
-    """|F^eps - F| at the shown vertices when the smooth frame matches the net, else None
-    (measured over the full net by ``Pipeline.smooth_frame(net=...)``)."""
-    return smooth.distance if net.matches(smooth) else None
-
-
-def frame_indices(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
-    """The vertex indices (along x, along y) of the full lattice that ``net.F`` shows:
-    every vertex, or every k-th and the last of each axis (the frame's ``shown``)."""
-    return net.shown
-
-
-def frame_origin(net: NetFrame) -> tuple[int, int]:
-    """The vertex of ``net.F`` at the origin (x, y) = (0, 0), or the nearest one shown."""
-    return origin_among(net.grid, *frame_indices(net))
-
-
-def origin_among(g, ix: np.ndarray, iy: np.ndarray) -> tuple[int, int]:
-    """The origin's vertex among the shown vertex indices ix, iy of the lattice ``g``
-    (the nearest shown one when a stride skips it), as indices into ix and iy."""
-    return int(np.argmin(np.abs(ix - g.i0))), int(np.argmin(np.abs(iy - g.j0)))
-
-
-def axis_lines(net: NetFrame) -> tuple[np.ndarray, np.ndarray]:
-    """The curves y = 0 and x = 0 of the net: its row j0 and its column i0, at the shown
-    vertices and the origin's (exact even when the view leaves the origin's row out),
-    float (p, 3) and (q, 3)."""
-    g = net.grid
-    ix, iy = frame_indices(net)
-    ix, iy = np.union1d(ix, [g.i0]), np.union1d(iy, [g.j0])
-    row, col = net.axes
-    return row[ix], col[iy]
 
 
 def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | None) -> None:
@@ -93,34 +56,6 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
     scene.update_singular(singular_lines(net) if d.show_singular else None)
     scene.update_chain(*(chain_view(net) if d.show_chain else (None, None)))
     scene.show_axes(d.show_axes)
-
-
-def singular_lines(net: NetFrame) -> list[np.ndarray]:
-    """The singular curves sin phi = 0 on the shown net: the zero contours of sin phi on
-    its vertex grid (:func:`~kviewer.core.instruments.zero_contours`), carried onto the
-    surface by bilinear interpolation of F; float arrays (m, 3)."""
-    from ..core.instruments import surface_curve, zero_contours
-
-    x, y = np.arange(net.F.shape[0], dtype=float), np.arange(net.F.shape[1], dtype=float)
-    return [
-        surface_curve(net.F, x, y, c) for c in zero_contours(np.sin(net.phi), x, y) if len(c) > 1
-    ]
-
-
-def chain_view(net: NetFrame) -> tuple[list[np.ndarray] | None, list[str] | None]:
-    """The earlier stages of the chain a view ghosts beside the frame, and the labels
-    F0, F1, ... of those stages and of the frame itself (a blend of the Baecklund
-    animation is labelled "Fk → Fk+1" and ghosts stage k). (None, None) without the
-    stages (``Pipeline.net_frame(stages=True)``) or without a chain."""
-    if net.F_stages is None or len(net.F_stages) < 2:
-        return None, None
-    steps = len(net.F_stages) - 1
-    u = min(max(float(net.key.stage), 0.0), float(steps))
-    k = int(np.floor(u + 1e-9))
-    if abs(u - round(u)) < 1e-9:  # a stage of the chain itself
-        k = int(round(u))
-        return list(net.F_stages[:k]), [f"F{i}" for i in range(k + 1)]
-    return list(net.F_stages[: k + 1]), [f"F{i}" for i in range(k + 1)] + [f"F{k} → F{k + 1}"]
 
 
 PICTURE_FORMATS = ("png", "svg", "pdf")
@@ -158,31 +93,6 @@ def check_background(colour: str | None) -> str | None:
         f"unknown background colour {colour!r}: give #rgb, #rrggbb or a colour name "
         "(white, lightgrey, tab:blue, ...)"
     )
-
-
-def png_bytes(img: np.ndarray, session: Session | None = None) -> bytes:
-    """An RGB(A) uint8 image as PNG bytes; with ``session``, its JSON in an iTXt chunk
-    ``kviewer-session`` (:mod:`kviewer.core.provenance`), so that the picture opens as
-    the scene it shows."""
-    from PIL import Image
-    from PIL.PngImagePlugin import PngInfo
-
-    img = np.asarray(img)
-    if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8 or img.size == 0:
-        raise RuntimeError(f"the renderer returned no picture (array {img.shape}, {img.dtype})")
-    info = None
-    if session is not None:
-        info = PngInfo()
-        info.add_itxt(SESSION_KEY, session.to_json())
-    buf = io.BytesIO()
-    Image.fromarray(img).save(buf, format="PNG", pnginfo=info)
-    return buf.getvalue()
-
-
-def save_png(img: np.ndarray, path: str, session: Session | None = None) -> None:
-    """Write an image as PNG atomically (any case of extension: ``x.PNG`` too), with
-    ``session`` in it when given (see :func:`png_bytes`)."""
-    write_atomic(path, png_bytes(img, session))
 
 
 def render_session(

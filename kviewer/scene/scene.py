@@ -296,7 +296,7 @@ class KScene:
     def update_highlight(self, lines: tuple[np.ndarray, np.ndarray] | None) -> None:
         """Thick lines along the two coordinate curves y = 0 and x = 0 (Amsler's straight
         lines): ``lines`` is (the net's row j0, float (p, 3); its column i0, float (q, 3)),
-        see :func:`~kviewer.scene.render.axis_lines`; None hides them."""
+        see :func:`~kviewer.core.frame_lines.axis_lines`; None hides them."""
         if lines is None:
             self.set_visible("highlight", False)
             return
@@ -547,7 +547,7 @@ class KScene:
         self.plotter.render()  # pyvista's screenshot reads the window without rendering
         img = self.plotter.screenshot(None, transparent_background=transparent, scale=scale)
         if path is not None:
-            from .render import save_png
+            from ..core.provenance import save_png
 
             save_png(img, path)
         return img

@@ -161,8 +161,7 @@ def test_a_picture_with_two_sessions_is_refused_as_ambiguous(window, qtbot, tmp_
     import struct
     import zlib
 
-    from kviewer.core.provenance import SESSION_KEY
-    from kviewer.scene.render import png_bytes
+    from kviewer.core.provenance import SESSION_KEY, png_bytes
 
     before = window.model.session
     data = png_bytes(np.zeros((4, 4, 3), np.uint8), Session.from_preset("dini"))

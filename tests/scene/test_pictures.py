@@ -314,7 +314,7 @@ def test_a_thinned_view_still_highlights_the_exact_axes_and_draws_lines_through_
     assert np.abs(row).min() < 1e-12 and np.abs(col).min() < 1e-12  # through F = 0
     assert _line_deviation(row) < 1e-9 and _line_deviation(col) < 1e-9
     # the asymptotic lines drawn every k-th include the shown row nearest y = 0
-    from kviewer.scene.render import frame_origin
+    from kviewer.core.frame_lines import frame_origin
 
     io, jo = frame_origin(net)
     assert abs(3 * io - 128) <= 1 and abs(3 * jo - 128) <= 1

@@ -44,9 +44,10 @@ import pyvista as pv
 from ...core.budget import picture_estimate
 from ...core.files import check_output
 from ...core.pipeline import Pipeline
+from ...core.provenance import save_png
 from ...core.session import Session
 from ..offscreen import offscreen_plotter
-from ..render import check_background, save_png
+from ..render import check_background
 from . import bianchi, domain, gauss, surface
 from ._base import View, ViewResult, check_pick, nothing, picture_quality, replace_mark
 from .bianchi import (

@@ -11,14 +11,14 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
+from ...core.frame_lines import origin_among
 from ...core.grid import check_integer
 from ...core.instruments import bianchi_quadrilateral
-from ...core.pipeline import Pipeline, display_indices
+from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..camera import best_direction
 from ..legend import sci
 from ..meshes import grid_mesh, polylines, stride_for
-from ..render import check_finite, origin_among
 from ..scene import COLORS, push_back
 from ._base import View, ViewResult, fit_3d, line_width, nothing
 from ._text import add_caption, add_line_legend, add_text, bars, font, plain, subscript

@@ -12,10 +12,9 @@ import pyvista as pv
 
 from ...core.geometry import filled_cells
 from ...core.grid import check_integer
-from ...core.pipeline import Pipeline, display_indices
+from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..meshes import grid_mesh, stride_for
-from ..render import check_finite
 from ..scene import CMAPS, COLORS, push_back
 from ._base import ViewResult, fit_3d, line_width, picture_quality
 from ._text import add_text, bars, font, phi_legend, plain

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
+from ...core.frame_lines import origin_among
 from ...core.geometry import (
     facing_direction,
     grid_faces,
@@ -23,11 +24,10 @@ from ...core.geometry import (
     sphere_refinement,
 )
 from ...core.instruments import star_normals
-from ...core.pipeline import DISPLAY_MAX, Pipeline, display_indices
+from ...core.pipeline import DISPLAY_MAX, Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..legend import sci
 from ..meshes import grid_points, stride_for
-from ..render import check_finite, origin_among
 from ..scene import CMAPS, COLORS, push_back
 from ._base import PICK, View, ViewResult, fit_3d, line_width, nothing, replace_mark
 from ._text import add_caption, add_line_legend, bars, phi_legend, plain

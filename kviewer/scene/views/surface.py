@@ -8,10 +8,17 @@ from dataclasses import dataclass
 
 import pyvista as pv
 
-from ...core.pipeline import DISPLAY_MAX, NetFrame, Pipeline, SmoothFrame, needs_smooth
+from ...core.pipeline import (
+    DISPLAY_MAX,
+    NetFrame,
+    Pipeline,
+    SmoothFrame,
+    check_finite,
+    needs_smooth,
+)
 from ...core.session import Session
 from ..camera import best_direction, fit_view
-from ..render import check_finite, show_frames
+from ..render import show_frames
 from ..scene import KScene
 from ._base import View, ViewResult, nothing
 from ._text import add_caption
