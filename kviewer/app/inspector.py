@@ -16,6 +16,7 @@ import html
 import math
 
 import numpy as np
+import pyvista as pv
 import vtk
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtWidgets import QLabel, QScrollArea, QVBoxLayout, QWidget
@@ -24,7 +25,7 @@ from ..core.instruments import VertexStar, vertex_star
 from ..core.pipeline import NetFrame
 from ..core.text import format_number
 
-__all__ = ["InspectorPanel", "VertexPicker", "inspect", "nearest_vertex"]
+__all__ = ["InspectorPanel", "VertexPicker", "inspect"]
 
 EDGE_NAMES = ("+x", "+y", "-x", "-y")
 ANGLE_NAMES = ("+x / +y", "+y / -x", "-x / -y", "-y / +x")
@@ -134,21 +135,21 @@ class InspectorPanel(QWidget):
         self.label.setText(HINT)
 
 
-def nearest_vertex(frame: NetFrame, point: np.ndarray):
-    """The full-resolution vertex (i, j) of the shown net nearest to a 3D point (a pick
-    on the shown mesh, which may have every k-th vertex only)."""
-    ix, iy = frame.shown
-    d = np.linalg.norm(frame.F - np.asarray(point, float), axis=-1)
-    k, m = np.unravel_index(int(np.argmin(d)), d.shape)
-    return int(ix[k]), int(iy[m])
-
-
 class VertexPicker(QObject):
     """A click on the net (press and release within a few pixels: a drag rotates the
-    camera and picks nothing) reports the 3D point hit, front-most, on the given actor."""
+    camera and picks nothing) picks the vertex drawn nearest to the pointer, and says
+    ``picked(k, m)`` (indices into the arrays drawn: :attr:`NetFrame.shown
+    <kviewer.core.pipeline.NetFrame.shown>` gives the lattice's) or ``missed()``.
 
-    picked = Signal(object)  # numpy (3,) point on the surface
-    SLOP = 4  # pixels a click may move
+    Where the pointer's ray meets the net, the vertex is the corner of the front-most
+    quad hit that is drawn nearest to the pointer. Where it passes beside the net (a
+    vertex on the outline or on a fold of the surface, where the quads are seen edge on:
+    the cuspidal edges of a Baecklund transform are full of them) a vertex drawn within
+    :attr:`SLOP` pixels of the pointer that nothing hides is picked instead."""
+
+    picked = Signal(int, int)  # the vertex (k, m) of the mesh drawn
+    missed = Signal()  # a click on no vertex of the net
+    SLOP = 4  # pixels a click may move, and may miss a vertex by
 
     def __init__(self, plotter, actor_of) -> None:
         super().__init__()
@@ -176,16 +177,73 @@ class VertexPicker(QObject):
             return
         self.pick(x, y)
 
-    def pick(self, x: int, y: int) -> np.ndarray | None:
-        """Pick at display position (x, y) (VTK's, origin bottom left); emits ``picked``."""
+    def pick(self, x: float, y: float) -> tuple[int, int] | None:
+        """Pick at display position (x, y) (VTK's pixels, origin bottom left): the vertex
+        (k, m) of the mesh drawn, also emitted as ``picked``; None (and ``missed``) if no
+        vertex of the net is drawn there."""
         actor = self.actor_of()
-        if actor is None or not actor.GetVisibility():
+        vertex = None
+        if actor is not None and actor.GetVisibility():
+            mesh = pv.wrap(actor.GetMapper().GetInput())
+            vertex = self._hit_corner(actor, mesh, x, y)
+            if vertex is None:
+                vertex = self._drawn_near(actor, mesh, x, y)
+        if vertex is None:
+            self.missed.emit()
             return None
+        self.picked.emit(*vertex)
+        return vertex
+
+    def _ray(self, actor, x: float, y: float) -> tuple[np.ndarray, int] | None:
+        """Where the ray through (x, y) first meets the actor: (point, cell id)."""
         self._picker.InitializePickList()
         self._picker.AddPickList(actor)
         self._picker.PickFromListOn()
         if not self._picker.Pick(x, y, 0, self.plotter.renderer):
             return None
-        point = np.array(self._picker.GetPickPosition())
-        self.picked.emit(point)
-        return point
+        cell = self._picker.GetCellId()
+        return (np.array(self._picker.GetPickPosition()), cell) if cell >= 0 else None
+
+    def _display(self, points: np.ndarray) -> np.ndarray:
+        """The display positions (VTK's pixels) of points, float (N, 3) -> (N, 2)."""
+        renderer = self.plotter.renderer
+        w, h = renderer.GetSize()
+        x0, y0 = renderer.GetOrigin()
+        m = renderer.GetActiveCamera().GetCompositeProjectionTransformMatrix(w / h, -1, 1)
+        M = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
+        q = np.c_[points, np.ones(len(points))] @ M.T
+        ndc = q[:, :2] / q[:, 3:]
+        return np.c_[x0 + (ndc[:, 0] + 1) * w / 2, y0 + (ndc[:, 1] + 1) * h / 2]
+
+    @staticmethod
+    def _vertex(mesh, pid: int) -> tuple[int, int]:
+        nx1 = mesh.dimensions[0]  # VTK's structured order: i fastest
+        return int(pid % nx1), int(pid // nx1)
+
+    def _hit_corner(self, actor, mesh, x: float, y: float) -> tuple[int, int] | None:
+        hit = self._ray(actor, x, y)
+        if hit is None:
+            return None
+        ids = mesh.get_cell(hit[1]).point_ids
+        P = np.asarray(mesh.points)[ids]
+        d = np.linalg.norm(self._display(P) - (x, y), axis=1)
+        return self._vertex(mesh, ids[int(np.argmin(d))])
+
+    def _drawn_near(self, actor, mesh, x: float, y: float) -> tuple[int, int] | None:
+        """The vertex drawn nearest to (x, y), within SLOP pixels, that is the first thing
+        the ray through its own position meets (or that the ray passes beside: it is on
+        the outline); None if there is none."""
+        P = np.asarray(mesh.points)
+        xy = self._display(P)
+        d2 = ((xy - (x, y)) ** 2).sum(axis=1)
+        near = np.flatnonzero(d2 <= self.SLOP**2)
+        dims = mesh.dimensions
+        G = P.reshape(dims[1], dims[0], 3)
+        for pid in near[np.argsort(d2[near])][:16]:
+            i, j = self._vertex(mesh, int(pid))
+            star = G[max(j - 1, 0) : j + 2, max(i - 1, 0) : i + 2].reshape(-1, 3)
+            reach = np.linalg.norm(star - P[pid], axis=1).max()  # its edges' length
+            hit = self._ray(actor, *xy[pid])
+            if hit is None or np.linalg.norm(hit[0] - P[pid]) <= reach:
+                return i, j
+        return None

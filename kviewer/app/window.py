@@ -54,7 +54,7 @@ from .document import Document, ask
 from .export_dialogs import MovieDialog, PictureDialog
 from .feedback import refused
 from .help import install as install_help
-from .inspector import HINT, InspectorPanel, VertexPicker, nearest_vertex
+from .inspector import HINT, InspectorPanel, VertexPicker
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
 from .presentation import Slides
@@ -117,7 +117,10 @@ class MainWindow(QMainWindow):
         self.inspector = InspectorPanel()
         self._inspected: tuple[int, int] | None = None
         self.picker = VertexPicker(self.plotter, lambda: self.scene.actors.get("net"))
-        self.picker.picked.connect(self._picked_point)
+        self.picker.picked.connect(self._picked_vertex)
+        self.picker.missed.connect(
+            lambda: self.statusBar().showMessage("no vertex under the pointer", 4000)
+        )
         self._build_layout()
         self._build_menus()
         self._build_status()
@@ -478,11 +481,13 @@ class MainWindow(QMainWindow):
             self.surfaceShown.emit()
 
     # --- the vertex inspector ---------------------------------------------------------
-    def _picked_point(self, point) -> None:
-        """A click on the net: inspect the vertex nearest to the point hit."""
+    def _picked_vertex(self, k: int, m: int) -> None:
+        """A click on the net: inspect the vertex picked (k, m of the arrays drawn, every
+        k-th vertex of a large net: the frame's ``shown`` gives the lattice's indices)."""
         frame = self.net_frame
-        if frame is not None:
-            self.inspect_vertex(*nearest_vertex(frame, point))
+        if frame is not None and k < frame.F.shape[0] and m < frame.F.shape[1]:
+            ix, iy = frame.shown
+            self.inspect_vertex(int(ix[k]), int(iy[m]))
 
     def inspect_vertex(self, i: int, j: int) -> None:
         """Show vertex (i, j) (full-resolution indices) in the inspector and its star in

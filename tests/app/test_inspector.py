@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 import vtk
 from PySide6.QtCore import QPoint, Qt
+from vtkmodules.util import numpy_support
 
 from kviewer.core.instruments import vertex_star
+from kviewer.core.session import Session
 from kviewer.core.text import format_number
 
 
@@ -38,7 +40,7 @@ def visible_vertex(w):
                 hit = w.picker.pick(round(p.x() * ratio), round((view.height() - p.y()) * ratio))
             finally:
                 w.picker.blockSignals(False)
-            if hit is not None and np.linalg.norm(hit - F[i, j]) < 0.5 * w.net_frame.grid.eps_x:
+            if hit == (i, j):  # every vertex is drawn at n = 128
                 return i, j, p
     pytest.skip("no test vertex is visible from this camera")
 
@@ -132,3 +134,85 @@ def test_singular_curves_are_the_pseudospheres_rim(window, qtbot):
     window.model.undo_stack.undo()
     wait_current(qtbot, window)
     assert not window.scene.is_visible("singular")
+
+
+# --- clicks on a box net at stage 1 (issue 15) ---------------------------------------------
+def display_points(w, P: np.ndarray) -> np.ndarray:
+    """VTK display positions and depths (x, y, z in [0, 1]) of points P, float (N, 3)."""
+    ren = w.plotter.renderer
+    out = []
+    for X in P:
+        ren.SetWorldPoint(*map(float, X), 1.0)
+        ren.WorldToDisplay()
+        out.append(ren.GetDisplayPoint())
+    return np.array(out)
+
+
+def zbuffer(w) -> np.ndarray:
+    """The depth buffer of the 3D view, float (height, width), row 0 at the bottom."""
+    w.plotter.render()
+    f = vtk.vtkWindowToImageFilter()
+    f.SetInput(w.plotter.render_window)
+    f.SetInputBufferTypeToZBuffer()
+    f.ReadFrontBufferOff()
+    f.Update()
+    img = f.GetOutput()
+    nx, ny, _ = img.GetDimensions()
+    return numpy_support.vtk_to_numpy(img.GetPointData().GetScalars()).reshape(ny, nx)
+
+
+def click_display(qtbot, w, x: int, y: int) -> None:
+    """A click at VTK's display pixel (x, y) (pyvistaqt maps Qt's y to height - 1 - y)."""
+    click(qtbot, w, QPoint(x, w.plotter.interactor.height() - 1 - y))
+
+
+def test_clicks_on_vertices_of_a_box_net_at_stage_1_pick_them(make_window, qtbot):
+    """Issue 15: on a 60 x 80 box at stage 1 clicks at vertices picked nothing. Vertices
+    on the outline and on the folds (the cuspidal edges of the transform), where the quads
+    are seen edge on, let the pointer's ray pass beside the net; they are picked now, as
+    are the inner ones, and a click beside the net says so."""
+    s = Session.from_preset("generic").replace(
+        r=((-2.0, 2.0), (-2.0, 2.0)), n=(60, 80), chain=((1.0, np.pi / 2),), stage=1
+    )
+    window = make_window(s.replace(show_smooth=False))
+    # View > Vertex inspector first: the view keeps its size while it is clicked
+    window.inspector_dock.toggleViewAction().trigger()
+    qtbot.waitUntil(window.inspector_dock.isVisible, timeout=5000)
+    qtbot.wait(200)
+    frame = window.net_frame
+    assert frame.key.stage == 1 and frame.F.shape == (61, 81, 3)
+    F = frame.F.reshape(-1, 3)
+    d = display_points(window, F)
+    z = zbuffer(window)
+    h, w = z.shape
+    px = np.rint(d[:, :2]).astype(int)
+    inside = (px[:, 0] > 4) & (px[:, 0] < w - 5) & (px[:, 1] > 4) & (px[:, 1] < h - 5)
+    depth = np.where(inside, z[px[:, 1].clip(0, h - 1), px[:, 0].clip(0, w - 1)], 0.0)
+    edge = inside & (depth == 1.0)  # nothing drawn at its pixel: it is on the outline
+    seen = inside & (np.abs(depth - d[:, 2]) < 1e-4)  # the front-most thing at its pixel
+    picks = []
+    for which in (edge, seen):
+        ids = np.flatnonzero(which)
+        assert len(ids) >= 4
+        picks += list(ids[np.linspace(0, len(ids) - 1, 6).astype(int)])
+    for pid in picks:
+        i, j = np.unravel_index(pid, frame.F.shape[:2])
+        window.inspector.clear()
+        click_display(qtbot, window, *px[pid])
+        assert window.inspector.vertex is not None, f"vertex ({i}, {j}) picked nothing"
+        # the vertex itself, or one drawn as near the pointer (the quads there are seen
+        # edge on: their corners are drawn a pixel apart)
+        k, m = window.inspector.vertex
+        drawn = display_points(window, frame.F[k, m][None])[0, :2]
+        assert np.hypot(*(drawn - px[pid])) <= np.hypot(*(d[pid, :2] - px[pid])) + 1.0
+    exact = 0
+    for pid in picks:  # mostly the vertex itself
+        i, j = np.unravel_index(pid, frame.F.shape[:2])
+        click_display(qtbot, window, *px[pid])
+        exact += window.inspector.vertex == (i, j)
+    assert exact >= 0.75 * len(picks)
+    # a click where no vertex is drawn picks nothing, and says so
+    window.inspector.clear()
+    click_display(qtbot, window, 2, 2)
+    assert window.inspector.vertex is None
+    assert window.statusBar().currentMessage() == "no vertex under the pointer"
