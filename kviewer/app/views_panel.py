@@ -102,6 +102,9 @@ class ViewsPanel(QWidget):
             "Draw F, F1, F2, F12 over each other and join each vertex to its three "
             "partners (the quadrilateral F -> F1 -> F12 -> F2), instead of four panels"
         )
+        # while the build animation plays, in the box's place: what the view shows
+        self.building_label = QLabel("<b>Build the net</b>")
+        self.building_label.setVisible(False)
         self.back = QPushButton("Back to the view")
         self.back.setToolTip("Stop the build animation and show the chosen view again")
         self.back.setVisible(False)
@@ -119,6 +122,7 @@ class ViewsPanel(QWidget):
         self._grids: dict[tuple[int, int], QtInteractor] = {}
         top = QHBoxLayout()
         top.addWidget(self.combo, 1)
+        top.addWidget(self.building_label, 1)
         top.addWidget(self.overlay)
         top.addWidget(self.back)
         lay = QVBoxLayout(self)
@@ -192,6 +196,8 @@ class ViewsPanel(QWidget):
         has_grid = views.VIEWS[self.view()].grid is not None
         self.overlay.setVisible(has_grid and not self.building)
         self.back.setVisible(self.building)
+        self.combo.setVisible(not self.building)
+        self.building_label.setVisible(self.building)
         for w in (self.plotter.interactor, self.note, self.combo):
             w.setToolTip(note)
         for grid in self._grids.values():
@@ -532,6 +538,11 @@ class BuildPlayer(QObject):
             self._show(due)
         if self.shown[-1] >= n - 1:
             self._timer.stop()  # the net is complete: it stays on screen
+            nx, ny = self.anim.cells
+            self.panel._set_status(
+                f"The net is complete: {nx} x {ny} cells. "
+                "Back to the view, or Animate > Build the net again."
+            )
             self.playingChanged.emit(False)
 
     def stop(self) -> None:

@@ -350,7 +350,7 @@ def test_build_animation_plays_in_about_five_seconds_and_gives_the_view_back(qtb
     # the last frame is the whole net, on screen
     assert panel.result.meshes["net"].n_points == anim.F[0].shape[0] * anim.F[0].shape[1]
     assert panel.note.text() == views.NOTES["build"]
-    assert "Hirota" in panel.status.text() and panel.back.isVisible()
+    assert "The net is complete" in panel.status.text() and panel.back.isVisible()
     with qtbot.waitSignal(panel.drawn, timeout=LONG):
         qtbot.mouseClick(panel.back, Qt.LeftButton)  # Back to the view
     assert not panel.building and not panel.back.isVisible()

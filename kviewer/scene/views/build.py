@@ -85,6 +85,10 @@ class BuildAnimation:
         self.j0 = (
             int(np.flatnonzero(iy == g.j0)[0]) if g.j0 in iy else int(np.argmin(abs(iy - g.j0)))
         )
+        # the captions count the session's net (the inspector's indices i, j), not the
+        # shown vertices: |i - i0| and |j - j0| of each shown row and column
+        self._fi, self._fj = np.abs(ix - g.i0), np.abs(iy - g.j0)
+        self.cells = (g.nx, g.ny)
         mx, my = len(ix), len(iy)
         I, J = np.meshgrid(np.arange(mx), np.arange(my), indexing="ij")
         self._di, self._dj = np.abs(I - self.i0), np.abs(J - self.j0)
@@ -113,18 +117,34 @@ class BuildAnimation:
             return fr.stage, (self._dj == 0) & (self._di <= fr.t)
         return fr.stage, self._dj <= fr.t
 
+    def reached(self, t: int) -> tuple[int, int]:
+        """How far frame t has come, and where it goes, in the session's net (its
+        lattice indices, as the inspector counts them): the diagonal |i - i0| + |j - j0|
+        filled by Hirota's equation, |i - i0| along the x-axis, |j - j0| up and down the
+        columns; (reached, last)."""
+        _, mask = self.filled(t)
+        phase = self.frames[t].phase
+        if phase == "hirota":
+            d = self._fi[:, None] + self._fj[None, :]
+            return int(d[mask].max()), int(d.max())
+        if phase == "x":
+            return int(self._fi[mask.any(axis=1)].max()), int(self._fi.max())
+        return int(self._fj[mask.any(axis=0)].max()), int(self._fj.max())
+
     def caption_of(self, t: int) -> str:
         fr = self.frames[t]
+        r, last = self.reached(t)
         if fr.phase == "hirota":
-            T = int((self._di + self._dj).max())
             d = f"{bars('i − i₀')} + {bars('j − j₀')}" if not plain() else "|i - i0| + |j - j0|"
-            return f"Hirota's equation (dABeqnHirota): the squares with {d} ≤ {fr.t} (of {T})"
+            return f"Hirota's equation (dABeqnHirota): the squares with {d} ≤ {r} (of {last})"
         th = "θ" if not plain() else "theta"
         if fr.phase == "x":
             i = bars("i − i₀") if not plain() else "|i - i0|"
-            return f"Baecklund step {fr.stage}: {th} along the x-axis (dBTx), {i} ≤ {fr.t}"
+            return f"Baecklund step {fr.stage}: {th} along the x-axis (dBTx), {i} ≤ {r} (of {last})"
         j = bars("j − j₀") if not plain() else "|j - j0|"
-        return f"Baecklund step {fr.stage}: {th} up and down the columns (dBTy), {j} ≤ {fr.t}"
+        return (
+            f"Baecklund step {fr.stage}: {th} up and down the columns (dBTy), {j} ≤ {r} (of {last})"
+        )
 
     def show(self, plotter: pv.Plotter, t: int) -> ViewResult:
         """Draw frame t into ``plotter`` (actors made on the first call)."""
