@@ -43,6 +43,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import contourpy
 import numpy as np
 
 from .backlund import bianchi_theta0
@@ -545,13 +546,11 @@ def _check_axes(shape: tuple[int, int], x, y) -> tuple[np.ndarray, np.ndarray]:
 def zero_contours(
     values: np.ndarray, x: np.ndarray | None = None, y: np.ndarray | None = None
 ) -> list[np.ndarray]:
-    """The curves values = 0 of a function on a grid (marching squares).
+    """The curves values = 0 of a function on a grid (marching squares, by contourpy).
 
-    Each edge of the grid whose two ends have opposite signs (0 counts as positive) holds
-    one point of the curve, by linear interpolation; inside each cell these points are
-    joined in pairs (a saddle cell, with signs + - + -, is resolved by the sign of the
-    mean of its corners), and the pieces are chained into polylines. Cells with a NaN
-    corner are left out.
+    Each edge of the grid whose two ends have opposite signs holds one point of the
+    curve, by linear interpolation; a saddle cell (signs + - + -) is resolved by the mean
+    of its corners. Cells with a NaN corner are left out.
 
     Parameters
     ----------
@@ -569,75 +568,12 @@ def zero_contours(
             f"values must be an array (nx + 1, ny + 1) with nx, ny >= 1, got {v.shape}"
         )
     x, y = _check_axes(v.shape, x, y)
-    nx, ny = v.shape[0] - 1, v.shape[1] - 1
-    pos = v >= 0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        th = v[:-1, :] / (v[:-1, :] - v[1:, :])  # horizontal edges (i, j)-(i + 1, j)
-        tv = v[:, :-1] / (v[:, :-1] - v[:, 1:])  # vertical edges (i, j)-(i, j + 1)
-    cross_h = pos[:-1, :] != pos[1:, :]
-    cross_v = pos[:, :-1] != pos[:, 1:]
-    # points of the crossing edges; id: horizontal i (ny + 1) + j, vertical H + i ny + j
-    H = nx * (ny + 1)
-    pts = np.empty((H + (nx + 1) * ny, 2))
-    ph = pts[:H].reshape(nx, ny + 1, 2)
-    ph[..., 0] = x[:-1, None] + th * np.diff(x)[:, None]
-    ph[..., 1] = y[None, :]
-    pv = pts[H:].reshape(nx + 1, ny, 2)
-    pv[..., 0] = x[:, None]
-    pv[..., 1] = y[None, :-1] + tv * np.diff(y)[None, :]
-    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    # cell edges in the order bottom, right, top, left
-    ids = np.stack(
-        [ii * (ny + 1) + jj, H + (ii + 1) * ny + jj, ii * (ny + 1) + jj + 1, H + ii * ny + jj],
-        axis=-1,
+    # contourpy's z is indexed (row y, column x); masked corners leave their cells out
+    z = np.ma.masked_invalid(v.T)
+    gen = contourpy.contour_generator(
+        x, y, z, name="serial", corner_mask=False, line_type=contourpy.LineType.Separate
     )
-    crossing = np.stack([cross_h[:, :-1], cross_v[1:, :], cross_h[:, 1:], cross_v[:-1, :]], -1)
-    corners = np.stack([v[:-1, :-1], v[1:, :-1], v[1:, 1:], v[:-1, 1:]], axis=-1)
-    ok = np.isfinite(corners).all(axis=-1)
-    count = np.where(ok, crossing.sum(axis=-1), 0)
-    segments = []
-    two = count == 2
-    if two.any():
-        k = np.argsort(~crossing[two], axis=-1, kind="stable")[:, :2]
-        segments.append(np.take_along_axis(ids[two], k, axis=-1))
-    four = count == 4
-    if four.any():
-        c = ids[four]
-        centre_pos = corners[four].mean(axis=-1) >= 0
-        c0_pos = corners[four][:, 0] >= 0
-        # centre like corner 0: corner 0 and 2 are joined through the centre, so the
-        # curve cuts off corners 1 (bottom-right) and 3 (top-left)
-        same = centre_pos == c0_pos
-        a = np.where(same[:, None], c[:, [0, 1]], c[:, [3, 0]])
-        b = np.where(same[:, None], c[:, [2, 3]], c[:, [1, 2]])
-        segments += [a, b]
-    if not segments:
-        return []
-    seg = np.concatenate(segments)
-    nbr: dict[int, list[int]] = {}
-    for p, q in seg.tolist():
-        nbr.setdefault(p, []).append(q)
-        nbr.setdefault(q, []).append(p)
-    seen: set[int] = set()
-    curves = []
-
-    def walk(start: int) -> list[int]:
-        chain, prev, cur = [start], -1, start
-        seen.add(start)
-        while True:
-            nxt = [m for m in nbr[cur] if m != prev and m not in seen]
-            if not nxt:
-                if len(chain) > 2 and start in nbr[cur] and prev != start:
-                    chain.append(start)  # closed
-                return chain
-            prev, cur = cur, nxt[0]
-            seen.add(cur)
-            chain.append(cur)
-
-    for e in [e for e, m in nbr.items() if len(m) == 1] + list(nbr):
-        if e not in seen:
-            curves.append(pts[walk(e)])
-    return curves
+    return [np.asarray(c, dtype=float) for c in gen.lines(0.0)]
 
 
 def surface_curve(F: np.ndarray, x: np.ndarray, y: np.ndarray, points: np.ndarray) -> np.ndarray:
