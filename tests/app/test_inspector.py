@@ -42,7 +42,9 @@ def visible_vertex(w):
                 w.picker.blockSignals(False)
             if hit == (i, j):  # every vertex is drawn at n = 128
                 return i, j, p
-    pytest.skip("no test vertex is visible from this camera")
+    raise AssertionError(  # the default view shows the net: a test that cannot pick fails
+        "none of the test vertices is visible and picked from the default camera"
+    )
 
 
 def click(qtbot, w, p: QPoint):

@@ -187,13 +187,16 @@ def test_the_views_take_the_windows_solved_net_instead_of_solving_it_again(
 def test_an_edit_is_prepared_off_the_gui_thread_and_then_drawn(qtbot, make_panel):
     model, panel = make_panel()  # the default session, the Gauss map
     old = np.asarray(panel.result.meshes["gauss"].points).copy()
-    t = time.perf_counter()
+    events = []
+    panel.drawn.connect(lambda *_: events.append("drawn"))
     model.apply("lambda", lam=1.4)
-    returned = time.perf_counter() - t
+    events.append("apply returned")
     assert panel.busy and "Gauss map" in panel.status.text()
-    assert returned < 0.5, returned  # the smooth normals of a new lambda take seconds
+    # the smooth normals of a new lambda take seconds: the edit returned before the drawing
+    assert events == ["apply returned"]
     with qtbot.waitSignal(panel.drawn, timeout=LONG):
         pass
+    assert events == ["apply returned", "drawn"]
     new = np.asarray(panel.result.meshes["gauss"].points)
     assert new.shape == old.shape and np.abs(new - old).max() > 1e-3
     np.testing.assert_allclose(np.linalg.norm(new, axis=1), 1.0, atol=1e-12)

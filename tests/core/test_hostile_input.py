@@ -301,11 +301,14 @@ def test_the_smooth_estimate_names_its_cause():
         assert cause in str(info.value)
 
 
-def test_lambda_is_checked_before_the_solve():
-    t = time.perf_counter()
+def test_lambda_is_checked_before_the_solve(monkeypatch):
+    import kviewer.api
+
+    solves = []
+    monkeypatch.setattr(kviewer.api, "solve_net", lambda *a, **k: solves.append(a))
     with pytest.raises(ValueError, match="lambda"):
         discrete_surface(0.3, 1.0, 4.0, 2048, lam=1e-160)  # was 98 % NaN after the solve
-    assert time.perf_counter() - t < 0.5
+    assert solves == []  # refused before the solve began
 
 
 @pytest.mark.parametrize(

@@ -11,8 +11,6 @@ c sin(phi)^2 with c fixed by the Sym formula, is unchanged by x -> -x or y -> -y
 x and y changes its sign: that is a mirror (the Amsler test below).
 """
 
-import time
-
 import numpy as np
 import pytest
 
@@ -202,10 +200,9 @@ class Counting:
 def test_bad_boxes_are_refused_before_any_work(box, match):
     for fn in (solve_smooth, estimate_smooth):
         a0 = Counting()
-        t = time.perf_counter()
         with pytest.raises(ValueError, match=match):
             fn(a0, 1.0, box)
-        assert a0.calls == 0 and time.perf_counter() - t < 0.5
+        assert a0.calls == 0  # refused before a0 was evaluated once
 
 
 def test_lattices_that_miss_the_origin_or_a_square_r_are_refused(seed):
