@@ -226,7 +226,8 @@ class PictureDialog(_ExportDialog):
         self.file_row.edit.setText(_with_ext(self.file_row.edit.text(), PICTURE_FORMATS[text]))
 
     def _update_preview(self) -> None:
-        """The view cut to the aspect asked for (the picture is framed anew for it)."""
+        """The view cut to the aspect asked for: the picture is written through the
+        window's camera, cut the same way (:func:`kviewer.scene.camera.cut_view`)."""
         w, h = self.width_box.value(), self.height_box.value()
         pw, ph = PREVIEW_WIDTH, max(1, round(PREVIEW_WIDTH * h / w))
         if ph > PREVIEW_WIDTH:

@@ -41,7 +41,7 @@ from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
 from ..core.provenance import SESSION_KEY, is_picture
 from ..core.session import Session
-from ..scene.camera import needs_refit
+from ..scene.camera import cut_view, needs_refit
 from ..scene.export import MESH_FORMATS, export_session_mesh
 from ..scene.movie import check_movie
 from ..scene.render import check_background, picture_format, render_frames, save_png, show_frames
@@ -468,7 +468,9 @@ class MainWindow(QMainWindow):
         if not self._shown_once and net.key.data == FrameKey.of(s).data:  # not a stale frame
             self.scene.reset_camera()
             self._shown_once = True
-        elif needs_refit(self._fit_key, net.key, self.model.dragging):
+        elif needs_refit(self._fit_key, net.key, self.model.dragging) or (
+            not self.model.dragging and self.scene.needs_fit()
+        ):
             self.scene.fit()
         if not self.model.dragging:
             self._fit_key = net.key
@@ -711,6 +713,8 @@ class MainWindow(QMainWindow):
             self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
             return None
         opts = dict(size=tuple(size), scale=scale, transparent=transparent, tubes=tubes)
+        # the window's camera, cut to the picture's aspect: the picture the dialog previews
+        opts["view"] = cut_view(self.scene.view(), self.scene.aspect(), size[0] / size[1])
         job = jobs.start(
             lambda _ctx: render_frames(s, net, smooth, path, background=background, **opts),
             name=f"picture {os.path.basename(path)}",

@@ -12,7 +12,8 @@ tested without rendering.
   perspective projection fills a target box of the frame (exact for a perspective
   camera: every point lies inside the box, the box is touched on one side).
 * :func:`follow_views` / :func:`fixed_views`: the two framings of a movie.
-* :func:`needs_refit`: the one decision of when the window refits.
+* :func:`needs_refit` / :func:`off_frame`: the decisions of when the window refits (a
+  change of what is shown, or a surface that left its box or shrank in it).
 """
 
 from __future__ import annotations
@@ -31,10 +32,12 @@ __all__ = [
     "View",
     "apply_view",
     "best_direction",
+    "cut_view",
     "fit_view",
     "fixed_views",
     "follow_views",
     "needs_refit",
+    "off_frame",
     "projected_box",
     "sample_points",
 ]
@@ -270,6 +273,17 @@ def projected_box(
     return float(sx.min()), float(sx.max()), float(sy.min()), float(sy.max())
 
 
+def cut_view(view: View, aspect: float, to_aspect: float) -> View:
+    """``view`` of a frame of ``aspect`` as a frame of ``to_aspect`` shows it when the
+    frame is cut to that aspect about its centre (as the picture dialog previews it):
+    a narrower frame keeps the vertical view angle (its sides are cut), a wider one
+    narrows it (its top and bottom are cut)."""
+    if to_aspect <= aspect:
+        return view
+    t = math.tan(math.radians(view.view_angle) / 2.0) * aspect / to_aspect
+    return View(view.focal, view.position, view.up, math.degrees(2.0 * math.atan(t)))
+
+
 def apply_view(camera, view: View) -> None:
     """Write ``view`` into a pyvista / VTK camera (perspective, vertical view angle)."""
     camera.SetFocalPoint(*map(float, view.focal))
@@ -351,6 +365,27 @@ def follow_views(
         D = maximum_filter1d(D, 2 * reach + 1, mode=mode)
         D = gaussian_filter1d(D, sigma, mode=mode, truncate=truncate)
     return [View(c, c + Di * b[2], b[1]) for c, Di, b in zip(foci, D, bases)]
+
+
+LEAST_SPAN = 0.5  # the least share of the frame's width or height a framed surface spans
+
+
+def off_frame(
+    points: np.ndarray,
+    view: View,
+    aspect: float,
+    box: tuple[float, float, float, float] = BOX,
+    least: float = LEAST_SPAN,
+) -> bool:
+    """Whether ``points`` seen through ``view`` have left ``box`` (by more than 2 % of
+    the frame: over the legend, off the picture) or span less than ``least`` of the
+    frame's width and height both: the window refits then, whatever changed (lambda, the
+    Amsler angle, the stages shown, an animation's frame), so the view follows what is
+    shown but keeps the user's own framing while it still shows the surface well."""
+    x0, x1, y0, y1 = projected_box(points, view, aspect)
+    tol = 0.04
+    outside = x0 < box[0] - tol or x1 > box[1] + tol or y0 < box[2] - tol or y1 > box[3] + tol
+    return outside or max(x1 - x0, y1 - y0) / 2 < least
 
 
 def needs_refit(old, new, dragging: bool) -> bool:

@@ -25,6 +25,7 @@ from ..core.pipeline import (
 )
 from ..core.provenance import save_png
 from ..core.session import Session
+from .camera import View
 from .offscreen import offscreen_plotter
 from .scene import KScene
 
@@ -146,14 +147,17 @@ def render_frames(
     transparent: bool = False,
     tubes: bool = False,
     background: str | None = None,
+    view: View | None = None,
 ) -> np.ndarray:
     """Render frames already solved (the window's) off-screen, at ``size`` times ``scale``
-    exactly, framed for that aspect, anti-aliased, translucency by depth peeling;
-    ``tubes``: the asymptotic lines as shaded tubes; ``background``: a colour (name or
-    #rrggbb) instead of the view's. Written atomically to ``path``: a PNG carrying ``s``,
-    or an SVG / PDF (:mod:`kviewer.scene.vector`). Returns the image array (the raster
-    part for SVG / PDF). Safe on a worker thread beside an on-screen view (its own
-    off-screen render window; tried with pyvistaqt's QtInteractor rendering at 50 Hz)."""
+    exactly, through ``view`` (the window's camera, :func:`~kviewer.scene.camera.cut_view`
+    to the picture's aspect) or else framed anew for that aspect, anti-aliased,
+    translucency by depth peeling; ``tubes``: the asymptotic lines as shaded tubes;
+    ``background``: a colour (name or #rrggbb) instead of the view's. Written atomically
+    to ``path``: a PNG carrying ``s``, or an SVG / PDF (:mod:`kviewer.scene.vector`).
+    Returns the image array (the raster part for SVG / PDF). Safe on a worker thread
+    beside an on-screen view (its own off-screen render window; tried with pyvistaqt's
+    QtInteractor rendering at 50 Hz)."""
     fmt = picture_format(path)
     # the size's bounds (16384 px a side), and VTK's buffers against the memory there is:
     # VTK aborts the process (std::bad_alloc) where it cannot allocate them
@@ -172,7 +176,10 @@ def render_frames(
             plotter.set_background(background)
         scene.set_quality(export=True, tubes=tubes and fmt == "png")
         show_frames(scene, s, net, smooth)
-        scene.reset_camera()
+        if view is None:
+            scene.reset_camera()
+        else:
+            scene.set_view(view)
         if fmt != "png":
             from .vector import write_vector
 

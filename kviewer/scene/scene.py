@@ -11,7 +11,7 @@ import numpy as np
 import pyvista as pv
 import vtk
 
-from .camera import BOX, View, apply_view, best_direction, fit_view
+from .camera import BOX, View, apply_view, best_direction, fit_view, off_frame
 from .legend import ColorLegend, sci, text_property
 from .meshes import (
     grid_mesh,
@@ -525,6 +525,24 @@ class KScene:
         aspect = aspect or self.aspect()
         up = np.asarray(cam.GetViewUp())
         self.set_view(fit_view(points, d, up, aspect, box=self.box()))
+
+    def view(self) -> View:
+        """The camera as a :class:`~kviewer.scene.camera.View`."""
+        cam = self.plotter.camera
+        return View(
+            np.asarray(cam.GetFocalPoint(), dtype=float),
+            np.asarray(cam.GetPosition(), dtype=float),
+            np.asarray(cam.GetViewUp(), dtype=float),
+            float(cam.GetViewAngle()),
+        )
+
+    def needs_fit(self) -> bool:
+        """Whether what is shown has left the frame's box (over the legend, off the
+        picture) or shrunk below half of it: see :func:`~kviewer.scene.camera.off_frame`."""
+        points = self.frame_points()
+        if points is None or len(points) < 3 or self.view().distance == 0:
+            return False
+        return off_frame(points, self.view(), self.aspect(), self.box())
 
     def set_view(self, view: View) -> None:
         apply_view(self.plotter.camera, view)

@@ -159,3 +159,34 @@ def test_escape_is_still_the_busy_bars_cancel_outside_presentation_mode(window, 
     window.cancel_button.animateClick()  # what its shortcut does
     qtbot.waitUntil(lambda: window.model.session.n == 128, timeout=5000)
     qtbot.waitUntil(window.is_current, timeout=60000)
+
+
+def test_the_picture_written_is_the_picture_previewed(window, qtbot, tmp_path):
+    """The teacher turns the view, exports: the PNG shows that view, as the dialog's
+    preview does (the window's camera goes to the off-screen render, cut to the aspect)."""
+    from kviewer.app.export_dialogs import PictureDialog
+
+    window.plotter.camera.Azimuth(50)
+    window.plotter.camera.Elevation(20)
+    window.plotter.render()
+    dialog = PictureDialog(window, window.scene.screenshot(None))
+    dialog.width_box.setValue(640)
+    dialog.height_box.setValue(400)
+    shown = (
+        dialog.preview.pixmap()
+        .toImage()
+        .convertToFormat(dialog.preview.pixmap().toImage().Format.Format_RGB888)
+    )
+    pw, ph = shown.width(), shown.height()
+    preview = np.frombuffer(shown.constBits(), np.uint8).reshape(ph, shown.bytesPerLine())
+    preview = preview[:, : 3 * pw].reshape(ph, pw, 3).astype(float)
+    out = tmp_path / "turned.png"
+    _wait(qtbot, window.export_picture(str(out), size=(pw, ph)))
+    written = np.asarray(Image.open(out).convert("RGB"), dtype=float)
+    assert written.shape == preview.shape
+    bg = np.array([0xEE, 0xF0, 0xF2], dtype=float)
+    a = np.abs(preview - bg).sum(axis=2) > 40  # the surface's pixels in each
+    b = np.abs(written - bg).sum(axis=2) > 40
+    overlap = np.count_nonzero(a & b) / np.count_nonzero(a | b)
+    assert overlap > 0.8, overlap  # a view framed anew (as before) overlaps 0.25
+    assert np.abs(preview - written).mean() < 15
