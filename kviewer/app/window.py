@@ -25,10 +25,7 @@ from PySide6.QtWidgets import (
     QProgressBar,
     QProgressDialog,
     QPushButton,
-    QScrollArea,
     QSplitter,
-    QVBoxLayout,
-    QWidget,
 )
 from pyvistaqt import QtInteractor
 
@@ -55,6 +52,7 @@ from .export_dialogs import MovieDialog, PictureDialog
 from .feedback import refused
 from .help import install as install_help
 from .inspector import HINT, InspectorPanel, VertexPicker
+from .layout import WindowLayout, default_size
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
 from .presentation import Slides
@@ -149,7 +147,7 @@ class MainWindow(QMainWindow):
         if geometry is not None:
             self.restoreGeometry(geometry)
         else:
-            self.resize(1600, 1000)
+            self.resize(default_size(self.screen()))
         self._refresh_widgets(self.model.session)
         self.controller.update()
 
@@ -158,27 +156,17 @@ class MainWindow(QMainWindow):
         left = QSplitter(Qt.Vertical)
         left.addWidget(self.editor_a)
         left.addWidget(self.editor_b)
-        right = QWidget()
-        lay = QVBoxLayout(right)
-        lay.addWidget(self.controls)
-        lay.addWidget(self.backlund)
-        lay.addWidget(self.animation)
-        lay.addStretch(1)
-        scroll = QScrollArea()
-        scroll.setWidget(right)
-        scroll.setWidgetResizable(True)
-        scroll.setMinimumWidth(right.sizeHint().width() + 24)
-        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-        self.editor_panel, self.panel_scroll = left, scroll
-        split = QSplitter(Qt.Horizontal)
-        split.addWidget(left)
-        split.addWidget(self.plotter.interactor)
-        split.addWidget(scroll)
-        split.setStretchFactor(0, 3)
-        split.setStretchFactor(1, 6)
-        split.setStretchFactor(2, 2)
-        split.setSizes([420, 820, 360])
-        self.setCentralWidget(split)
+        self.layout_fit = WindowLayout(
+            self,
+            left,
+            self.plotter.interactor,
+            [
+                ("Net && display", [self.controls]),
+                ("Chain && animation", [self.backlund, self.animation]),
+            ],
+        )
+        self.editor_panel, self.panel_scroll = left, self.layout_fit.scroll
+        self.setCentralWidget(self.layout_fit.split)
 
     def _action(self, menu, text, slot, shortcut=None) -> QAction:
         act = QAction(text, self)

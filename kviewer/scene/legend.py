@@ -67,6 +67,7 @@ class ColorLegend:
     """
 
     N = 64  # colour steps of the strip
+    MARGIN = 0.94  # the widest title, a fraction of the window's width
 
     def __init__(self, renderer) -> None:
         self.renderer = renderer
@@ -207,6 +208,19 @@ class ColorLegend:
         prop.SetJustificationToCentered()
         prop.SetVerticalJustificationToBottom()
         self.title.SetPosition((g["x0"] + g["x1"]) / 2, g["title_y"])
+        self._fit_title(w)
+
+    def _fit_title(self, w: int) -> None:
+        """A smaller font for a title wider than the view (a narrow window): it stays
+        inside the window, no lower than the baseline it had."""
+        prop = self.title.GetTextProperty()
+        for _ in range(3):  # text widths are not quite proportional to the font size
+            b = [0.0] * 4
+            self.title.GetBoundingBox(self.renderer, b)
+            room = self.MARGIN * w
+            if b[1] - b[0] <= room or prop.GetFontSize() <= 1:
+                return
+            prop.SetFontSize(max(1, int(prop.GetFontSize() * room / (b[1] - b[0]))))
 
     def text_boxes(self) -> dict[str, tuple[float, float, float, float]]:
         """Pixel boxes (x0, x1, y0, y1) of the title, each visible label and the bar, as
