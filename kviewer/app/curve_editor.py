@@ -39,21 +39,25 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import Constant, Curve, Formula, Spline, check_curve
+from ..core.curves import SPLINE_METHODS, Constant, Curve, Formula, Spline, check_curve
 from ..core.text import format_number
 from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
 __all__ = ["CurveEditor", "CurveGraph", "interval"]
 
-# the kind box: indices 0..2 as before, the shape-preserving splines after them
+# the kind box, each item named by its kind (its itemData): a spline method of
+# SPLINE_METHODS, "formula" or "constant"; the shape-preserving splines last
 KINDS = (
-    ("Cubic spline", "Cubic spline through the knots (smoothest; may overshoot them)"),
-    ("Formula", "An expression in x, e.g. 0.5 + 0.3*sin(2*x)"),
-    ("Constant", "One value everywhere"),
-    ("PCHIP spline", "Shape-preserving spline: monotone between monotone knots, no overshoot"),
-    ("Akima spline", "Akima spline: little overshoot; a knot moves the curve only nearby"),
+    ("cubic", "Cubic spline", "Cubic spline through the knots (smoothest; may overshoot them)"),
+    ("formula", "Formula", "An expression in x, e.g. 0.5 + 0.3*sin(2*x)"),
+    ("constant", "Constant", "One value everywhere"),
+    (
+        "pchip",
+        "PCHIP spline",
+        "Shape-preserving spline: monotone between monotone knots, no overshoot",
+    ),
+    ("akima", "Akima spline", "Akima spline: little overshoot; a knot moves the curve only nearby"),
 )
-SPLINE_KIND = {"cubic": 0, "pchip": 3, "akima": 4}
 
 KNOT_RADIUS = 5.0
 HIT_RADIUS = 9.0
@@ -540,8 +544,8 @@ class CurveEditor(QWidget):
         self.name, self.var = name, var
         self.graph = CurveGraph(f"{name}({var})")
         self.kind = QComboBox()
-        for k, (text, tip) in enumerate(KINDS):
-            self.kind.addItem(text)
+        for k, (name, text, tip) in enumerate(KINDS):
+            self.kind.addItem(text, name)
             self.kind.setItemData(k, tip, Qt.ToolTipRole)
         self.formula = FormulaField()
         self.formula.setPlaceholderText("expression in x, e.g. 0.5 + 0.3*sin(2*x)")
@@ -586,10 +590,9 @@ class CurveEditor(QWidget):
                 clear_invalid(self.formula)  # the model moved on: an old refusal is moot
             self._curve = curve
             self.graph.set_curve(curve, span, samples)
-            kind = {"spline": 0, "formula": 1, "constant": 2}.get(curve.kind, 1)
-            if isinstance(curve, Spline):
-                kind = SPLINE_KIND[curve.method]
-            self.kind.setCurrentIndex(kind)
+            kind = curve.method if isinstance(curve, Spline) else curve.kind
+            index = self.kind.findData(kind)
+            self.kind.setCurrentIndex(index if index >= 0 else self.kind.findData("formula"))
             self.formula.setEnabled(curve.kind != "spline")
             self._show_formula(self._formula_text(curve))
             self._fill_table(curve)
@@ -618,21 +621,22 @@ class CurveEditor(QWidget):
 
     def _on_kind_chosen(self, index: int) -> None:
         lo, hi = self.graph.interval
-        method = {v: k for k, v in SPLINE_KIND.items()}.get(index)
+        kind = self.kind.itemData(index)
+        method = kind if kind in SPLINE_METHODS else None
         if method is not None and isinstance(self._curve, Spline):
             if self._curve.method != method:
                 new = Spline(self._curve.x, self._curve.y, method)
-                self.curveEdited.emit(new, KINDS[index][0])
+                self.curveEdited.emit(new, self.kind.itemText(index))
         elif method is not None:
             x = np.linspace(lo, hi, 9)
             y = self._curve(x)
             self.curveEdited.emit(
                 Spline(tuple(np.round(x, 6)), tuple(np.round(y, 6)), method), "Knots from curve"
             )
-        elif index == 1 and not isinstance(self._curve, Formula):
+        elif kind == "formula" and not isinstance(self._curve, Formula):
             text = format_number(self._curve(np.array([0.0]))[0], 12)
             self.curveEdited.emit(Formula(text), "Formula")
-        elif index == 2 and not isinstance(self._curve, Constant):
+        elif kind == "constant" and not isinstance(self._curve, Constant):
             self.curveEdited.emit(Constant(float(self._curve(np.array([0.0]))[0])), "Constant")
 
     @staticmethod
@@ -645,7 +649,7 @@ class CurveEditor(QWidget):
 
     def _parse(self, text: str) -> Curve:
         """The curve typed in the formula field, checked on its whole interval [lo, hi]."""
-        if self.kind.currentIndex() == 2:
+        if self.kind.currentData() == "constant":
             try:
                 value = float(text)
             except ValueError:
@@ -705,29 +709,16 @@ class CurveEditor(QWidget):
             reason = f"{self.name}: knot {k + 1}: {coord} must be a number, got {item.text()!r}"
         else:
             x, y = before.x[k], before.y[k]
-            x, y = (v, y) if c == 0 else (x, v)
-            xs = np.array(before.x)
-            xs[k] = x
-            if not math.isfinite(v):
-                reason = f"{self.name}: knot {k + 1}: {coord} must be finite"
-            elif np.any(np.diff(xs) <= 0):
-                lo = f"{before.x[k - 1]:g}" if k > 0 else "-inf"
-                hi = f"{before.x[k + 1]:g}" if k + 1 < len(xs) else "inf"
-                reason = (
-                    f"{self.name}: knot abscissae must be strictly increasing "
-                    f"({self.var} of knot {k + 1} must lie between {lo} and {hi})"
-                )
+            try:  # core's checks: finite, between the neighbours, a finite spline
+                new = before.with_knot(k, *((v, y) if c == 0 else (x, v)))
+            except ValueError as exc:
+                reason = f"{self.name}: {exc}"  # "a0: knot 3: ..."
             else:
-                try:  # the spline through the knots may still overflow (x = 1e308)
-                    new = before.with_knot(k, x, y)
-                except ValueError as exc:
-                    reason = f"{self.name}: knot {k + 1}: {exc}"
-                else:
-                    reason = submit(item, lambda: self.curveEdited.emit(new, "Edit knot"))
-                    if reason is None:
-                        if self._curve is before:  # nothing changed: the same cell, unmark it
-                            clear_invalid(item)
-                        return  # otherwise set_curve has refilled the table, unmarked
+                reason = submit(item, lambda: self.curveEdited.emit(new, "Edit knot"))
+                if reason is None:
+                    if self._curve is before:  # nothing changed: the same cell, unmark it
+                        clear_invalid(item)
+                    return  # otherwise set_curve has refilled the table, unmarked
         self._updating = True
         try:
             item.setText(format_number((before.x[k], before.y[k])[c]))  # the last good value

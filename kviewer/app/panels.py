@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (
     QAbstractItemView,
@@ -29,9 +28,9 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import Constant, Curve, Spline, extend_knots, fit_knots
-from ..core.grid import MAX_N, Box, Grid, check_box, check_grid
-from ..core.session import COLOR_MODES, Session, cells_spec
+from ..core.curves import Constant
+from ..core.grid import K_MAX, K_MIN, Box, check_box, k_of_grid, origin_cells
+from ..core.session import COLOR_MODES, Session, cells_spec, domain_changes
 from ..core.text import format_number
 from .feedback import clear_invalid, mark_invalid, submit
 
@@ -40,32 +39,14 @@ __all__ = [
     "BacklundPanel",
     "ControlsPanel",
     "LogSlider",
-    "domain_changes",
-    "fit_knots",
-    "k_of",
-    "k_of_grid",
-    "origin_cells",
 ]
 
-K_MIN, K_MAX = -4, 13
 NO_K = K_MIN - 1  # the k box's value (shown as "k = -") when eps is not 2^-k
 
 DOMAIN_KINDS = ("[0, r]^2", "[-r, r]^2", "box")
 """The domain selector: the square at the origin, the square around it, any box."""
 
 SPIN_MAX = 50.0  # largest |x0|, |x1|, |y0|, |y1| and r the spin boxes take
-
-
-def k_of(r: float, n: int) -> int | None:
-    """The k with n = r 2^k (eps = r / n = 2^-k), or None if n is not of that form."""
-    k = round(math.log2(n / r))
-    return k if K_MIN <= k <= K_MAX and math.isclose(n, r * 2.0**k, rel_tol=1e-9) else None
-
-
-def k_of_grid(grid: Grid) -> int | None:
-    """The k with eps_x = eps_y = 2^-k, or None if the steps differ or are not 2^-k."""
-    kx, ky = k_of(grid.box.width, grid.nx), k_of(grid.box.height, grid.ny)
-    return kx if kx == ky else None
 
 
 def domain_kind(box: Box) -> str:
@@ -84,84 +65,6 @@ def _fits(kind: str, box: Box) -> bool:
 def square(kind: str, R: float):
     """The domain of side parameter R of a square kind: [0, R]^2 or [-R, R]^2."""
     return R if kind == DOMAIN_KINDS[0] else ((-R, R), (-R, R))
-
-
-def origin_cells(intervals, n: int) -> int | None:
-    """The number of cells nearest ``n`` (of two as near, the larger) with which the origin
-    is a vertex of every interval (lo, hi) of ``intervals`` (lo / eps whole, eps =
-    (hi - lo) / cells) and eps < 2; None if no count up to MAX_N does it."""
-    m = np.arange(1, MAX_N + 1)
-    ok = np.ones(m.shape, bool)
-    for lo, hi in intervals:
-        k = -lo * m / (hi - lo)
-        ok &= np.abs(k - np.round(k)) <= 1e-9 * np.maximum(1.0, k)
-        ok &= (hi - lo) / m < 2.0
-    if not ok.any():
-        return None
-    cand = m[ok]
-    return int(cand[np.argmin(2 * np.abs(cand - n) - (cand > n))])
-
-
-def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
-    """The one edit that puts session ``s`` on the domain ``r`` (any domain form).
-
-    The knots of a0 and b0 are kept inside the new intervals (:func:`fit_knots`) and
-    cover them (:func:`~kviewer.core.curves.extend_knots`: a spline is mirrored beyond
-    its ends, never extrapolated; a formula keeps its own values); the cells stay
-    unless the origin would leave the lattice, when the nearest counts that keep it a
-    vertex are chosen (one n for both axes while ``same_n`` and nx = ny).
-    Returns (changes, note): the session fields to replace and one line saying which
-    cells were chosen and which curves were extended ("" if neither). ValueError with
-    the reason if ``r`` is not a domain or no count keeps the origin a vertex.
-    """
-    box = check_box(r)
-    nx, ny = s.cells
-    try:
-        check_grid(box.spec(), s.n)
-        cells, note = s.n, ""
-    except ValueError as exc:
-        if "origin is not a vertex" not in str(exc):
-            raise
-        (x0, x1), (y0, y1) = box.ranges
-        if same_n and nx == ny:
-            m = origin_cells([(x0, x1), (y0, y1)], nx)
-            if m is None:
-                raise
-            cells = m
-        else:
-            mx, my = origin_cells([(x0, x1)], nx), origin_cells([(y0, y1)], ny)
-            if mx is None or my is None:
-                raise
-            cells = (mx, my)
-        cells = cells_spec(cells)
-        was = f"{nx}" if nx == ny else f"{nx} x {ny}"
-        now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
-        note = f"n = {now} (not {was}): the origin stays a vertex"
-    changes = {"r": box.spec(), "n": cells}
-    extended = []
-    for name, curve, (lo, hi) in (("a0", s.a0, box.ranges[0]), ("b0", s.b0, box.ranges[1])):
-        fitted = extend_knots(fit_knots(curve, lo, hi), lo, hi)
-        if fitted != curve:
-            changes[name] = fitted
-        spans = _new_spans(curve, fitted)
-        if spans:
-            extended.append(f"{name} on {' and '.join(spans)}")
-    if extended:
-        mirrored = f"new knots for {', '.join(extended)}: mirrored at the ends, not extrapolated"
-        note = f"{note}; {mirrored}" if note else mirrored
-    return changes, note
-
-
-def _new_spans(old: Curve, new: Curve) -> list[str]:
-    """The intervals beyond the old knots that the new curve's knots cover ("[-4, 0]")."""
-    if not (isinstance(old, Spline) and isinstance(new, Spline)):
-        return []
-    spans = []
-    if new.x[0] < old.x[0]:
-        spans.append(f"[{new.x[0]:g}, {old.x[0]:g}]")
-    if new.x[-1] > old.x[-1]:
-        spans.append(f"[{old.x[-1]:g}, {new.x[-1]:g}]")
-    return spans
 
 
 class LogSlider(QWidget):
@@ -235,7 +138,7 @@ class ControlsPanel(QWidget):
     the reason and changes nothing. A new range that would leave the origin off the
     lattice takes the nearest cells that keep it a vertex (the status bar says which), and
     the knots of a0 and b0 are kept inside the new intervals and extended to cover them
-    (:func:`domain_changes`; the status bar says so)."""
+    (:func:`kviewer.core.session.domain_changes`; the status bar says so)."""
 
     edited = Signal(str, object, dict)
     resetCamera = Signal()

@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from ..core.presets import PRESETS
+from ..core.presets import PRESET_NAMES
 from ..core.session import Session, stages_text
 from ..core.text import debug_enabled
 
@@ -76,7 +76,7 @@ def session_args(p: argparse.ArgumentParser, required: bool = True) -> None:
     """SESSION.json or --preset NAME (one of them when ``required``)."""
     g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("session", nargs="?", help="a kviewer session file (.json)")
-    g.add_argument("--preset", choices=list(PRESETS), help="a built-in scene")
+    g.add_argument("--preset", choices=PRESET_NAMES, help="a built-in scene")
 
 
 def session_overrides(p: argparse.ArgumentParser) -> None:

@@ -38,13 +38,15 @@ def parser() -> argparse.ArgumentParser:
         metavar="COLOUR",
         help="background colour: #rgb, #rrggbb or a name (white, lightgrey, tab:blue)",
     )
-    from ..scene.views import VIEWS  # the registry: each of its views is a choice
+    # each view of the registry is a choice, named by its light catalog: --help imports
+    # no pyvista
+    from ..scene.catalog import VIEW_NAMES
 
     p.add_argument(
         "--view",
-        choices=tuple(VIEWS),
+        choices=tuple(v.name for v in VIEW_NAMES),
         default="surface",
-        help="; ".join(f"{name}: {v.summary}" for name, v in VIEWS.items())
+        help="; ".join(f"{v.name}: {v.summary}" for v in VIEW_NAMES)
         + " (all but surface: PNG only)",
     )
     session_overrides(p)

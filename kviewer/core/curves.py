@@ -35,7 +35,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
 
 __all__ = [
     "CURVE_BOUND",
@@ -191,6 +190,9 @@ class Spline(Curve):
             )
         object.__setattr__(self, "x", tuple(map(float, x)))
         object.__setattr__(self, "y", tuple(map(float, y)))
+        # scipy.interpolate is a second to import: only once a spline is made
+        from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
+
         try:
             with np.errstate(all="ignore"):
                 if self.method == "pchip":
@@ -228,10 +230,29 @@ class Spline(Curve):
         return np.asarray(self.x)
 
     def with_knot(self, k: int, x: float, y: float) -> Spline:
-        """A copy with knot ``k`` moved to ``(x, y)``."""
-        xs, ys = list(self.x), list(self.y)
-        xs[k], ys[k] = x, y
-        return Spline(tuple(xs), tuple(ys), self.method)
+        """A copy with knot ``k`` (counted from 0) moved to ``(x, y)``.
+
+        Raises ValueError starting "knot {k + 1}: " (knots counted from 1, as a table
+        shows them) if ``x`` or ``y`` is not finite, if ``x`` leaves the interval between
+        the neighbouring knots (the abscissae must stay strictly increasing; the reason
+        names the interval), or if the spline through the new knots is not finite.
+        """
+        try:
+            x, y = real_number(x, "x"), real_number(y, "y")
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError("spline knots must be finite")
+            left = self.x[k - 1] if k > 0 else -math.inf
+            right = self.x[k + 1] if k + 1 < len(self.x) else math.inf
+            if not left < x < right:
+                raise ValueError(
+                    f"knot abscissae must be strictly increasing (x of knot {k + 1} must "
+                    f"lie between {left:g} and {right:g})"
+                )
+            xs, ys = list(self.x), list(self.y)
+            xs[k], ys[k] = x, y
+            return Spline(tuple(xs), tuple(ys), self.method)
+        except ValueError as exc:
+            raise ValueError(f"knot {k + 1}: {exc}") from None
 
     def with_knots(self, x: tuple[float, ...], y: tuple[float, ...]) -> Spline:
         """A spline of the same method through other knots."""
@@ -344,9 +365,7 @@ def extend_knots(curve: Curve, lo: float, hi: float) -> Curve:
     new = len(sides[0][0]) + len(sides[1][0])
     if new > room:  # every k-th image outwards from the end, and the new end
         k = int(math.ceil(new / max(room - 2, 1)))
-        sides = [
-            (px[k - 1 : -1 : k] + px[-1:], py[k - 1 : -1 : k] + py[-1:]) for px, py in sides
-        ]
+        sides = [(px[k - 1 : -1 : k] + px[-1:], py[k - 1 : -1 : k] + py[-1:]) for px, py in sides]
     xs = np.concatenate([sides[0][0], x, sides[1][0]])
     ys = np.concatenate([sides[0][1], y, sides[1][1]])
     order = np.argsort(xs)

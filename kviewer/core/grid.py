@@ -37,6 +37,11 @@ __all__ = [
     "check_grid",
     "check_integer",
     "check_memory",
+    "K_MAX",
+    "K_MIN",
+    "k_of",
+    "k_of_grid",
+    "origin_cells",
 ]
 
 MAX_N = 2**16
@@ -47,6 +52,9 @@ be refused before any float conversion overflows."""
 NET_MEMORY_FRACTION = 0.8
 """A net held in memory may take at most this fraction of the memory free now: the arrays
 are allocated at once, and a request beyond it would swap or be killed."""
+
+K_MIN, K_MAX = -4, 13
+"""The steps eps = 2^-k named by their k: from 16 (k = -4) to 2^-13."""
 
 _ORIGIN_TOL = 1e-9  # x0 / eps_x may miss a whole number by this (relative) much
 
@@ -292,3 +300,31 @@ def coarser(grid: Grid, most: int) -> int | tuple[int, int]:
     if d > max(nx, ny) or d == 1:
         return nx if nx == ny else (nx, ny)
     return nx // d if nx == ny else (nx // d, ny // d)
+
+
+def k_of(r: float, n: int) -> int | None:
+    """The k with n = r 2^k (eps = r / n = 2^-k), or None if n is not of that form."""
+    k = round(math.log2(n / r))
+    return k if K_MIN <= k <= K_MAX and math.isclose(n, r * 2.0**k, rel_tol=1e-9) else None
+
+
+def k_of_grid(grid: Grid) -> int | None:
+    """The k with eps_x = eps_y = 2^-k, or None if the steps differ or are not 2^-k."""
+    kx, ky = k_of(grid.box.width, grid.nx), k_of(grid.box.height, grid.ny)
+    return kx if kx == ky else None
+
+
+def origin_cells(intervals, n: int) -> int | None:
+    """The number of cells nearest ``n`` (of two as near, the larger) with which the origin
+    is a vertex of every interval (lo, hi) of ``intervals`` (lo / eps whole, eps =
+    (hi - lo) / cells) and eps < 2; None if no count up to MAX_N does it."""
+    m = np.arange(1, MAX_N + 1)
+    ok = np.ones(m.shape, bool)
+    for lo, hi in intervals:
+        k = -lo * m / (hi - lo)
+        ok &= np.abs(k - np.round(k)) <= 1e-9 * np.maximum(1.0, k)
+        ok &= (hi - lo) / m < 2.0
+    if not ok.any():
+        return None
+    cand = m[ok]
+    return int(cand[np.argmin(2 * np.abs(cand - n) - (cand > n))])

@@ -39,7 +39,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _kernels as K
 from .curves import Curve, CurveLike, _short, as_curve, check_curve, real_number
 from .grid import (
     MAX_N,
@@ -279,6 +278,8 @@ class KNet:
         float array of shape (S, nx + 1, ny + 1, 3); F[s, i, j] is the point at vertex
         (i, j) of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
         """
+        from . import _kernels as K  # numba: only once a net is solved
+
         lam = check_lam(lam)
         st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
         order = np.argsort(st, kind="stable")
@@ -414,6 +415,8 @@ def _x_halves(i0: int):
 def _start(a_row: np.ndarray, b_col: np.ndarray, grid: Grid, chain):
     """The x-axis row: edge fields A, the y-axis edges B, and the angles T of every step
     along the row from theta(0, 0) (dBTx, backward by its inverse for x < 0)."""
+    from . import _kernels as K  # numba: only once a net is solved
+
     A_row = np.exp(0.5j * grid.eps_x * a_row)
     B_col = np.exp(1j * b_col)
     T_rows = np.empty((len(chain), grid.nx + 1), dtype=np.complex128)
@@ -432,6 +435,8 @@ def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> 
     one row, into the outward-ordered arrays (views) A (nx, m + 1), B (nx + 1, m),
     T (R, nx + 1, m + 1); column 0 of A and T is the row given, B_edges (m,) the edges
     on the y-axis (column i0)."""
+    from . import _kernels as K  # numba: only once a net is solved
+
     q = grid.eps_x * grid.eps_y / 4
     for sx, edges, verts in _x_halves(grid.i0):
         B_half = B[verts]
@@ -446,6 +451,8 @@ def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> 
 
 def _axis_frame(A_row: np.ndarray, grid: Grid, lam: float) -> np.ndarray:
     """Frame along the x-axis row from Psi(0, 0) = 1: U to the right, U^-1 to the left."""
+    from . import _kernels as K  # numba: only once a net is solved
+
     psi = np.empty((grid.nx + 1, 4), dtype=np.complex128)
     for sx, edges, verts in _x_halves(grid.i0):
         A_half = A_row[edges] if sx > 0 else A_row[edges].conj()
@@ -630,6 +637,8 @@ def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band, stages):
     with F the ascending ``stages`` and A (nx, m + 1), T (R, nx + 1, m + 1) the band's
     fields, outward ordered; column 0 the band's first row, ``start`` rows from the first
     band's row 0."""
+    from . import _kernels as K  # numba: only once a net is solved
+
     alpha = np.array([s[0] for s in chain], dtype=float)
     stage = np.array(stages, dtype=np.int64)
     nx = grid.nx

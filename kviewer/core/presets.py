@@ -29,6 +29,7 @@ The tests check each closed form against the solver on the preset's own domain
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from math import sqrt
 
@@ -38,7 +39,12 @@ from .curves import Constant, Curve, Formula, Spline
 from .text import formula_number as num
 from .text import linear, signed, times
 
-__all__ = ["PRESETS", "Preset", "get_preset"]
+__all__ = ["PRESETS", "PRESET_NAMES", "Preset", "get_preset"]
+
+PRESET_NAMES = ("generic", "amsler", "pseudosphere", "dini", "two-soliton", "breather", "vacuum")
+"""The presets' names in the order a chooser lists them, known without building them
+(the generic preset's splines import scipy.interpolate: a command's ``--help`` lists
+the names only)."""
 
 
 @dataclass(frozen=True)
@@ -192,15 +198,32 @@ def _build() -> dict[str, Preset]:
         description="a0 = b0 = 0 is a straight line (stage 0); one Baecklund step with "
         "alpha = 1 and theta0 = pi/2 gives the pseudosphere.",
     )
+    if tuple(P) != PRESET_NAMES:
+        raise RuntimeError(f"PRESET_NAMES {PRESET_NAMES} must list the presets {tuple(P)}")
     return P
 
 
-PRESETS: dict[str, Preset] = _build()
+@functools.cache
+def _presets() -> dict[str, Preset]:
+    return _build()
+
+
+PRESETS: dict[str, Preset]
+"""Every preset by name (built on first use: see :data:`PRESET_NAMES`)."""
+
+
+def __getattr__(name: str):
+    # PRESETS is built on first use (see PRESET_NAMES)
+    if name == "PRESETS":
+        return _presets()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def get_preset(name: str) -> Preset:
     """The preset called ``name``; ValueError listing the names otherwise."""
     try:
-        return PRESETS[name]
+        return _presets()[name]
     except KeyError:
-        raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+        raise ValueError(
+            f"unknown preset {name!r}; choose one of {', '.join(PRESET_NAMES)}"
+        ) from None

@@ -23,9 +23,18 @@ import stat
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from .curves import MAX_KNOTS, Curve, Spline, _short, curve_from_dict, real_number
+from .curves import (
+    MAX_KNOTS,
+    Curve,
+    Spline,
+    _short,
+    curve_from_dict,
+    extend_knots,
+    fit_knots,
+    real_number,
+)
 from .files import write_atomic
-from .grid import Box, Grid, check_box, check_cells
+from .grid import Box, Grid, check_box, check_cells, origin_cells
 from .net import SAMPLINGS, check_backlund, check_goursat, check_grid, check_integer, check_lam
 from .presets import Preset, get_preset
 from .provenance import (
@@ -36,7 +45,14 @@ from .provenance import (
     png_session_text,
 )
 
-__all__ = ["COLOR_MODES", "MAX_SESSION_BYTES", "Display", "Session", "stages_text"]
+__all__ = [
+    "COLOR_MODES",
+    "MAX_SESSION_BYTES",
+    "Display",
+    "Session",
+    "domain_changes",
+    "stages_text",
+]
 
 FORMAT = "kviewer-session"
 VERSION = 2
@@ -419,6 +435,69 @@ def cells_spec(n) -> int | tuple[int, int]:
     """n for n x n cells, else (nx, ny); ValueError if it is neither."""
     nx, ny = check_cells(n)
     return nx if nx == ny else (nx, ny)
+
+
+def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
+    """The one edit that puts session ``s`` on the domain ``r`` (any domain form).
+
+    The knots of a0 and b0 are kept inside the new intervals
+    (:func:`~kviewer.core.curves.fit_knots`) and cover them
+    (:func:`~kviewer.core.curves.extend_knots`: a spline is mirrored beyond its ends,
+    never extrapolated; a formula keeps its own values); the cells stay
+    unless the origin would leave the lattice, when the nearest counts that keep it a
+    vertex are chosen (one n for both axes while ``same_n`` and nx = ny).
+    Returns (changes, note): the session fields to replace and one line saying which
+    cells were chosen and which curves were extended ("" if neither). ValueError with
+    the reason if ``r`` is not a domain or no count keeps the origin a vertex.
+    """
+    box = check_box(r)
+    nx, ny = s.cells
+    try:
+        check_grid(box.spec(), s.n)
+        cells, note = s.n, ""
+    except ValueError as exc:
+        if "origin is not a vertex" not in str(exc):
+            raise
+        (x0, x1), (y0, y1) = box.ranges
+        if same_n and nx == ny:
+            m = origin_cells([(x0, x1), (y0, y1)], nx)
+            if m is None:
+                raise
+            cells = m
+        else:
+            mx, my = origin_cells([(x0, x1)], nx), origin_cells([(y0, y1)], ny)
+            if mx is None or my is None:
+                raise
+            cells = (mx, my)
+        cells = cells_spec(cells)
+        was = f"{nx}" if nx == ny else f"{nx} x {ny}"
+        now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
+        note = f"n = {now} (not {was}): the origin stays a vertex"
+    changes = {"r": box.spec(), "n": cells}
+    extended = []
+    for name, curve, (lo, hi) in (("a0", s.a0, box.ranges[0]), ("b0", s.b0, box.ranges[1])):
+        fitted = extend_knots(fit_knots(curve, lo, hi), lo, hi)
+        if fitted != curve:
+            changes[name] = fitted
+        spans = _new_spans(curve, fitted)
+        if spans:
+            extended.append(f"{name} on {' and '.join(spans)}")
+    if extended:
+        mirrored = f"new knots for {', '.join(extended)}: mirrored at the ends, not extrapolated"
+        note = f"{note}; {mirrored}" if note else mirrored
+    return changes, note
+
+
+def _new_spans(old: Curve, new: Curve) -> list[str]:
+    """The intervals beyond the old knots that the new curve's knots cover ("[-4, 0]")."""
+    if not (isinstance(old, Spline) and isinstance(new, Spline)):
+        return []
+    spans = []
+    if new.x[0] < old.x[0]:
+        spans.append(f"[{new.x[0]:g}, {old.x[0]:g}]")
+    if new.x[-1] > old.x[-1]:
+        spans.append(f"[{old.x[-1]:g}, {new.x[-1]:g}]")
+    return spans
 
 
 def _json_form(v):

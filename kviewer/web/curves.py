@@ -150,19 +150,8 @@ def with_knot(curve: Curve, k: int, coord: str, text: str) -> Spline:
         raise ValueError(
             f"knot {k + 1}: {coord} must be a number, got {str(text)[:40]!r}"
         ) from None
-    if not math.isfinite(v):
-        raise ValueError(f"knot {k + 1}: {coord} must be finite")
     x, y = curve.x[k], curve.y[k]
-    xs = list(curve.x)
-    xs[k] = v if coord == "x" else x
-    if np.any(np.diff(xs) <= 0):
-        left = f"{curve.x[k - 1]:g}" if k > 0 else "-inf"
-        right = f"{curve.x[k + 1]:g}" if k + 1 < len(xs) else "inf"
-        raise ValueError(
-            f"knot abscissae must be strictly increasing (x of knot {k + 1} must lie "
-            f"between {left} and {right})"
-        )
-    return curve.with_knot(k, *((v, y) if coord == "x" else (x, v)))
+    return curve.with_knot(k, *((v, y) if coord == "x" else (x, v)))  # core's checks
 
 
 def add_knot(curve: Curve) -> Spline:

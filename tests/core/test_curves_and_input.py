@@ -97,3 +97,16 @@ def test_constant_curve():
     assert np.all(Constant(1.5)(np.zeros(3)) == 1.5)
     with pytest.raises(ValueError):
         Constant(float("nan"))
+
+
+def test_a_moved_knot_is_refused_with_the_knot_and_its_interval_named():
+    s = Spline((0.0, 1.0, 2.0, 3.0), (1.0, 0.5, 0.2, 0.4))
+    assert s.with_knot(1, 1.5, 0.7) == Spline((0.0, 1.5, 2.0, 3.0), (1.0, 0.7, 0.2, 0.4))
+    with pytest.raises(ValueError, match=r"^knot 2: .* strictly increasing .*between 0 and 2\)"):
+        s.with_knot(1, 2.5, 0.5)
+    with pytest.raises(ValueError, match=r"between 2 and inf\)"):
+        s.with_knot(3, 1.5, 0.5)
+    with pytest.raises(ValueError, match="^knot 4: spline knots must be finite"):
+        s.with_knot(3, float("nan"), 0.5)
+    with pytest.raises(ValueError, match="^knot 3: the spline through these knots is not finite"):
+        s.with_knot(2, 2.0, 1e308)

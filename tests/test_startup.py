@@ -1,0 +1,62 @@
+"""What the command imports before it works: ``kviewer --help`` and every subcommand's
+``--help`` load no pyvista, VTK, numba, scipy or Qt (seconds of imports), and the light
+lists the help reads (the views' catalog, the presets' names) say what the registries
+they stand for hold.
+
+Each check runs in a fresh interpreter, where nothing was imported before."""
+
+import subprocess
+import sys
+
+import pytest
+
+from kviewer.cli import SUBCOMMANDS
+from kviewer.core.presets import PRESET_NAMES, PRESETS
+from kviewer.scene.catalog import VIEW_NAMES
+
+HEAVY = ("pyvista", "vtk", "vtkmodules", "numba", "scipy", "matplotlib", "PySide6")
+
+
+def loaded_by(argv: list[str]) -> tuple[str, set[str]]:
+    """The help text of ``kviewer ARGV`` and the heavy packages it loaded."""
+    code = (
+        "import contextlib, io, sys\n"
+        "from kviewer.cli import main\n"
+        "text = io.StringIO()\n"
+        "with contextlib.redirect_stdout(text):\n"
+        "    try:\n"
+        f"        main({argv!r})\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        f"print(' '.join(m for m in {HEAVY!r} if m in sys.modules))\n"
+        "print(text.getvalue())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    heavy, _, text = out.stdout.partition("\n")
+    return text, set(heavy.split())
+
+
+@pytest.mark.parametrize("argv", [["--help"]] + [[c, "--help"] for c in SUBCOMMANDS])
+def test_help_imports_no_pyvista_vtk_numba_scipy_or_qt(argv):
+    text, heavy = loaded_by(argv)
+    assert "usage: kviewer" in text
+    assert heavy == set()
+
+
+def test_render_help_lists_every_view_and_preset():
+    text, _ = loaded_by(["render", "--help"])
+    flat = " ".join(text.split())
+    for v in VIEW_NAMES:
+        assert f"{v.name}: {' '.join(v.summary.split())}" in flat
+    assert "{" + ",".join(PRESET_NAMES) + "}" in flat
+
+
+def test_the_views_catalog_names_the_registry_in_its_order():
+    from kviewer.scene.views import VIEWS
+
+    assert [tuple(v) for v in VIEW_NAMES] == [(v.name, v.title, v.summary) for v in VIEWS.values()]
+
+
+def test_the_presets_names_are_those_of_the_presets():
+    assert PRESET_NAMES == tuple(PRESETS)
+    assert all(PRESETS[name].name == name for name in PRESET_NAMES)
