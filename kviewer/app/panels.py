@@ -1,6 +1,6 @@
 """Control panels: domain and resolution, lambda, display, and the Baecklund chain.
 
-Each panel shows a Session (``show``) without emitting anything back, and reports user
+Each panel shows a Session (``show_session``) without emitting anything back, and reports user
 edits as ``edited(text, merge_key, changes)`` for the window to apply to the model.
 """
 
@@ -326,7 +326,7 @@ class ControlsPanel(QWidget):
 
     def _refused(self, target: QWidget, reason: str) -> None:
         if self._session is not None:
-            self.show(self._session)
+            self.show_session(self._session)
         mark_invalid(target, reason)
 
     def _edit_domain(self, target: QWidget, text: str, r) -> None:
@@ -353,7 +353,7 @@ class ControlsPanel(QWidget):
             return
         self._kind, self._own_box = kind, s.box
         if kind == DOMAIN_KINDS[2] or _fits(kind, s.box):
-            self.show(s)
+            self.show_session(s)
             return
         self._edit_domain(self.domain, f"Domain {kind}", square(kind, s.box.extent))
 
@@ -404,7 +404,7 @@ class ControlsPanel(QWidget):
             return
         nx, ny = s.cells
         if not on or nx == ny:
-            self.show(s)
+            self.show_session(s)
             return
         (x0, x1), (y0, y1) = s.box.ranges
         m = origin_cells([(x0, x1), (y0, y1)], nx)
@@ -438,7 +438,8 @@ class ControlsPanel(QWidget):
             return domain_kind(box)
         return self._kind
 
-    def show(self, s: Session) -> None:  # noqa: A003 - shows a session, not the widget
+    def show_session(self, s: Session) -> None:
+        """Show session ``s`` in the fields, emitting nothing."""
         widgets = [
             self.domain,
             *self._numbers,
@@ -621,7 +622,7 @@ class BacklundPanel(QGroupBox):
             if reason is None:
                 if self._chain is before:  # nothing changed: the same item, still marked
                     clear_invalid(item)
-                return  # otherwise show() has rebuilt the rows, unmarked
+                return  # otherwise show_session() has rebuilt the rows, unmarked
         self._updating = True
         try:
             item.setText(format_number(self._chain[k][c]))  # the last good value
@@ -646,7 +647,8 @@ class BacklundPanel(QGroupBox):
             self.blockSignals(False)
             self._updating = False
 
-    def show(self, s: Session) -> None:  # noqa: A003
+    def show_session(self, s: Session) -> None:
+        """Show the chain, the stage and the options of session ``s``, emitting nothing."""
         self.show_chain(s.chain, s.shown_stage)
         for box, on in (
             (self.segments, s.display.show_segments),

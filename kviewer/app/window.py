@@ -399,8 +399,8 @@ class MainWindow(QMainWindow):
         ):
             if editor.graph._drag is None:  # the dragged graph already shows its curve
                 editor.set_curve(curve, span, t)
-        self.controls.show(s)
-        self.backlund.show(s)
+        self.controls.show_session(s)
+        self.backlund.show_session(s)
         self.document.update_title()
 
     def _on_session_change(self, old: Session, new: Session) -> None:
