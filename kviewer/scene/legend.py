@@ -15,7 +15,8 @@ import math
 import os
 
 import numpy as np
-import vtk
+
+from . import _vtk as vtk
 
 __all__ = ["FONT_FILE", "ColorLegend", "sci", "text_property"]
 

@@ -46,6 +46,6 @@ def headless(vtk_warnings: bool = False) -> None:
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault(_KEY, "vtkEGLRenderWindow")
     if not vtk_warnings:
-        import vtk
+        from vtkmodules.vtkCommonCore import vtkObject
 
-        vtk.vtkObject.GlobalWarningDisplayOff()
+        vtkObject.GlobalWarningDisplayOff()

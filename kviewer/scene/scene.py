@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-import vtk
 
+from . import _vtk as vtk
 from .camera import BOX, View, apply_view, best_direction, fit_view, off_frame
 from .legend import ColorLegend, sci, text_property
 from .meshes import (
