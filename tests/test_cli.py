@@ -790,3 +790,17 @@ def test_backlund_adds_steps_after_the_sessions_chain(tmp_path):
 def test_the_gui_web_and_render_options_name_the_value_typed(capsys, no_work, argv, message):
     assert main(argv) == 2
     assert capsys.readouterr().err.strip() == message
+
+
+def test_a_box_beyond_the_knots_mirrors_the_splines_and_says_so(tmp_path, capsys):
+    # the generic preset's knots cover [0, 4]: extrapolated, its b0 reached -22 at y = -4
+    out = tmp_path / "wide.html"
+    assert main(["export", "--preset", "generic", "--box", "-4", "4", "-4", "4", "--n", "32",
+                 "--out", str(out)]) == 0  # fmt: skip
+    assert "mirrored at the ends, not extrapolated" in capsys.readouterr().err
+    s, old = Session.load(out), Session.from_preset("generic")
+    t = np.linspace(-4, 4, 801)
+    for new, was in ((s.a0, old.a0), (s.b0, old.b0)):
+        assert new.x[0] == -4 and new.x[-1] == 4
+        lo, hi = min(was.y), max(was.y)
+        assert lo - 0.3 * (hi - lo) <= new(t).min() and new(t).max() <= hi + 0.3 * (hi - lo)

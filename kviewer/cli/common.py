@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from ..core.presets import PRESET_NAMES
-from ..core.session import Session, stages_text
+from ..core.session import Session, curve_changes, stages_text
 from ..core.text import debug_enabled
 
 __all__ = [
@@ -204,6 +204,10 @@ def load_session(args: argparse.Namespace) -> Session:
         domain = domain_of(args)
         if domain is not None:
             changes["r"] = domain  # with the session's n, unless --n is given too
+            curves, note = curve_changes(s, domain)  # splines mirrored, not extrapolated
+            changes.update(curves)
+            if note:
+                print(f"kviewer: {note}", file=sys.stderr)
         if getattr(args, "backlund", None):
             changes["chain"] = s.chain + tuple(tuple(step) for step in args.backlund)
         return s.replace(**changes) if changes else s

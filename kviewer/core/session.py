@@ -50,6 +50,7 @@ __all__ = [
     "MAX_SESSION_BYTES",
     "Display",
     "Session",
+    "curve_changes",
     "domain_changes",
     "stages_text",
 ]
@@ -473,8 +474,21 @@ def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
         was = f"{nx}" if nx == ny else f"{nx} x {ny}"
         now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
         note = f"n = {now} (not {was}): the origin stays a vertex"
-    changes = {"r": box.spec(), "n": cells}
-    extended = []
+    curves, mirrored = curve_changes(s, box)
+    if mirrored:
+        note = f"{note}; {mirrored}" if note else mirrored
+    return {"r": box.spec(), "n": cells, **curves}, note
+
+
+def curve_changes(s: Session, r) -> tuple[dict, str]:
+    """The curves of session ``s`` on the domain ``r``: knots kept inside its intervals
+    (:func:`~kviewer.core.curves.fit_knots`) and covering them
+    (:func:`~kviewer.core.curves.extend_knots`: a spline mirrored beyond its ends, never
+    extrapolated; a formula keeps its own values). Returns (changes, note): the curves
+    that change ({"a0": ..., "b0": ...}) and one line saying which got knots where ("" if
+    none)."""
+    box = check_box(r)
+    changes, extended = {}, []
     for name, curve, (lo, hi) in (("a0", s.a0, box.ranges[0]), ("b0", s.b0, box.ranges[1])):
         fitted = extend_knots(fit_knots(curve, lo, hi), lo, hi)
         if fitted != curve:
@@ -482,10 +496,9 @@ def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
         spans = _new_spans(curve, fitted)
         if spans:
             extended.append(f"{name} on {' and '.join(spans)}")
-    if extended:
-        mirrored = f"new knots for {', '.join(extended)}: mirrored at the ends, not extrapolated"
-        note = f"{note}; {mirrored}" if note else mirrored
-    return changes, note
+    if not extended:
+        return changes, ""
+    return changes, f"new knots for {', '.join(extended)}: mirrored at the ends, not extrapolated"
 
 
 def _new_spans(old: Curve, new: Curve) -> list[str]:
