@@ -44,7 +44,7 @@ def test_render_with_lambda_and_transparent_background(tmp_path):
     assert img.shape[2] == 4 and img[0, 0, 3] == 0  # corner transparent
 
 
-@pytest.mark.parametrize("view", ["gauss", "domain", "bianchi"])
+@pytest.mark.parametrize("view", ["gauss", "domain", "bianchi", "cube"])
 def test_render_each_teaching_view(tmp_path, view):
     """``--view``: a picture carrying its session, different from the 3D surface view."""
     out, surface = tmp_path / f"{view}.png", tmp_path / "surface.png"

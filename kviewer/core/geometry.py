@@ -19,7 +19,10 @@ __all__ = [
     "REFINE_ANGLE",
     "facing_direction",
     "fibonacci_directions",
+    "drawing_score",
+    "drawing_scores",
     "filled_cells",
+    "graph_direction",
     "grid_faces",
     "line_runs",
     "refine_on_sphere",
@@ -196,3 +199,87 @@ def filled_cells(
     segs.append(np.stack([index[a, b], index[a, b + 1]], 1))
     fam.append(np.ones(len(a)))
     return faces, np.concatenate(segs), np.concatenate(fam)
+
+
+def drawing_scores(
+    points: np.ndarray, edges, faces=(), directions: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How well a graph in space reads in the parallel projection along each direction.
+
+    ``points`` float (B, N, 3): B placements of one graph of N vertices; ``edges`` pairs
+    and ``faces`` quadruples of vertex indices; ``directions`` float (D, 3) (default
+    :func:`fibonacci_directions` (400)). Returns three arrays (B, D): the faces drawn
+    crossed (a bow tie: two opposite sides cross), the crossings of edges that share no
+    vertex, and the clearance: the least distance of a vertex from another vertex or
+    from an edge not its own, relative to the drawing's size (larger reads better).
+    """
+    P = np.asarray(points, float)
+    E = np.asarray(list(edges), int).reshape(-1, 2)
+    Fc = np.asarray(list(faces), int).reshape(-1, 4)
+    D = fibonacci_directions(400) if directions is None else np.asarray(directions, float)
+    a = np.where(np.abs(D[:, 2:3]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
+    u = np.cross(D, a)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    v = np.cross(D, u)
+    Q = np.stack([P @ u.T, P @ v.T], axis=-1).transpose(0, 2, 1, 3)  # (B, D, N, 2)
+
+    def side(a, b, c):
+        return np.sign((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1])
+                       - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))  # fmt: skip
+
+    def cross(p1, p2, q1, q2):
+        return (side(p1, p2, q1) * side(p1, p2, q2) < 0) & (side(q1, q2, p1) * side(q1, q2, p2) < 0)
+
+    pe, qe = np.triu_indices(len(E), 1)
+    apart = np.array([not set(E[i]) & set(E[j]) for i, j in zip(pe, qe)], bool)
+    pe, qe = pe[apart], qe[apart]
+    ends = Q[:, :, E]  # (B, D, M, 2, 2)
+    crossings = cross(ends[:, :, pe, 0], ends[:, :, pe, 1], ends[:, :, qe, 0], ends[:, :, qe, 1])
+    crossings = crossings.sum(axis=-1)
+    q = Q[:, :, Fc]  # (B, D, F, 4, 2)
+    bowties = (
+        cross(q[..., 0, :], q[..., 1, :], q[..., 2, :], q[..., 3, :])
+        | cross(q[..., 1, :], q[..., 2, :], q[..., 3, :], q[..., 0, :])
+    ).sum(axis=-1)
+    vi, vj = np.triu_indices(P.shape[1], 1)
+    least = np.linalg.norm(Q[:, :, vi] - Q[:, :, vj], axis=-1).min(axis=-1)
+    for k in range(P.shape[1]):
+        own = (E == k).any(axis=1)
+        if own.all():
+            continue
+        e0, e1 = ends[:, :, ~own, 0], ends[:, :, ~own, 1]
+        ab = e1 - e0
+        qk = Q[:, :, k : k + 1]
+        t = ((qk - e0) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300)
+        foot = e0 + np.clip(t, 0.0, 1.0)[..., None] * ab
+        least = np.minimum(least, np.linalg.norm(qk - foot, axis=-1).min(axis=-1))
+    size = np.ptp(Q, axis=2).max(axis=-1)
+    return bowties, crossings, least / np.maximum(size, 1e-300)
+
+
+def drawing_score(bowties: np.ndarray, crossings: np.ndarray, clear: np.ndarray) -> np.ndarray:
+    """One number for :func:`drawing_scores` (larger reads better): the clearance, less
+    0.03 a crossed face and 0.01 a crossing. Clearance comes first: an edge-on view has
+    no crossings, but its corners lie on each other's edges."""
+    return clear - 0.03 * bowties - 0.01 * crossings
+
+
+def graph_direction(
+    points: np.ndarray, edges, faces=(), directions: np.ndarray | None = None
+) -> np.ndarray:
+    """The direction to look at a graph in space from: the best :func:`drawing_score` of
+    the candidate ``directions``. ``points`` float (N, 3); returns a unit float (3,),
+    from the upper half sphere.
+
+    A cube is best seen off its faces and its body diagonals:
+
+    >>> P = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    >>> E = [(a, b) for a in range(8) for b in range(a + 1, 8) if abs(P[a] - P[b]).sum() == 1]
+    >>> d = graph_direction(P, E)
+    >>> bool(np.abs(d).max() < 0.99 and abs(np.abs(d).sum() - 3 ** 0.5) > 0.05)
+    True
+    """
+    D = fibonacci_directions(400) if directions is None else np.asarray(directions, float)
+    d = D[int(np.argmax(drawing_score(*drawing_scores(points[None], edges, faces, D))[0]))]
+    d = d / np.linalg.norm(d)
+    return d if d[2] >= 0 else -d

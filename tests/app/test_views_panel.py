@@ -369,3 +369,25 @@ def test_an_edit_stops_the_build_animation(qtbot, make_panel):
         model.apply("n", n=32)
     assert not player.playing and not panel.building
     assert panel.result.meshes["plane"].n_points == 33 * 33
+
+
+def test_the_cube_is_offered_by_the_panel_and_its_labels_stay_inside(qtbot, make_panel):
+    """The Baecklund cube, a registry entry only, is in the panel's box; chosen with the
+    keyboard it is drawn with its closing error in the status and every label inside."""
+    import vtk
+
+    from kviewer.app.views_panel import PANEL_VIEWS
+
+    assert PANEL_VIEWS["cube"] == "Baecklund cube"
+    model, panel = make_panel(Session.from_preset("generic").replace(n=32))
+    choose(qtbot, panel, "cube")
+    res = panel.result
+    assert res.view == "cube" and res.numbers["closing"] < 1e-12
+    ren = panel.current_plotter().renderer
+    w, h = ren.GetSize()
+    for a in res.actors["labels"]:
+        box = [0.0] * 4
+        a.GetBoundingBox(ren, box)
+        x, y = a.GetPositionCoordinate().GetComputedDisplayValue(ren)
+        assert 0 <= x + box[0] and x + box[1] <= w and 0 <= y + box[2] and y + box[3] <= h
+        assert isinstance(a, vtk.vtkTextActor)

@@ -11,6 +11,10 @@ import pytest
 
 from kviewer.core import get_preset, solve_net, solve_smooth
 from kviewer.core.instruments import (
+    CUBE_EDGES,
+    CUBE_FACES,
+    CUBE_NAMES,
+    baecklund_cube,
     bianchi_quadrilateral,
     frame_normals,
     gauss_map,
@@ -465,3 +469,81 @@ def test_cube_refuses_bad_vertices():
         q.cube(0, 8, "y")
     with pytest.raises(ValueError, match="direction"):
         q.cube(0, 0, "z")
+
+
+# --- the cube of three Baecklund directions ---------------------------------------------
+
+STEPS3 = ((0.6, 0.5), (1.5, -0.7), (2.4, 2.0))
+
+
+@pytest.mark.parametrize("lam", [1.0, 0.8])
+def test_the_baecklund_cube_closes_by_all_three_routes(lam):
+    """3D consistency: F123 from the faces at F1, F2 and F3 (chains 1-2-3, 2-3-1, 3-1-2,
+    three nets solved on their own) is one point, at the vertex and over the net."""
+    c = baecklund_cube(A0, B0, 3.0, 32, STEPS3, vertex=(10, 20), lam=lam)
+    assert (c.i, c.j) == (10, 20)
+    assert c.routes.shape == (3, 3)
+    spread = max(np.linalg.norm(c.routes[p] - c.routes[q]) for p, q in ((0, 1), (0, 2), (1, 2)))
+    assert c.closing == pytest.approx(spread) and c.closing < 1e-12
+    assert c.closing_net < 1e-12
+    assert np.linalg.norm(c.routes[0] - c.routes[1]) > 0  # three computations, not one
+
+
+def test_the_cubes_faces_are_the_bianchi_quadrilaterals_of_its_steps():
+    """Each face at F is the Bianchi quadrilateral of two of the steps, computed on its
+    own; every edge of direction k has DBack's length 2 lam alpha_k / (alpha_k^2 + lam^2)."""
+    lam = 0.9
+    c = baecklund_cube(A0, B0, 3.0, 32, STEPS3, vertex=(7, 25), lam=lam)
+    for p, q in ((1, 2), (1, 3), (2, 3)):
+        quad = bianchi_quadrilateral(A0, B0, 3.0, 32, STEPS3[p - 1], STEPS3[q - 1], lam=lam)
+        np.testing.assert_allclose(c.points[f"F{p}"], quad.F1[7, 25], atol=1e-13)
+        np.testing.assert_allclose(c.points[f"F{q}"], quad.F2[7, 25], atol=1e-13)
+        np.testing.assert_allclose(c.points[f"F{p}{q}"], quad.F12[7, 25], atol=1e-12)
+    assert len(CUBE_EDGES) == 12 and len(CUBE_FACES) == 6
+    for a, b, d in CUBE_EDGES:
+        alpha = STEPS3[d - 1][0]
+        assert np.linalg.norm(c.edge(a, b)) == pytest.approx(
+            2 * lam * alpha / (alpha**2 + lam**2), abs=1e-12
+        )
+    assert c.edge_error < 1e-12
+    joined = {frozenset((a, b)) for a, b, _ in CUBE_EDGES}
+    for face in CUBE_FACES:  # a face spans two directions, its sides are edges
+        sets = [set(corner[1:]) for corner in face]
+        assert len(set.union(*sets) - set.intersection(*sets)) == 2
+        assert all(frozenset((face[k], face[k - 1])) in joined for k in range(4))
+
+
+def test_the_three_transforms_lie_in_the_tangent_plane_of_the_seed():
+    """F1 - F, F2 - F, F3 - F are orthogonal to the normal of F's vertex star."""
+    c = baecklund_cube(A0, B0, 3.0, 32, STEPS3, vertex=(12, 9))
+    net = solve_net(A0, B0, 3.0, 32)
+    N = star_normals(net.surface(1.0), net.phi(0))[12, 9]
+    for k in "123":
+        e = c.edge("F", f"F{k}")
+        assert abs(e @ N) < 1e-12 * np.linalg.norm(e)
+
+
+def test_a_cube_with_a_wrong_last_angle_does_not_close():
+    """The closing is not automatic: a third step off by 0.1 in theta(0, 0) misses F123."""
+    from kviewer.core.backlund import bianchi_theta0
+
+    (a1, t1), (a2, t2), (a3, t3) = STEPS3
+    t12 = bianchi_theta0(a1, t1, a2, t2)[0]
+    t13 = bianchi_theta0(a1, t1, a3, t3)[0]
+    t123 = bianchi_theta0(a2, t12, a3, t13)[0]
+    c = baecklund_cube(A0, B0, 3.0, 32, STEPS3, vertex=(10, 20))
+    for dt, close in ((0.0, True), (0.1, False)):
+        chain = [(a1, t1), (a2, t12), (a3, t123 + dt)]
+        F123 = solve_net(A0, B0, 3.0, 32, backlund=chain).surfaces(1.0, [3])[0, 10, 20]
+        assert (np.linalg.norm(F123 - c.points["F123"]) < 1e-12) == close
+
+
+def test_the_default_vertex_is_one_of_the_net_and_bad_requests_say_why():
+    c = baecklund_cube(A0, B0, 3.0, 32, STEPS3)
+    assert 0 <= c.i <= 32 and 0 <= c.j <= 32 and set(c.points) == set(CUBE_NAMES)
+    with pytest.raises(ValueError, match="three steps"):
+        baecklund_cube(A0, B0, 3.0, 32, STEPS3[:2])
+    with pytest.raises(ValueError, match=r"outside the net 0..32 x 0..32"):
+        baecklund_cube(A0, B0, 3.0, 32, STEPS3, vertex=(33, 0))
+    with pytest.raises(ValueError, match="alpha"):
+        baecklund_cube(A0, B0, 3.0, 32, ((0.6, 0.5), (-1.0, 0.0), (2.0, 1.0)))

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 import pyvista as pv
+import vtk
 from PIL import Image
 
 from kviewer.core.geometry import grid_faces, line_runs, sphere_points
@@ -366,3 +367,83 @@ def test_a_view_is_one_registry_entry_for_every_front_end(monkeypatch, generic):
         render_view(generic, "disc", None, pick=(1, 1))
     (action,) = [a for a in parser()._actions if "--view" in a.option_strings]
     assert tuple(action.choices) == tuple(views.VIEWS) and "disc" in action.choices
+
+
+# --- the Baecklund cube -----------------------------------------------------------------
+
+
+def text_actors(renderer) -> list:
+    props = renderer.GetViewProps()
+    props.InitTraversal()
+    found = [props.GetNextProp() for _ in range(props.GetNumberOfItems())]
+    return [a for a in found if isinstance(a, vtk.vtkTextActor) and a.GetInput()]
+
+
+def display_box(actor, renderer) -> tuple[float, float, float, float]:
+    """A text actor's text in display pixels, by VTK: its anchor (a world point and an
+    offset, for a corner's label) and the text's bounding box about it."""
+    box = [0.0] * 4
+    actor.GetBoundingBox(renderer, box)
+    x, y = actor.GetPositionCoordinate().GetComputedDisplayValue(renderer)
+    return x + box[0], x + box[1], y + box[2], y + box[3]
+
+
+def test_cube_reports_a_small_closing_error_and_draws_its_eight_corners(plotters, generic):
+    from kviewer.core.instruments import CUBE_NAMES, baecklund_cube
+    from kviewer.scene.views.cube import CUBE_COLORS, cube_steps, cube_view
+
+    p = plotters("cube")
+    res = cube_view(p, generic)
+    c = baecklund_cube(generic.a0, generic.b0, generic.r, generic.n, cube_steps(generic))
+    assert res.numbers["closing"] == c.closing < 1e-12
+    assert res.numbers["closing_net"] < 1e-12
+    assert f"closing error  max ∣F₁₂₃ − F₁₂₃′∣ = {sci(c.closing)}" in res.caption
+    np.testing.assert_allclose(res.meshes["corners"].points, [c.points[k] for k in CUBE_NAMES])
+    assert sum(res.meshes[f"edges{d}"].n_cells for d in (1, 2, 3)) == 12
+    labels = [a.GetInput() for a in res.actors["labels"]]
+    assert labels == ["F", "F₁", "F₂", "F₃", "F₁₂", "F₁₃", "F₂₃", "F₁₂₃"]
+    img = shot(p)
+    assert foreground(img).mean() > 0.1, "the picture is nearly empty"
+    for d in (1, 2, 3):  # the three directions' edges, each in its colour
+        assert near(img, CUBE_COLORS[d], 45).sum() > 150, d
+    # each corner's ball is where VTK's camera puts the corner
+    px = to_pixels(p.renderer, np.asarray(res.meshes["corners"].points))
+    for x, y in px.round().astype(int):
+        patch = img[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2, :3].astype(float)
+        assert np.linalg.norm(patch - rgb("#3a3f45"), axis=-1).min() < 60, (x, y)
+
+
+@pytest.mark.parametrize("size", [(400, 300), (1600, 1000), (320, 560)])
+def test_cube_labels_lie_inside_the_picture_at_any_size(size, generic):
+    p = make_plotter("cube", size)
+    try:
+        views.draw_view(p, views.prepare_view("cube", generic, aspect=size[0] / size[1]))
+        p.render()
+        w, h = p.renderer.GetSize()
+        actors = text_actors(p.renderer)
+        assert len(actors) >= 8 + 3 + 2 + 7  # corners, steps, caption lines, the lattice
+        for a in actors:
+            x0, x1, y0, y1 = display_box(a, p.renderer)
+            assert 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h, (a.GetInput(), (x0, x1, y0, y1))
+        # a corner's label is beside its ball, and no two corners' labels overlap
+        res_labels = [a for a in actors if a.GetInput().startswith("F") and len(a.GetInput()) <= 4]
+        boxes = [display_box(a, p.renderer) for a in res_labels]
+        for i, a in enumerate(boxes):
+            for b in boxes[i + 1 :]:
+                assert min(a[1], b[1]) <= max(a[0], b[0]) or min(a[3], b[3]) <= max(a[2], b[2])
+    finally:
+        p.close()
+
+
+def test_cube_takes_the_sessions_first_three_steps_and_refuses_bad_options(tmp_path, generic):
+    from kviewer.scene.views.cube import DEFAULT_CUBE_STEPS, cube_steps
+
+    s = generic.replace(chain=((0.9, 0.3), (1.3, 1.0), (2.0, 0.1), (0.7, 2.0)))
+    assert cube_steps(s) == ((0.9, 0.3), (1.3, 1.0), (2.0, 0.1))
+    assert cube_steps(generic.replace(chain=((0.9, 0.3),))) == DEFAULT_CUBE_STEPS
+    with pytest.raises(ValueError, match="three steps"):
+        render_view(generic, "cube", str(tmp_path / "c.png"), steps=((0.9, 0.3),))
+    with pytest.raises(ValueError, match="outside the net"):
+        render_view(generic, "cube", str(tmp_path / "c.png"), vertex=(40, 0))
+    assert not list(tmp_path.iterdir())
+    assert "cube" in VIEWS and VIEWS["cube"].panel  # the CLI's --view and the window's panel

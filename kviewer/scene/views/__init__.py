@@ -13,7 +13,9 @@ panel, the CLI's ``--view``, a web page:
 * :mod:`.domain` -- the parameter plane coloured by phi, the singular curves
   sin phi = 0, the Goursat axes and a picked vertex, seen straight from above;
 * :mod:`.bianchi` -- F, F1, F2, F12 of the Bianchi quadrilateral (four panels, or
-  overlaid), the closing error in a caption.
+  overlaid), the closing error in a caption;
+* :mod:`.cube` -- the cube F, F1, F2, F3, ..., F123 of three Baecklund steps at a vertex,
+  its closing error, and the lattice Z^2 x Z of the paper's Fig. 1 in a corner.
 
 :mod:`.build` holds the build animation (:class:`BuildAnimation`), which is frames rather
 than one picture. The views' text helpers are in :mod:`._text`, what they share beside
@@ -48,7 +50,7 @@ from ...core.provenance import save_png
 from ...core.session import Session
 from ..offscreen import offscreen_plotter
 from ..render import check_background
-from . import bianchi, domain, gauss, surface
+from . import bianchi, cube, domain, gauss, surface
 from ._base import View, ViewResult, check_pick, nothing, picture_quality, replace_mark
 from .bianchi import (
     BIANCHI_COLORS,
@@ -105,7 +107,9 @@ __all__ = [
     "surface_view",
 ]
 
-VIEWS: dict[str, View] = {v.name: v for v in (surface.VIEW, gauss.VIEW, domain.VIEW, bianchi.VIEW)}
+VIEWS: dict[str, View] = {
+    v.name: v for v in (surface.VIEW, gauss.VIEW, domain.VIEW, bianchi.VIEW, cube.VIEW)
+}
 """Every view by name, in the order a chooser lists them."""
 
 NOTES: dict[str, str] = {name: v.note for name, v in VIEWS.items()} | {"build": BUILD_NOTE}
@@ -214,8 +218,8 @@ def render_view(
     atomically, carrying the session); None writes nothing. Returns the image (h, w, 3).
 
     ``options`` go to the view: gauss ``smooth``, ``pick``; domain ``phi``, ``pick``;
-    bianchi ``steps``, ``layout``, ``join``. ValueError for an unknown view, a bad option
-    or size, before any work.
+    bianchi ``steps``, ``layout``, ``join``; cube ``steps``, ``vertex``, ``lattice``.
+    ValueError for an unknown view, a bad option or size, before any work.
     """
     v = _view(view)
     _refuse_extra(v, options, v.prepare_options | v.draw_options)

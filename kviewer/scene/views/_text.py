@@ -28,6 +28,7 @@ __all__ = [
     "phi_legend",
     "plain",
     "subscript",
+    "text_box",
 ]
 
 INK = (0.15, 0.15, 0.15)
@@ -141,3 +142,13 @@ def add_line_legend(
             valign="top",
         )
         y -= 1.3 * fs
+
+
+def text_box(actor: vtk.vtkTextActor, renderer) -> tuple[float, float, float, float]:
+    """Where a text actor's text lies in display pixels: (x0, x1, y0, y1), measured by
+    VTK (its anchor through its position coordinate, world-anchored labels too, plus
+    the text's own bounding box about the anchor)."""
+    box = [0.0] * 4
+    actor.GetBoundingBox(renderer, box)
+    x, y = actor.GetPositionCoordinate().GetComputedDisplayValue(renderer)
+    return x + box[0], x + box[1], y + box[2], y + box[3]
