@@ -1,20 +1,85 @@
 """Benchmark of the core: ``python -m kviewer.bench``.
 
-Prints milliseconds per operation for n = 64 ... 2048 (best of a few runs), then the
-net on other domains against the square [0, r]^2 of the same vertex count (a box
-around the origin, solved outward into four quadrants; a lattice with eps_x != eps_y),
-and the peak resident memory. Not a test: the numbers depend on the machine.
+Prints the start-up of the command (issue 17: ``kviewer render`` of the generic preset
+and ``kviewer --help`` in fresh processes, wall and CPU seconds, each against its goal),
+then milliseconds per operation for n = 64 ... 2048 (best of a few runs), the net on
+other domains against the square [0, r]^2 of the same vertex count (a box around the
+origin, solved outward into four quadrants; a lattice with eps_x != eps_y), and the peak
+resident memory. Not a test: the numbers depend on the machine (and on its load: the CPU
+seconds, user + sys of the child, say what the work cost when the wall time is shared).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
 
 from .core import get_preset, solve_net, solve_smooth
+
+STARTUP_GOALS = {"render": 2.5, "help": None, "render --help": None}
+"""Seconds of wall time each start-up row must stay under (issue 17); None: no figure,
+only that it imports no pyvista, VTK, numba or scipy (a test checks that)."""
+
+
+def run_child(cmd: list[str], cwd: str | None = None) -> tuple[float, float]:
+    """Wall and CPU seconds (user + sys) of one run of ``cmd`` in a fresh process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, cwd=cwd)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return wall, cpu
+
+
+def best_of(cmd: list[str], repeat: int = 3, cwd: str | None = None) -> tuple[float, float]:
+    """The least wall and the least CPU seconds of ``repeat`` runs, after one run that
+    fills numba's cache and the system's file cache (warm start)."""
+    run_child(cmd, cwd)
+    runs = [run_child(cmd, cwd) for _ in range(repeat)]
+    return min(w for w, _ in runs), min(c for _, c in runs)
+
+
+def startup(repeat: int = 3, before: str | None = None) -> None:
+    """The start-up rows of issue 17; with ``before`` (a folder holding another
+    checkout's ``kviewer`` package, e.g. ``git archive HEAD``) the same rows of that code
+    beside them, run alternately in this one run, and the ratios before / after."""
+    kviewer = [sys.executable, "-m", "kviewer"]  # -m: the package of the working folder
+    load = os.getloadavg()[0]
+    print(f"start-up, fresh processes, warm, best of {repeat} (load average {load:.1f})")
+    head = f"{'':46} {'wall s':>7} {'CPU s':>7} {'goal s':>7}"
+    print(
+        head + (f" {'before wall':>12} {'CPU':>6} {'ratio wall':>11} {'CPU':>6}" if before else "")
+    )
+    with tempfile.TemporaryDirectory() as folder:
+        out = os.path.join(folder, "x.png")
+        rows = (
+            (
+                "kviewer render --preset generic --out x.png",
+                "render",
+                ["render", "--preset", "generic", "--out", out],
+            ),
+            ("kviewer --help", "help", ["--help"]),
+            ("kviewer render --help", "render --help", ["render", "--help"]),
+        )
+        for label, key, argv in rows:
+            old = best_of(kviewer + argv, repeat, cwd=before) if before else None
+            wall, cpu = best_of(kviewer + argv, repeat)
+            goal = STARTUP_GOALS[key]
+            line = f"{label:46} {wall:7.2f} {cpu:7.2f} "
+            line += f"{'-':>7}" if goal is None else f"{goal:7.1f}"
+            if old is not None:
+                line += f" {old[0]:12.2f} {old[1]:6.2f} {old[0] / wall:11.2f} {old[1] / cpu:6.2f}"
+            if goal is not None and wall > goal:
+                line += "  (over the goal)"
+            print(line)
 
 
 def _best(fn, repeat: int) -> float:
@@ -30,7 +95,17 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m kviewer.bench", description=__doc__)
     ap.add_argument("--sizes", type=int, nargs="*", default=[64, 128, 256, 512, 1024, 2048])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--startup", action="store_true", help="only the start-up rows")
+    ap.add_argument(
+        "--before",
+        metavar="FOLDER",
+        help="a folder with an older kviewer package (git archive): its start-up beside",
+    )
     args = ap.parse_args(argv)
+    startup(before=args.before)
+    if args.startup:
+        return
+    print()
     p = get_preset("generic")
     a0, b0, r = p.a0, p.b0, p.r
     solve_net(a0, b0, r, 8, backlund=[(1.2, 0.5)]).surface()  # compile / load the kernels

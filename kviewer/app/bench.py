@@ -13,15 +13,78 @@ has rendered exactly that edit is taken:
 
 The GUI thread's longest stall is the longest single ``processEvents()`` call of the
 waiting loop: everything the window does between two looks at its event queue.
+
+First of all, the start-up (issue 17): the seconds from launching ``kviewer`` (a fresh
+process under the same X server) to the first surface shown in its window, warm and as
+after a fresh install (numba's cache empty), wall and CPU, against the goals.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
+
+FIRST_SURFACE_GOALS = {"warm": 3.0, "fresh install": 5.0}
+"""Seconds from launch to the window's first surface (issue 17)."""
+
+
+def launch_to_surface(
+    cwd: str | None = None, env: dict | None = None, screenshot: bool = False
+) -> tuple[float, float]:
+    """Wall seconds from launching ``kviewer`` to its first surface shown, and the CPU
+    seconds of the process until then (user + sys).
+
+    The window says when (its hidden ``--report-shown``); with ``screenshot`` (a kviewer
+    older than that option) the time is the ``--screenshot`` picture's, less the 400 ms
+    the window waits before taking it, and the CPU seconds are those of the whole process.
+    """
+    cmd = [sys.executable, "-m", "kviewer", "--preset", "generic"]
+    env = {**os.environ, **(env or {})}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    with tempfile.TemporaryDirectory() as folder:
+        shot = os.path.join(folder, "w.png")
+        cmd += ["--screenshot", shot] if screenshot else ["--report-shown"]
+        t = time.time()
+        done = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=cwd, env=env)
+        if screenshot:
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+            return os.path.getmtime(shot) - 0.4 - t, cpu
+    line = next(ln for ln in done.stdout.splitlines() if ln.startswith("shown "))
+    shown, cpu = (float(v) for v in line.split()[1:])
+    return shown - t, cpu
+
+
+def first_surface(repeat: int = 3, before: str | None = None) -> None:
+    """The rows of the window's start-up; with ``before`` (a folder with an older kviewer
+    package) that code's beside, both timed by their screenshots."""
+    load = os.getloadavg()[0]
+    print(f"window start-up, launch to the first surface (load average {load:.1f})")
+    launch_to_surface()  # numba's cache and the system's file cache filled
+    runs = [launch_to_surface() for _ in range(repeat)]
+    wall, cpu = min(w for w, _ in runs), min(c for _, c in runs)
+    with tempfile.TemporaryDirectory() as cache:
+        fresh = launch_to_surface(env={"NUMBA_CACHE_DIR": cache})  # compiles every kernel
+    for label, (w, c) in ((f"warm, best of {repeat}", (wall, cpu)), ("fresh install", fresh)):
+        goal = FIRST_SURFACE_GOALS["warm" if label.startswith("warm") else label]
+        over = "  (over the goal)" if w > goal else ""
+        print(f"  {label:24} wall {w:6.2f} s  CPU {c:6.2f} s  goal {goal:.1f} s{over}")
+    if before:
+        launch_to_surface(cwd=before, screenshot=True)
+        old = [launch_to_surface(cwd=before, screenshot=True) for _ in range(repeat)]
+        new = [launch_to_surface(screenshot=True) for _ in range(repeat)]
+        (ow, oc), (nw, nc) = ((min(w for w, _ in r), min(c for _, c in r)) for r in (old, new))
+        print(
+            f"  before / after, by the screenshot: wall {ow:.2f} / {nw:.2f} s = {ow / nw:.2f}, "
+            f"CPU of the whole process {oc:.2f} / {nc:.2f} s = {oc / nc:.2f}"
+        )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -32,7 +95,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--movie-only", action="store_true", help="only the GUI against headless movie cost"
     )
+    ap.add_argument("--startup", action="store_true", help="only the start-up rows")
+    ap.add_argument(
+        "--before",
+        metavar="FOLDER",
+        help="a folder with an older kviewer package (git archive): its start-up beside",
+    )
     args = ap.parse_args(argv)
+    first_surface(before=args.before)
+    if args.startup:
+        return
+    print()
 
     from PySide6.QtWidgets import QApplication, QMessageBox
 

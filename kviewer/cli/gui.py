@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 
 from .common import Parser, UserError, load_session, session_args
 
@@ -28,6 +29,9 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), help="window size")
     p.add_argument("--timeout", type=float, default=120.0, help=argparse.SUPPRESS)
+    # the app bench: print "shown TIME CPU" (time.time(), the process's CPU seconds) once
+    # the surface is first shown, then quit
+    p.add_argument("--report-shown", action="store_true", help=argparse.SUPPRESS)
     return p
 
 
@@ -70,6 +74,13 @@ def run(argv: list[str]) -> int:
         win.resize(*args.size)
     win.show()
     status = {"code": 0}
+    if args.report_shown:
+
+        def report() -> None:
+            print(f"shown {time.time():.6f} {time.process_time():.6f}", flush=True)
+            app.quit()
+
+        win.surfaceShown.connect(report)
     if args.screenshot:
         out = args.screenshot
 
