@@ -2,9 +2,9 @@
 and a chooser list before any view is drawn.
 
 :data:`kviewer.scene.views.VIEWS` is the registry itself (importing it imports pyvista
-and VTK, seconds); each of its :class:`~kviewer.scene.views.View` entries has the name,
-title and summary given here, in the same order (a test holds the two together). A new
-view adds its line here as well as its entry there.
+and VTK, seconds); it is built from this list, the ``VIEW`` of each name's module, whose name,
+title and summary are the ones given here (a test holds the two together). A new view is
+its module and its line here.
 """
 
 from __future__ import annotations

@@ -341,6 +341,7 @@ def test_a_view_is_one_registry_entry_for_every_front_end(monkeypatch, generic):
     """A view added to VIEWS (its module's ``View``) is rendered by render_view with its
     own options checked, and offered by the CLI's ``--view``."""
     from kviewer.cli.render import parser
+    from kviewer.scene import catalog
 
     @dataclass
     class DiscData:
@@ -361,6 +362,9 @@ def test_a_view_is_one_registry_entry_for_every_front_end(monkeypatch, generic):
         "disc", "Disc", "a disc", prepare, draw, prepare_options=frozenset({"radius"})
     )
     monkeypatch.setitem(views.VIEWS, "disc", disc)
+    monkeypatch.setattr(
+        catalog, "VIEW_NAMES", (*catalog.VIEW_NAMES, catalog.ViewName("disc", "Disc", "a disc"))
+    )
     img = render_view(generic, "disc", None, size=(W, H), radius=0.5)
     assert near(img, "#d1603d", 30).mean() > 0.1
     with pytest.raises(ValueError, match="has no option pick"):

@@ -38,6 +38,7 @@ to :data:`VIEWS` below; the CLI's ``--view`` and the window's panel then offer i
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 
 import numpy as np
@@ -48,9 +49,9 @@ from ...core.files import check_output
 from ...core.pipeline import Pipeline
 from ...core.provenance import save_png
 from ...core.session import Session
+from ..catalog import VIEW_NAMES
 from ..offscreen import offscreen_plotter
 from ..render import check_background
-from . import bianchi, cube, domain, gauss, surface
 from ._base import View, ViewResult, check_pick, nothing, picture_quality, replace_mark
 from .bianchi import (
     BIANCHI_COLORS,
@@ -108,9 +109,11 @@ __all__ = [
 ]
 
 VIEWS: dict[str, View] = {
-    v.name: v for v in (surface.VIEW, gauss.VIEW, domain.VIEW, bianchi.VIEW, cube.VIEW)
+    v.name: importlib.import_module(f".{v.name}", __name__).VIEW for v in VIEW_NAMES
 }
-"""Every view by name, in the order a chooser lists them."""
+"""Every view by name, in the order a chooser lists them: the module of each name the
+catalog (:data:`kviewer.scene.catalog.VIEW_NAMES`, light enough for ``--help``) lists, its
+``VIEW``. A new view is its module and its line in the catalog."""
 
 NOTES: dict[str, str] = {name: v.note for name, v in VIEWS.items()} | {"build": BUILD_NOTE}
 """The "what you see" note of each view and of the build animation, for a tooltip or a
