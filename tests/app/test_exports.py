@@ -190,3 +190,22 @@ def test_the_picture_written_is_the_picture_previewed(window, qtbot, tmp_path):
     overlap = np.count_nonzero(a & b) / np.count_nonzero(a | b)
     assert overlap > 0.8, overlap  # a view framed anew (as before) overlaps 0.25
     assert np.abs(preview - written).mean() < 15
+
+
+def test_a_picture_exported_after_a_long_session_is_not_black(make_window, qtbot, tmp_path):
+    # windows opened and closed, each with every teaching view drawn, then an export: in
+    # one process off-screen pictures were seen to come out black after hundreds of
+    # windows (they come from EGL windows now, apart from the views' GLX contexts)
+    for _ in range(3):
+        w = make_window()
+        w.views_dock.show()
+        for view in ("gauss", "domain", "bianchi", "cube"):
+            w.views_panel.set_view(view)
+            qtbot.waitUntil(lambda: not w.views_panel.busy, timeout=120000)
+        w.close()
+    window = make_window()
+    out = tmp_path / "late.png"
+    _wait(qtbot, window.export_picture(str(out), size=(480, 320)))
+    img = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    centre = img[80:240, 120:360]
+    assert centre.max() > 100 and centre.std() > 10  # the surface, not a black frame
