@@ -502,6 +502,8 @@ def test_a_negative_number_is_the_value_of_every_numeric_option(command):
         args = parser.parse_args([*base, option, *texts])
         value = getattr(args, parser._option_string_actions[option].dest)
         values = list(value) if isinstance(value, (list, tuple)) else [value]
+        if values and isinstance(values[-1], (list, tuple)):  # a repeatable option
+            values = list(values[-1])
         assert values == [kind(t) for t in texts], option
 
 
