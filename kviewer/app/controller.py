@@ -81,7 +81,8 @@ class FrameController(QObject):
         self.override: dict = {}  # lam / n / morph of an animation frame
         self.animating = False  # set by the animator while it plays
         self._pipes = {"net": Pipeline(), "smooth": Pipeline()}
-        self._jobs: dict[str, jobs.Job | None] = {"net": None, "smooth": None}
+        # one net and one smooth job at a time, the latest request winning
+        self._jobs = {"net": jobs.LatestJob(self.update), "smooth": jobs.LatestJob(self.update)}
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
@@ -192,13 +193,8 @@ class FrameController(QObject):
         key, s = self.wanted(), self.model.session
         if self._held is not None and not self.dragging:
             self._held = None  # the drag ended: its held preview is not wanted any more
-        running = self._jobs["net"]
         if self._held is None and not _net_ok(self.net_frame, key, s):
-            if running is None:
-                if self.failures.get("net", (None,))[0] != key:
-                    self._start_net(s, key)
-            elif running.key != key and not self.dragging:
-                running.cancel()
+            self._want_net(s, key)
         target = self._held
         if target is None and self.net_frame is not None and self.net_frame.key == key:
             target = self.net_frame
@@ -206,14 +202,17 @@ class FrameController(QObject):
             self._want_smooth(target)
         self._report_busy()
 
-    def _start_net(self, s: Session, key: FrameKey) -> None:
-        job = jobs.start(
-            _net_job, self._pipes["net"], s, key, self.override.get("morph"), name="net", key=key
+    def _want_net(self, s: Session, key: FrameKey) -> None:
+        morph = self.override.get("morph")
+        job = self._jobs["net"].want(
+            key,
+            lambda: jobs.start(_net_job, self._pipes["net"], s, key, morph, name="net", key=key),
+            cancel=not self.dragging,
+            failed=self.failures.get("net", (None,))[0] == key,
         )
-        job.succeeded.connect(self._net_done)
-        job.failed.connect(lambda m, k=key: self._failed("net", k, m))
-        job.finished.connect(lambda: self._finished("net"))
-        self._jobs["net"] = job
+        if job is not None:
+            job.succeeded.connect(self._net_done)
+            job.failed.connect(lambda m, k=key: self._failed("net", k, m))
 
     def _want_smooth(self, net: NetFrame) -> None:
         preview = self.dragging
@@ -223,22 +222,22 @@ class FrameController(QObject):
             if kept is not None and kept.max_distance is not None:
                 self._smooth_arrived(kept)
                 return
-        running = self._jobs["smooth"]
-        if running is not None:
-            if running.key != net.key and not self.dragging:
-                running.cancel()
-            return
-        if self.failures.get("smooth", (None,))[0] == net.key:
-            if self._held is net:  # show the drag's net without its smooth surface
-                self._held = None
-                self._show_net(net)
+        slot = self._jobs["smooth"]
+        failed = self.failures.get("smooth", (None,))[0] == net.key
+        if slot.job is None and failed and self._held is net:
+            self._held = None  # show the drag's net without its smooth surface
+            self._show_net(net)
             return
         morph = None if isinstance(net.key.stage, int) else net.key.stage
-        job = jobs.start(_smooth_job, pipe, net, morph, preview, name="smooth", key=net.key)
-        job.succeeded.connect(self._smooth_arrived)
-        job.failed.connect(lambda m, k=net.key: self._failed("smooth", k, m))
-        job.finished.connect(lambda: self._finished("smooth"))
-        self._jobs["smooth"] = job
+        job = slot.want(
+            net.key,
+            lambda: jobs.start(_smooth_job, pipe, net, morph, preview, name="smooth", key=net.key),
+            cancel=not self.dragging,
+            failed=failed,
+        )
+        if job is not None:
+            job.succeeded.connect(self._smooth_arrived)
+            job.failed.connect(lambda m, k=net.key: self._failed("smooth", k, m))
 
     def _net_done(self, frame: NetFrame) -> None:
         if self._closed:
@@ -274,13 +273,9 @@ class FrameController(QObject):
         if kind == "smooth":
             self._ready()  # the readouts say why there is no smooth surface
 
-    def _finished(self, kind: str) -> None:
-        self._jobs[kind] = None
-        self.update()
-
     def _report_busy(self) -> None:
         parts = []
-        net, smooth = self._jobs["net"], self._jobs["smooth"]
+        net, smooth = self._jobs["net"].job, self._jobs["smooth"].job
         if net is not None:
             n = net.key.n
             cells = f"{n}" if isinstance(n, int) else f"{n[0]} x {n[1]}"
@@ -294,10 +289,10 @@ class FrameController(QObject):
 
     @property
     def net_busy(self) -> bool:
-        return self._jobs["net"] is not None or self._held is not None
+        return self._jobs["net"].job is not None or self._held is not None
 
     def running_jobs(self) -> list[jobs.Job]:
-        return [j for j in self._jobs.values() if j is not None]
+        return [slot.job for slot in self._jobs.values() if slot.job is not None]
 
     def cancel(self) -> None:
         """Stop what is being computed."""

@@ -11,6 +11,9 @@ raises :class:`Cancelled` once ``job.cancel()`` was asked (the numba kernels can
 interrupted, so a job stops at its next check). The same habits as superqt's
 ``WorkerBase`` (always ``finished``, ``quit`` to cancel), without the dependency.
 
+:class:`LatestJob` keeps one job for one purpose with the latest request winning (the
+controller's net and smooth solves, the teaching views' preparation).
+
 ``start_process(argv)`` runs a command (``python -m kviewer movie ...``) as a Job: its
 progress is read from the lines it prints, ``cancel()`` terminates it (the command removes
 its partial file on SIGTERM), a non-zero exit is a failure with its last line.
@@ -45,7 +48,7 @@ from PySide6.QtCore import (
 
 from ..core.files import PART_PREFIX, PART_TAG_ENV
 
-__all__ = ["Cancelled", "Job", "JobContext", "start", "start_process"]
+__all__ = ["Cancelled", "Job", "JobContext", "LatestJob", "start", "start_process"]
 
 
 class Cancelled(Exception):
@@ -185,6 +188,46 @@ def start(fn: Callable, *args, name: str = "job", key: Any = None, **kwargs) -> 
 KILL_AFTER_MS = 30000
 _FRACTION = re.compile(r"(\d+)\s*/\s*(\d+)")
 _PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
+
+
+class LatestJob:
+    """One job at a time for one purpose, the latest request winning.
+
+    :meth:`want` starts a job for a key when none runs; while one runs for another key it
+    is cancelled (its result is then dropped by whoever checks the key) and nothing new
+    starts. When the job ends, ``on_finished`` is called, which asks again: so only the
+    latest request is ever started after the one in flight, and requests in between are
+    never computed (the net solves of the controller, the prepared views of the panel).
+    """
+
+    def __init__(self, on_finished: Callable[[], None]) -> None:
+        self.job: Job | None = None
+        self._on_finished = on_finished
+
+    def want(
+        self, key: Any, start: Callable[[], Job], *, cancel: bool = True, failed: bool = False
+    ) -> Job | None:
+        """The job ``start()`` gives for ``key`` if none runs (None otherwise).
+
+        A running job of another key is cancelled unless ``cancel`` is False (a drag
+        keeps its frames coming); ``failed``: ``key`` failed before, so nothing new is
+        started for it (it is tried again when the key changes).
+        """
+        running = self.job
+        if running is not None:
+            if cancel and running.key != key:
+                running.cancel()  # its end calls on_finished, which asks again
+            return None
+        if failed:
+            return None
+        job = self.job = start()
+        job.finished.connect(lambda j=job: self._ended(j))
+        return job
+
+    def _ended(self, job: Job) -> None:
+        if self.job is job:
+            self.job = None
+        self._on_finished()
 
 
 class _ProcessJob(Job):

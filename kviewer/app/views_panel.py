@@ -136,7 +136,7 @@ class ViewsPanel(QWidget):
         # the window's frame shown, whose solved net the views take instead of solving
         # it again (set by install)
         self.net_source: Callable[[], NetFrame | None] = lambda: None
-        self._job: jobs.Job | None = None
+        self._jobs = jobs.LatestJob(self._job_finished)  # the latest (view, session) wins
         self._data: dict[str, tuple[Session, object]] = {}  # view -> (key session, data)
         self._failed: dict[tuple, str] = {}
         self.result: views.ViewResult | None = None  # what is drawn
@@ -223,7 +223,7 @@ class ViewsPanel(QWidget):
 
     @property
     def busy(self) -> bool:
-        return self._job is not None
+        return self._jobs.job is not None
 
     # --- events -----------------------------------------------------------------------
     def _on_view_change(self, _index: int) -> None:
@@ -243,8 +243,7 @@ class ViewsPanel(QWidget):
     def hideEvent(self, event) -> None:  # noqa: N802
         super().hideEvent(event)
         self.player.stop()
-        if self._job is not None:
-            self._job.cancel()  # a hidden panel does no work
+        self.cancel_preparing()  # a hidden panel does no work
 
     def resizeEvent(self, event) -> None:  # noqa: N802
         super().resizeEvent(event)
@@ -264,26 +263,28 @@ class ViewsPanel(QWidget):
             self._set_busy("")
             return
         key = (view, s)
-        running = self._job
-        if running is not None:
-            if running.key != key:
-                running.cancel()  # its end calls refresh again, which starts the latest
+
+        def start() -> jobs.Job:
+            w, h = self.current_plotter().window_size
+            self._pipe.adopt(self.net_source())  # no job uses the pipeline now
+            return jobs.start(
+                _prepare, view, self.model.session, self._pipe, w / h if w and h else 4 / 3,
+                name=f"the {PANEL_VIEWS[view]}", key=key,
+            )  # fmt: skip
+
+        # a failed key was said once; it is tried again when something changes
+        job = self._jobs.want(key, start, failed=key in self._failed)
+        if job is None:
             return
-        if key in self._failed:
-            return  # said once; tried again when something changes
-        plotter = self.current_plotter()
-        w, h = plotter.window_size
-        self._pipe.adopt(self.net_source())  # no job uses the pipeline now
-        job = jobs.start(
-            _prepare, view, self.model.session, self._pipe, w / h if w and h else 4 / 3,
-            name=f"the {PANEL_VIEWS[view]}", key=key,
-        )  # fmt: skip
         self.jobs_started += 1
         job.succeeded.connect(lambda data, j=job: self._arrived(j, data))
         job.failed.connect(lambda message, j=job: self._job_failed(j, message))
-        job.finished.connect(self._job_finished)
-        self._job = job
         self._set_busy(views.VIEWS[view].busy)
+
+    def cancel_preparing(self) -> None:
+        """Cancel the view being prepared, if any (its result is dropped)."""
+        if self._jobs.job is not None:
+            self._jobs.job.cancel()
 
     def _arrived(self, job: jobs.Job, data) -> None:
         if self._closed:
@@ -300,7 +301,6 @@ class ViewsPanel(QWidget):
             self._set_status(f"Could not show the {PANEL_VIEWS[job.key[0]]}: {message}", True)
 
     def _job_finished(self) -> None:
-        self._job = None
         if len(self._failed) > 8:
             self._failed.clear()
         self._set_busy("")
@@ -433,8 +433,7 @@ class ViewsPanel(QWidget):
         self._closed = True
         self.player.stop()
         self._resize.stop()
-        if self._job is not None:
-            self._job.cancel()
+        self.cancel_preparing()
         for p in (self.plotter, *self._grids.values()):
             p.close()
 
@@ -481,8 +480,7 @@ class BuildPlayer(QObject):
         panel = self.panel
         if panel._closed:
             return
-        if panel._job is not None:
-            panel._job.cancel()
+        panel.cancel_preparing()
         panel.building = True
         panel._show_note()
         panel._set_status("Solving the net for the build animation …")
