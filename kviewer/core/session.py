@@ -474,7 +474,7 @@ def domain_changes(s: Session, r, same_n: bool = True) -> tuple[dict, str]:
         was = f"{nx}" if nx == ny else f"{nx} x {ny}"
         now = f"{cells}" if isinstance(cells, int) else f"{cells[0]} x {cells[1]}"
         note = f"n = {now} (not {was}): the origin stays a vertex"
-    curves, mirrored = curve_changes(s, box)
+    curves, mirrored = curve_changes(s, box.spec())
     if mirrored:
         note = f"{note}; {mirrored}" if note else mirrored
     return {"r": box.spec(), "n": cells, **curves}, note
