@@ -84,3 +84,17 @@ def answers(monkeypatch):
     rec = Answers()
     monkeypatch.setattr(document, "answer", rec)
     return rec
+
+
+def reveal(qtbot, window, widget) -> None:
+    """Click the side panel's tab that holds ``widget``, as a person does before using a
+    control that is on another tab."""
+    from PySide6.QtCore import Qt
+
+    tabs = window.layout_fit.tabs
+    for i in range(tabs.count()):
+        if tabs.widget(i).isAncestorOf(widget):
+            bar = tabs.tabBar()
+            qtbot.mouseClick(bar, Qt.LeftButton, pos=bar.tabRect(i).center())
+            qtbot.waitUntil(lambda: tabs.currentIndex() == i, timeout=5000)
+            return

@@ -11,6 +11,8 @@ from kviewer.core.net import solve_net
 from kviewer.core.pipeline import DISPLAY_MAX
 from kviewer.core.smooth import solve_smooth
 
+from .conftest import reveal
+
 
 class StallMeter:
     """The longest gap between ticks of a 10 ms timer on the GUI thread."""
@@ -145,6 +147,7 @@ def test_the_chain_together_from_the_panel(make_window, qtbot):
     from kviewer.core.session import Session
 
     w = make_window(Session.from_preset("vacuum").replace(chain=((1.0, 0.5), (1.5, 1.0))))
+    reveal(qtbot, w, w.backlund.together)  # on the "Chain & animation" tab
     qtbot.mouseClick(w.backlund.together, Qt.LeftButton)
     qtbot.waitUntil(w.is_current, timeout=60000)
     assert w.model.session.display.show_chain and w.model.undo_stack.count() == 1
