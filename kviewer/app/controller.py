@@ -82,7 +82,7 @@ class FrameController(QObject):
         self.animating = False  # set by the animator while it plays
         self._pipes = {"net": Pipeline(), "smooth": Pipeline()}
         # one net and one smooth job at a time, the latest request winning
-        self._jobs = {"net": jobs.LatestJob(self.update), "smooth": jobs.LatestJob(self.update)}
+        self._jobs = {name: jobs.LatestJob(self.update, self) for name in ("net", "smooth")}
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""

@@ -190,7 +190,7 @@ _FRACTION = re.compile(r"(\d+)\s*/\s*(\d+)")
 _PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
 
 
-class LatestJob:
+class LatestJob(QObject):
     """One job at a time for one purpose, the latest request winning.
 
     :meth:`want` starts a job for a key when none runs; while one runs for another key it
@@ -198,9 +198,12 @@ class LatestJob:
     starts. When the job ends, ``on_finished`` is called, which asks again: so only the
     latest request is ever started after the one in flight, and requests in between are
     never computed (the net solves of the controller, the prepared views of the panel).
+    Give it the object that owns it as ``parent``: once that is deleted, a job that ends
+    later calls nothing (a lambda connected to the job would call into deleted widgets).
     """
 
-    def __init__(self, on_finished: Callable[[], None]) -> None:
+    def __init__(self, on_finished: Callable[[], None], parent: QObject | None = None) -> None:
+        super().__init__(parent)
         self.job: Job | None = None
         self._on_finished = on_finished
 
@@ -221,11 +224,11 @@ class LatestJob:
         if failed:
             return None
         job = self.job = start()
-        job.finished.connect(lambda j=job: self._ended(j))
+        job.finished.connect(self._ended)  # a slot of self: dropped when self is deleted
         return job
 
-    def _ended(self, job: Job) -> None:
-        if self.job is job:
+    def _ended(self) -> None:
+        if self.job is self.sender():
             self.job = None
         self._on_finished()
 

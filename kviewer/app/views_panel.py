@@ -136,7 +136,7 @@ class ViewsPanel(QWidget):
         # the window's frame shown, whose solved net the views take instead of solving
         # it again (set by install)
         self.net_source: Callable[[], NetFrame | None] = lambda: None
-        self._jobs = jobs.LatestJob(self._job_finished)  # the latest (view, session) wins
+        self._jobs = jobs.LatestJob(self._job_finished, self)  # the latest (view, session) wins
         self._data: dict[str, tuple[Session, object]] = {}  # view -> (key session, data)
         self._failed: dict[tuple, str] = {}
         self.result: views.ViewResult | None = None  # what is drawn

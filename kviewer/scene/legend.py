@@ -124,18 +124,22 @@ class ColorLegend:
         self._size = None  # lay out again
         self.set_visible(self.visible)
 
-    def detach(self) -> None:
-        """Stop following the renderer's renders (its actors are about to be removed,
-        for another view)."""
-        self.renderer.RemoveObserver(self._observer)
-
     def content(self) -> tuple[object, float, float, list[tuple[float, str]], str]:
         """What the legend shows: (lookup table, lo, hi, ticks as (value, text), title),
         for a front end that draws the legend itself (the HTML scene: vtk.js and WebGL
         views have no VTK 2D actors)."""
-        return self._mapper.GetLookupTable(), self._lo, self._hi, list(self._ticks), (
-            self.title.GetInput() or ""
+        return (
+            self._mapper.GetLookupTable(),
+            self._lo,
+            self._hi,
+            list(self._ticks),
+            (self.title.GetInput() or ""),
         )
+
+    def detach(self) -> None:
+        """Stop following the renderer's renders (its actors are about to be removed,
+        for another view)."""
+        self.renderer.RemoveObserver(self._observer)
 
     def set_visible(self, on: bool) -> None:
         self.visible = bool(on)
