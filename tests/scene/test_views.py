@@ -451,3 +451,22 @@ def test_cube_takes_the_sessions_first_three_steps_and_refuses_bad_options(tmp_p
         render_view(generic, "cube", str(tmp_path / "c.png"), vertex=(40, 0))
     assert not list(tmp_path.iterdir())
     assert "cube" in VIEWS and VIEWS["cube"].panel  # the CLI's --view and the window's panel
+
+
+@pytest.mark.parametrize("view", ["gauss", "domain", "bianchi"])
+@pytest.mark.parametrize("size", [(320, 560), (400, 300), (1600, 1000)])
+def test_no_label_of_a_teaching_view_is_clipped(view, size, generic):
+    # the Bianchi caption was cut at the dock's edge to "max |F12 - F21| = 3.6x10^-1"
+    # (it is 3.6e-13), and "max" read "nax"
+    p = make_plotter(view, size)
+    try:
+        views.draw_view(p, views.prepare_view(view, generic))
+        p.render()
+        for r in p.renderers:
+            (ox, oy), (w, h) = r.GetOrigin(), r.GetSize()  # the viewport, in display px
+            for a in text_actors(r):
+                x0, x1, y0, y1 = display_box(a, r)
+                inside = ox - 1 <= x0 < x1 <= ox + w + 1 and oy - 1 <= y0 < y1 <= oy + h + 1
+                assert inside, (a.GetInput(), (x0, x1, y0, y1), (ox, oy, w, h))
+    finally:
+        p.close()

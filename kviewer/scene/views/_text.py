@@ -101,7 +101,29 @@ def add_text(
     }[valign]()
     a.SetPosition(float(x), float(y))
     renderer.AddViewProp(a)
+    fit_width(a, renderer, x, halign)
     return a
+
+
+MIN_FONT = 7  # px: smaller than this a label is not worth reading
+
+
+def fit_width(a: vtk.vtkTextActor, renderer, x: float, halign: str) -> None:
+    """Shrink the actor's font until its text fits the viewport's width from ``x`` (a
+    narrow dock cut the Bianchi caption to "max |F12 - F21| = 3.6x10^-1" of 3.6e-13)."""
+    w = renderer.GetSize()[0]
+    room = {"left": w - x, "right": x, "center": 2 * min(x, w - x)}[halign] - 2
+    if renderer.GetRenderWindow() is None or room <= 0:
+        return
+    prop, box = a.GetTextProperty(), [0.0] * 4
+    while True:
+        a.GetBoundingBox(renderer, box)
+        size = prop.GetFontSize()
+        if box[1] - box[0] <= room or size <= MIN_FONT:
+            return
+        prop.SetFontSize(max(MIN_FONT, int(size * room / (box[1] - box[0]))))
+        if prop.GetFontSize() == size:
+            prop.SetFontSize(size - 1)
 
 
 def add_caption(renderer, title: str, note: str | None, scale: float = 1.0) -> float:
