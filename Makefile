@@ -21,8 +21,10 @@ run: env
 	@if [ -n "$$DISPLAY" ]; then $(BIN)/kviewer $(ARGS); else $(XVFB) $(BIN)/kviewer $(ARGS); fi
 
 # Two pytest processes: the GUI tests (hundreds of windows) and the rest. In one process,
-# after all of them, off-screen pictures were seen to come out black (not explained yet;
-# every subset passes together, and each command kviewer runs is a process of its own).
+# after all of them, off-screen pictures were seen to come out black. Off-screen pictures
+# now come from EGL windows, apart from the views' GLX contexts (scene/offscreen.py), and
+# tests/app/test_exports.py checks a picture after a long window session; until a whole
+# run in one process has been seen to pass, the split stays.
 # The tests that open pages (tests/web: `kviewer web`, `pytest -m web` runs them alone;
 # tests/test_html.py: the HTML scene) drive Debian's headless chromium.
 test: env
