@@ -39,7 +39,16 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.curves import SPLINE_METHODS, Constant, Curve, Formula, Spline, check_curve
+from ..core.curves import (
+    SPLINE_METHODS,
+    Constant,
+    Curve,
+    Formula,
+    Spline,
+    check_curve,
+    formula_text,
+    kind_of,
+)
 from ..core.text import format_number
 from .feedback import clear_invalid, is_invalid, mark_invalid, submit
 
@@ -79,11 +88,6 @@ def interval(span) -> tuple[float, float]:
         lo, hi = span
         return float(lo), float(hi)
     return 0.0, float(span)
-
-
-def nice_ticks(lo: float, hi: float, count: int = 6) -> np.ndarray:
-    """Round tick positions inside [lo, hi] with about ``count`` steps."""
-    return _ticks(lo, hi, count)[0]
 
 
 def _ticks(lo: float, hi: float, count: int) -> tuple[np.ndarray, float]:
@@ -590,11 +594,11 @@ class CurveEditor(QWidget):
                 clear_invalid(self.formula)  # the model moved on: an old refusal is moot
             self._curve = curve
             self.graph.set_curve(curve, span, samples)
-            kind = curve.method if isinstance(curve, Spline) else curve.kind
+            kind = kind_of(curve)
             index = self.kind.findData(kind)
             self.kind.setCurrentIndex(index if index >= 0 else self.kind.findData("formula"))
             self.formula.setEnabled(curve.kind != "spline")
-            self._show_formula(self._formula_text(curve))
+            self._show_formula(formula_text(curve))
             self._fill_table(curve)
         finally:
             self._updating = False
@@ -639,14 +643,6 @@ class CurveEditor(QWidget):
         elif kind == "constant" and not isinstance(self._curve, Constant):
             self.curveEdited.emit(Constant(float(self._curve(np.array([0.0]))[0])), "Constant")
 
-    @staticmethod
-    def _formula_text(curve: Curve) -> str:
-        if isinstance(curve, Formula):
-            return curve.expression
-        if isinstance(curve, Constant):
-            return format_number(curve.value, 12)
-        return ""
-
     def _parse(self, text: str) -> Curve:
         """The curve typed in the formula field, checked on its whole interval [lo, hi]."""
         if self.kind.currentData() == "constant":
@@ -690,7 +686,7 @@ class CurveEditor(QWidget):
     def _revert_formula(self) -> None:
         self._updating = True
         try:
-            self._show_formula(self._formula_text(self._curve))
+            self._show_formula(formula_text(self._curve))
         finally:
             self._updating = False
         clear_invalid(self.formula)

@@ -36,6 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from .text import format_number
+
 __all__ = [
     "CURVE_BOUND",
     "MAX_FORMULA_DEPTH",
@@ -53,6 +55,8 @@ __all__ = [
     "check_curve",
     "curve_from_dict",
     "extend_knots",
+    "formula_text",
+    "kind_of",
     "fit_knots",
     "real_number",
 ]
@@ -266,6 +270,20 @@ class Spline(Curve):
 
 
 # --- knots for another interval ------------------------------------------------------
+
+
+def kind_of(curve: Curve) -> str:
+    """What a curve editor's kind box shows: the spline method, "formula" or "constant"."""
+    return curve.method if isinstance(curve, Spline) else curve.kind
+
+
+def formula_text(curve: Curve) -> str:
+    """A formula field's text: the expression, the constant, or nothing (a spline)."""
+    if isinstance(curve, Formula):
+        return curve.expression
+    if isinstance(curve, Constant):
+        return format_number(curve.value, 12)
+    return ""
 
 
 def fit_knots(curve: Curve, lo: float, hi: float) -> Curve:

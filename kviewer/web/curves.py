@@ -10,18 +10,24 @@ then judges the curve on its whole side (:meth:`Session.replace`), as the window
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from ..core.curves import SPLINE_METHODS, Constant, Curve, Formula, Spline, check_curve
+from ..core.curves import (
+    SPLINE_METHODS,
+    Constant,
+    Curve,
+    Formula,
+    Spline,
+    check_curve,
+    kind_of,
+)
 from ..core.text import format_number
+from ..scene.ticks import nice_ticks
 
 __all__ = [
     "KINDS",
     "add_knot",
     "curve_plot",
-    "kind_of",
     "remove_knot",
     "with_kind",
     "with_knot",
@@ -36,27 +42,6 @@ KINDS = {
     "constant": "Constant",
 }
 WIDTH, HEIGHT, PAD = 320.0, 130.0, 6.0  # the SVG's viewBox, and room for the knots
-
-
-def kind_of(curve: Curve) -> str:
-    return curve.method if isinstance(curve, Spline) else curve.kind
-
-
-def text_of(curve: Curve) -> str:
-    """The formula field's text: the expression, the constant, or nothing (a spline)."""
-    if isinstance(curve, Formula):
-        return curve.expression
-    if isinstance(curve, Constant):
-        return format_number(curve.value, 12)
-    return ""
-
-
-def _ticks(lo: float, hi: float, count: int = 4) -> list[float]:
-    raw = max(hi - lo, 1e-12) / count
-    mag = 10 ** math.floor(math.log10(raw))
-    step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=10 * mag)
-    first = math.ceil(lo / step - 1e-9)
-    return [k * step for k in range(first, int(math.floor(hi / step + 1e-9)) + 1)]
 
 
 def curve_plot(curve: Curve, lo: float, hi: float) -> dict:
@@ -91,10 +76,12 @@ def curve_plot(curve: Curve, lo: float, hi: float) -> dict:
             {"x": round(float(a), 1), "y": round(float(b), 1)} for a, b in zip(px(kx), py(ky))
         ],
         "xticks": [
-            {"at": round(float(px(x)), 1), "text": format_number(x, 3)} for x in _ticks(lo, hi)
+            {"at": round(float(px(x)), 1), "text": format_number(x, 3)}
+            for x in nice_ticks(lo, hi, 5)
         ],
         "yticks": [
-            {"at": round(float(py(y)), 1), "text": format_number(y, 3)} for y in _ticks(ylo, yhi, 3)
+            {"at": round(float(py(y)), 1), "text": format_number(y, 3)}
+            for y in nice_ticks(ylo, yhi, 4)
         ],
         "zero": round(float(py(0.0)), 1),
     }

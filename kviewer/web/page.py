@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from ..core.animation import AnimationSettings, family_lambdas
+from ..core.curves import formula_text, kind_of
 from ..core.pipeline import Pipeline, needs_smooth
 from ..core.presets import PRESETS
 from ..core.session import COLOR_MODES, Session
@@ -40,9 +41,7 @@ from .curves import (
     KINDS,
     add_knot,
     curve_plot,
-    kind_of,
     remove_knot,
-    text_of,
     with_kind,
     with_knot,
     with_text,
@@ -589,7 +588,7 @@ class WebScene:
         for name in CURVES:
             curve = getattr(s, name)
             values[f"{name}_kind"] = kind_of(curve)
-            values[f"{name}_text"] = text_of(curve)
+            values[f"{name}_text"] = formula_text(curve)
             values[f"{name}_knots"] = (
                 [{"x": f"{x:.6g}", "y": f"{y:.6g}"} for x, y in zip(curve.x, curve.y)]
                 if hasattr(curve, "x")

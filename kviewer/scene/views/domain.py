@@ -11,7 +11,6 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 import vtk
-from matplotlib.ticker import MaxNLocator
 
 from ...core.instruments import zero_contours
 from ...core.pipeline import Pipeline, display_indices
@@ -19,6 +18,7 @@ from ...core.session import Session
 from ..legend import text_property
 from ..meshes import grid_mesh
 from ..scene import CMAPS, COLORS
+from ..ticks import nice_ticks
 from ._base import (
     PICK,
     SINGULAR,
@@ -49,13 +49,6 @@ NOTE = (
     "are sin phi = 0, where the asymptotic lines are tangent and the surface has a "
     "cuspidal edge."
 )
-
-
-def _ticks(lo: float, hi: float, most: int = 6) -> np.ndarray:
-    """At most ``most`` round values in [lo, hi] (steps 1, 2, 2.5, 5 times a power of 10)."""
-    t = MaxNLocator(nbins=most - 1, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
-    tol = 1e-9 * (hi - lo)
-    return t[(t >= lo - tol) & (t <= hi + tol)] + 0.0
 
 
 def _tick_label(v: float) -> str:
@@ -208,11 +201,11 @@ def draw_domain(
     tick = 0.45 * fs / scale
     marks = [[b.x0, b.y0, z], [b.x1, b.y0, z], [b.x1, b.y1, z], [b.x0, b.y1, z]]  # outline
     size = round(0.85 * fs)
-    for t in _ticks(b.x0, b.x1):
+    for t in nice_ticks(b.x0, b.x1):
         marks += [[t, b.y0, z], [t, b.y0 - tick, z]]
         x, y = px(t, b.y0 - tick)
         add_text(ren, _tick_label(t), x, y - 0.25 * fs, size, halign="center", valign="top")
-    for t in _ticks(b.y0, b.y1):
+    for t in nice_ticks(b.y0, b.y1):
         marks += [[b.x0, t, z], [b.x0 - tick, t, z]]
         x, y = px(b.x0 - tick, t)
         add_text(ren, _tick_label(t), x - 0.3 * fs, y, size, halign="right", valign="center")
