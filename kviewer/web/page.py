@@ -223,22 +223,18 @@ class WebScene:
             density="compact",
             hide_details=True,
         )
-        v.VCheckbox(
-            id="chain",
-            label="All stages together",
-            v_model=("show_chain", False),
-            disabled=("stage_items.length < 2",),
-            density="compact",
-            hide_details=True,
-        )
-        v.VCheckbox(
-            id="show_segments",
-            label="Segments F → F~",
-            v_model=("show_segments", False),
-            disabled=("stage_items.length < 2",),
-            density="compact",
-            hide_details=True,
-        )
+        for key, model, text in (
+            ("chain", "show_chain", "All stages together"),
+            ("show_segments", "show_segments", "Segments F → F~"),
+        ):
+            v.VCheckbox(
+                id=key,
+                label=text,
+                v_model=(model, False),
+                disabled=("stage_items.length < 2",),
+                density="compact",
+                hide_details=True,
+            )
         html.Div("Display", classes=h)
         with html.Div(classes="d-flex flex-wrap"):
             for key, text in (
