@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from PySide6.QtCore import QPoint, Qt
 
-from kviewer.core.instruments import bianchi_quadrilateral, star_normals
+from kviewer.core.consistency import bianchi_quadrilateral
+from kviewer.core.instruments import star_normals
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
 from kviewer.scene import views

@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 
 from kviewer.core import get_preset, solve_net, solve_smooth
-from kviewer.core.instruments import (
+from kviewer.core.consistency import (
     CUBE_EDGES,
     CUBE_FACES,
     CUBE_NAMES,
     baecklund_cube,
     bianchi_quadrilateral,
+)
+from kviewer.core.instruments import (
     frame_normals,
     gauss_map,
     singular_set,

@@ -15,7 +15,8 @@ import vtk
 from PIL import Image
 
 from kviewer.core.geometry import grid_faces, line_runs, sphere_points
-from kviewer.core.instruments import bianchi_quadrilateral, star_normals
+from kviewer.core.consistency import bianchi_quadrilateral
+from kviewer.core.instruments import star_normals
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session
 from kviewer.scene import views
@@ -393,7 +394,7 @@ def display_box(actor, renderer) -> tuple[float, float, float, float]:
 
 
 def test_cube_reports_a_small_closing_error_and_draws_its_eight_corners(plotters, generic):
-    from kviewer.core.instruments import CUBE_NAMES, baecklund_cube
+    from kviewer.core.consistency import CUBE_NAMES, baecklund_cube
     from kviewer.scene.views.cube import CUBE_COLORS, cube_steps, cube_view
 
     p = plotters("cube")

@@ -1,5 +1,5 @@
 """The Bianchi view: F, F1, F2, F12 of
-:func:`~kviewer.core.instruments.bianchi_quadrilateral`, four panels of one camera or
+:func:`~kviewer.core.consistency.bianchi_quadrilateral`, four panels of one camera or
 overlaid with the quadrilateral F, F1, F12, F2 at every k-th vertex, the closing error
 max |F12 - F21| in a caption."""
 
@@ -13,7 +13,7 @@ import pyvista as pv
 
 from ...core.frame_lines import origin_among
 from ...core.grid import check_integer
-from ...core.instruments import bianchi_quadrilateral
+from ...core.consistency import bianchi_quadrilateral
 from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..camera import best_direction

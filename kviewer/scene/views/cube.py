@@ -1,6 +1,6 @@
 """The Baecklund cube view: three Baecklund transforms F1, F2, F3 of the session's net at
 one vertex, the cube F, F1, F2, F3, F12, F13, F23, F123 they span
-(:func:`~kviewer.core.instruments.baecklund_cube`), its closing error in a caption, and
+(:func:`~kviewer.core.consistency.baecklund_cube`), its closing error in a caption, and
 in a corner the lattice Z^2 x Z of the paper's Fig. 1, in which a surface and its
 transforms are the layers of one lattice.
 
@@ -20,7 +20,7 @@ import numpy as np
 import pyvista as pv
 
 from ...core.geometry import graph_direction
-from ...core.instruments import CUBE_EDGES, CUBE_FACES, CUBE_NAMES, baecklund_cube
+from ...core.consistency import CUBE_EDGES, CUBE_FACES, CUBE_NAMES, baecklund_cube
 from ...core.net import check_backlund
 from ...core.pipeline import Pipeline
 from ...core.session import Session
@@ -58,7 +58,7 @@ DEFAULT_CUBE_STEPS = ((0.4, 5.7), (1.2, 4.4), (2.8, 0.4))
 """The Baecklund steps (alpha, theta0) of the cube when the session's chain has fewer than
 three: chosen among a few hundred for a cube that reads well (no face seen crossed, the
 corners clear of each other and of the edges) on the generic preset; the vertex is then
-picked where the cube draws clearest (:func:`~kviewer.core.instruments.baecklund_cube`)."""
+picked where the cube draws clearest (:func:`~kviewer.core.consistency.baecklund_cube`)."""
 
 CUBE_COLORS = {1: "#d1603d", 2: "#3b7dc4", 3: "#3f9b57"}
 """The three Baecklund directions: step 1 orange-red, step 2 blue (as in the Bianchi
