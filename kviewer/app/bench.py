@@ -111,15 +111,20 @@ def main(argv: list[str] | None = None) -> None:
 
     from ..core.grid import coarser
     from ..core.pipeline import FrameKey
-    from . import document
     from .controller import PREVIEW_N
     from .window import MainWindow
 
-    # the bench's edits are not work to keep: closing discards them without a question
-    document.answer = lambda kind, text: QMessageBox.Discard if kind == "save-changes" else None
+    class Discard:
+        """The bench's edits are not work to keep: closing discards them, unasked."""
+
+        def ask(self, kind, text, start=""):
+            return QMessageBox.Discard if kind == "save-changes" else None
+
+        def recover(self, text, reply):
+            reply(None)
 
     app = QApplication.instance() or QApplication([])
-    w = MainWindow()
+    w = MainWindow(prompter=Discard())
     w.resize(*args.size)
     w.show()
     stall = [0.0]
@@ -250,7 +255,7 @@ def movie_cost(w, wait, fps: float = 12.0, seconds: float = 4.0, size=(960, 720)
         subprocess.run(cmd, check=True, capture_output=True)
         headless = (time.perf_counter() - t) / frames
         t = time.perf_counter()
-        job = w.export_movie(os.path.join(folder, "g.mp4"), settings, size)
+        job = w.exports.movie(os.path.join(folder, "g.mp4"), settings, size)
         wait(lambda: job.state != "running", timeout=600.0)
         gui = (time.perf_counter() - t) / frames
         if job.state != "done":

@@ -19,11 +19,8 @@ before they are replaced, and the recovery file that survives a crash.
   the saved state. At the next start a recovery file whose lock is stale (its process
   died) is offered: "Recover unsaved work from <time>?".
 
-Every question goes through :data:`answer` when it is set (the tests set it), otherwise
-through a ``QMessageBox`` or ``QFileDialog``. One hook for all of them:
-``answer(kind, text)`` with kind ``"save-changes"`` (reply a ``QMessageBox.StandardButton``:
-Save, Discard or Cancel), ``"recover"`` (reply ``QMessageBox.Yes`` to recover, ``No`` to
-discard), ``"open-path"`` or ``"save-path"`` (reply a path, "" for none).
+Every question goes through the window's :class:`~kviewer.app.prompter.Prompter`
+(``window.prompter``).
 """
 
 from __future__ import annotations
@@ -36,45 +33,19 @@ import threading
 import time
 import uuid
 from collections.abc import Callable
-from typing import Any
 
 import shiboken6
-from PySide6.QtCore import QEventLoop, QLockFile, QObject, QTimer
-from PySide6.QtWidgets import QFileDialog, QMessageBox, QWidget
+from PySide6.QtCore import QLockFile, QObject, QTimer, Signal
+from PySide6.QtWidgets import QMessageBox, QWidget
 
 from ..core.files import write_atomic
 from ..core.session import Session
 from . import jobs
 from .model import SessionModel
 
-__all__ = ["RECOVERY_FORMAT", "Document", "answer", "ask"]
+__all__ = ["RECOVERY_FORMAT", "Document"]
 
 RECOVERY_FORMAT = "kviewer-recovery"
-FILTER = "kviewer sessions (*.json)"
-
-answer: Callable[[str, str], Any] | None = None  # see the module docstring
-
-
-def ask(parent: QWidget | None, kind: str, text: str, start: str = "") -> Any:
-    """Ask the user one of the document's questions (see the module docstring)."""
-    if answer is not None:
-        return answer(kind, text)
-    if kind == "save-changes":
-        return QMessageBox.question(
-            parent,
-            "kviewer",
-            text,
-            QMessageBox.Save | QMessageBox.Discard | QMessageBox.Cancel,
-            QMessageBox.Save,
-        )
-    if kind == "confirm":  # a yes / no question: True to go ahead
-        reply = QMessageBox.question(parent, "kviewer", text, QMessageBox.Yes | QMessageBox.No)
-        return reply == QMessageBox.Yes
-    if kind == "open-path":
-        return QFileDialog.getOpenFileName(parent, "Open session", start, FILTER)[0]
-    if kind == "save-path":
-        return QFileDialog.getSaveFileName(parent, "Save session", start, FILTER)[0]
-    raise ValueError(f"unknown question {kind!r}")
 
 
 def _orphan_lock(path: str) -> QLockFile | None:
@@ -86,8 +57,9 @@ def _orphan_lock(path: str) -> QLockFile | None:
 
 class Document(QObject):
     """The file, modified state and recovery of ``window``'s session (see the module
-    docstring)."""
+    docstring). ``opened(path, ok)`` fires when a :meth:`read` has ended."""
 
+    opened = Signal(str, bool)
     RECOVERY_INTERVAL_MS = 5000
 
     def __init__(self, window: QWidget, model: SessionModel) -> None:
@@ -149,8 +121,7 @@ class Document(QObject):
         saved or may go."""
         if not self.modified or self._closed:
             return True
-        reply = ask(
-            self.window,
+        reply = self.window.prompter.ask(
             "save-changes",
             f"{self.name} has unsaved changes. Save them first?",
         )
@@ -173,15 +144,13 @@ class Document(QObject):
         self.update_title()
 
     # --- opening -----------------------------------------------------------------------
-    def read(self, path: str, done: Callable[[str, Session | None, str], bool], wait: bool):
-        """Read and parse ``path`` in a job; then ``done(path, session or None, reason)``
-        runs on the GUI thread (a later read supersedes an earlier one). With ``wait``
-        the event loop runs (painting, timers, solves; user input waits) until it is
-        done, and ``done``'s result is returned; otherwise True at once."""
+    def read(self, path: str, done: Callable[[str, Session | None, str], bool]) -> jobs.Job:
+        """Read and parse ``path`` in a job, returned at once; when it ends, ``done(path,
+        session or None, reason)`` runs on the GUI thread (a later read supersedes an
+        earlier one) and :attr:`opened` tells its result."""
         job = jobs.start(lambda ctx, p: Session.load(p), path, name=f"open {path}")
         self._read_job = job
         self._jobs.add(job)
-        result: dict[str, bool] = {}
 
         def finished() -> None:
             self._jobs.discard(job)
@@ -190,16 +159,11 @@ class Document(QObject):
             self._read_job = None
             reason = job.error or "cancelled"
             session = job.result if job.state == "done" else None
-            result["ok"] = done(path, session, "" if session is not None else reason)
+            ok = done(path, session, "" if session is not None else reason)
+            self.opened.emit(path, bool(ok))
 
         job.finished.connect(finished)
-        if not wait:
-            return True
-        loop = QEventLoop()
-        job.finished.connect(loop.quit)
-        if job.running:
-            loop.exec(QEventLoop.ExcludeUserInputEvents)
-        return result.get("ok", False)
+        return job
 
     # --- recovery ------------------------------------------------------------------------
     def write_recovery(self) -> None:
@@ -302,22 +266,4 @@ class Document(QObject):
                     os.unlink(path)
             lock.unlock()  # a box closed without an answer leaves the file for next time
 
-        if answer is not None:
-            reply(answer("recover", text))
-            return
-        box = QMessageBox(QMessageBox.Question, "kviewer", text, parent=self.window)
-        recover = box.addButton("Recover", QMessageBox.AcceptRole)
-        discard = box.addButton("Discard", QMessageBox.DestructiveRole)
-        # Escape, the close button and a quit of the application close it without an
-        # answer (a box without one would refuse to close and so block app.quit())
-        later = box.addButton("Not now", QMessageBox.RejectRole)
-        box.setEscapeButton(later)
-        box.setDefaultButton(recover)
-
-        def clicked(button) -> None:
-            reply({recover: QMessageBox.Yes, discard: QMessageBox.No}.get(button))
-
-        box.buttonClicked.connect(clicked)
-        box.finished.connect(lambda _: lock.unlock())
-        box.open()
-        self.recovery_box = box
+        self.window.prompter.recover(text, reply)

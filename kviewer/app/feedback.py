@@ -3,8 +3,8 @@ window, and the caller puts back the last good value.
 
 ``mark_invalid(target, reason)`` marks a widget (the dynamic property ``invalid``, which the
 style sheet below paints with a red border, and the reason as its tooltip) or a table cell
-(a red background and the reason as its tooltip), and shows the reason in the window's
-status bar. ``clear_invalid(target)`` removes the mark; the next good edit calls it, and
+(a red background and the reason as its tooltip), and shows the reason in the window
+(:func:`tell`). ``clear_invalid(target)`` removes the mark; the next good edit calls it, and
 the window clears its message on every accepted change of the session.
 
 ``submit(target, emit)`` hands an input to the model (``emit`` emits the widget's signal)
@@ -12,17 +12,31 @@ and returns the reason if the model refused it during that call: the window pass
 refusal to :func:`refused` (from ``show_error``), and a refusal that arrives while an input
 is being submitted belongs to that input. So a widget learns that its value was refused,
 and why, without knowing the model.
+
+``tell(widget, text, error)`` gives a message to the window a widget is in, without
+knowing it: a :class:`Notice` event goes up the widget's parents until one accepts it
+(the main window shows an error as a refusal, a note in its status bar for a while), as
+Qt's own status tips do.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QCoreApplication, QEvent, Qt
 from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import QTableWidgetItem, QWidget
 
-__all__ = ["INVALID_STYLE", "clear_invalid", "is_invalid", "mark_invalid", "refused", "submit"]
+__all__ = [
+    "INVALID_STYLE",
+    "Notice",
+    "clear_invalid",
+    "is_invalid",
+    "mark_invalid",
+    "refused",
+    "submit",
+    "tell",
+]
 
 INVALID_STYLE = '*[invalid="true"] { border: 2px solid #c62828; background: #fdecea; }'
 INVALID_BACKGROUND = QColor("#f8c9c4")
@@ -32,20 +46,28 @@ Target = QWidget | QTableWidgetItem
 _pending: list[list] = []  # [target, reason or None] for each input being submitted
 
 
-def _window_of(target: Target) -> QWidget | None:
-    if isinstance(target, QTableWidgetItem):
-        table = target.tableWidget()
-        return table.window() if table is not None else None
-    return target.window()
+class Notice(QEvent):
+    """A message for the window: ``text``, an ``error`` (a refusal) or a note."""
+
+    TYPE = QEvent.Type(QEvent.registerEventType())
+
+    def __init__(self, text: str, error: bool) -> None:
+        super().__init__(Notice.TYPE)
+        self.text, self.error = text, error
 
 
-def _show_reason(target: Target, reason: str) -> None:
-    win = _window_of(target)
-    show = getattr(win, "show_error", None)
-    if show is not None:
-        show(reason)
-    elif win is not None and hasattr(win, "statusBar"):
-        win.statusBar().showMessage(reason)
+def tell(target: Target, text: str, error: bool = False) -> bool:
+    """Give ``text`` to the first of ``target``'s parents that accepts a :class:`Notice`
+    (the main window); False if none did."""
+    w = target.tableWidget() if isinstance(target, QTableWidgetItem) else target
+    notice = Notice(text, error)
+    while w is not None:
+        notice.ignore()
+        QCoreApplication.sendEvent(w, notice)
+        if notice.isAccepted():
+            return True
+        w = w.parentWidget()
+    return False
 
 
 def mark_invalid(target: Target, reason: str) -> None:
@@ -67,7 +89,7 @@ def mark_invalid(target: Target, reason: str) -> None:
         target.setToolTip(reason)
         target.style().unpolish(target)
         target.style().polish(target)
-    _show_reason(target, reason)
+    tell(target, reason, error=True)
 
 
 def clear_invalid(target: Target) -> None:

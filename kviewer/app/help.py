@@ -3,8 +3,8 @@
 Nothing here is a hand-kept list: the shortcuts are read from the window's actions when
 the dialog opens (an action added later is listed), the notes from the views' registry
 (:data:`kviewer.scene.views.VIEWS` and the build animation's note), the version from the
-installed package's metadata. :func:`install` adds the menu to a
-:class:`~kviewer.app.window.MainWindow`.
+installed package's metadata. The :class:`~kviewer.app.window.MainWindow` builds it
+last, after every other menu.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import kviewer
 
 from ..scene import views
 
-__all__ = ["PAPER", "HelpMenu", "install", "shortcuts", "version"]
+__all__ = ["PAPER", "HelpMenu", "shortcuts", "version"]
 
 PAPER = {
     # \title and \author of bobenko-matthes-suris-k-surfaces.tex
@@ -176,9 +176,3 @@ class HelpMenu:
             f"<i>{html.escape(PAPER['title'])}</i>.</p>"
         )
         return self._open(_text(self.window, "About kviewer", text))
-
-
-def install(window) -> HelpMenu:
-    """Add the Help menu to ``window`` (last in its menu bar); sets ``window.help``."""
-    window.help = HelpMenu(window)
-    return window.help

@@ -15,8 +15,9 @@ interrupted, so a job stops at its next check). The same habits as superqt's
 controller's net and smooth solves, the teaching views' preparation).
 
 ``start_process(argv)`` runs a command (``python -m kviewer movie ...``) as a Job: its
-progress is read from the lines it prints, ``cancel()`` terminates it (the command removes
-its partial file on SIGTERM), a non-zero exit is a failure with its last line.
+progress is read from the lines it prints in the protocol of :mod:`kviewer.core.progress`,
+``cancel()`` terminates it (the command removes its partial file on SIGTERM), a non-zero
+exit is a failure with its last line.
 
 Signals are emitted on the GUI thread: the worker thread only emits the Job's private
 relay signals, which Qt queues to the Job (it lives on the GUI thread).
@@ -47,6 +48,7 @@ from PySide6.QtCore import (
 )
 
 from ..core.files import PART_PREFIX, PART_TAG_ENV
+from ..core.progress import PROGRESS_ENV, read_progress
 
 __all__ = ["Cancelled", "Job", "JobContext", "LatestJob", "start", "start_process"]
 
@@ -186,8 +188,6 @@ def start(fn: Callable, *args, name: str = "job", key: Any = None, **kwargs) -> 
 
 
 KILL_AFTER_MS = 30000
-_FRACTION = re.compile(r"(\d+)\s*/\s*(\d+)")
-_PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*%")
 
 
 class LatestJob(QObject):
@@ -240,6 +240,7 @@ class _ProcessJob(Job):
         self.proc = QProcess(self)
         env = QProcessEnvironment.systemEnvironment()
         env.insert(PART_TAG_ENV, self.tag)
+        env.insert(PROGRESS_ENV, "1")
         self.proc.setProcessEnvironment(env)
         self.proc.setProcessChannelMode(QProcess.MergedChannels)
         self.proc.readyReadStandardOutput.connect(self._read)
@@ -266,12 +267,11 @@ class _ProcessJob(Job):
         self._buffer += bytes(self.proc.readAllStandardOutput()).decode(errors="replace")
         *lines, self._buffer = re.split(r"[\r\n]", self._buffer)
         for line in filter(None, (ln.strip() for ln in lines)):
-            self._last = line
-            m = _FRACTION.search(line)
-            if m and int(m.group(2)) > 0:
-                self._on_progress(int(m.group(1)) / int(m.group(2)), line)
-            elif (p := _PERCENT.search(line)) is not None:
-                self._on_progress(float(p.group(1)) / 100, line)
+            step = read_progress(line)
+            if step is None:
+                self._last = line  # what it said last: "wrote ..." or the error
+            else:
+                self._on_progress(*step)
 
     def _remove_partials(self) -> None:
         """Remove the temporary files this process left in ``folder`` (it removes them

@@ -32,7 +32,7 @@ from ..core.curves import Constant
 from ..core.grid import K_MAX, K_MIN, Box, check_box, k_of_grid, origin_cells
 from ..core.session import COLOR_MODES, Session, cells_spec, domain_changes
 from ..core.text import format_number
-from .feedback import clear_invalid, mark_invalid, submit
+from .feedback import clear_invalid, mark_invalid, submit, tell
 
 __all__ = [
     "DOMAIN_KINDS",
@@ -319,9 +319,7 @@ class ControlsPanel(QWidget):
             self._refused(target, reason)
             return False
         if note:
-            win = self.window()
-            if hasattr(win, "statusBar"):
-                win.statusBar().showMessage(note, 10000)
+            tell(self, note)
         return True
 
     def _refused(self, target: QWidget, reason: str) -> None:

@@ -17,8 +17,8 @@ parameter plane and its normal on the Gauss map; a click in the parameter plane 
 vertex nearest to it and emits ``picked(i, j)``.
 
 :class:`BuildPlayer` plays :func:`~kviewer.scene.views.build_frames` in the panel's view
-(about five seconds, frames skipped as the renderer needs). :func:`install` puts the panel
-into a :class:`~kviewer.app.window.MainWindow` as a dock, with its menu entries.
+(about five seconds, frames skipped as the renderer needs). The
+:class:`~kviewer.app.window.MainWindow` puts the panel into a dock of its own.
 """
 
 from __future__ import annotations
@@ -28,12 +28,10 @@ from collections.abc import Callable
 from dataclasses import replace
 
 import vtk
-from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
-from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtCore import QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QCheckBox,
     QComboBox,
-    QDockWidget,
     QHBoxLayout,
     QLabel,
     QPushButton,
@@ -50,7 +48,7 @@ from ..scene.scene import COLORS
 from . import jobs
 from .model import SessionModel
 
-__all__ = ["MOST_CELLS", "PANEL_VIEWS", "BuildPlayer", "ViewsPanel", "install"]
+__all__ = ["MOST_CELLS", "PANEL_VIEWS", "BuildPlayer", "ViewsPanel"]
 
 PANEL_VIEWS = {name: v.title for name, v in views.VIEWS.items() if v.panel}
 """The views the panel offers (the 3D surface stays in the main view): their titles by
@@ -134,7 +132,7 @@ class ViewsPanel(QWidget):
 
         self._pipe = Pipeline()
         # the window's frame shown, whose solved net the views take instead of solving
-        # it again (set by install)
+        # it again (set by the window)
         self.net_source: Callable[[], NetFrame | None] = lambda: None
         self._jobs = jobs.LatestJob(self._job_finished, self)  # the latest (view, session) wins
         self._data: dict[str, tuple[Session, object]] = {}  # view -> (key session, data)
@@ -159,7 +157,7 @@ class ViewsPanel(QWidget):
         model.changed.connect(self._on_session_change)
         self.player = BuildPlayer(self)
         self.back.clicked.connect(self.player.stop)
-        self._show_note()
+        self.show_note()
 
     # --- what is shown ----------------------------------------------------------------
     def view(self) -> str:
@@ -189,7 +187,7 @@ class ViewsPanel(QWidget):
             self.stack.addWidget(grid.interactor)
         return grid
 
-    def _show_note(self) -> None:
+    def show_note(self) -> None:
         name = "build" if self.building else self.view()
         note = views.NOTES[name]
         self.note.setText(note)
@@ -203,15 +201,15 @@ class ViewsPanel(QWidget):
         for grid in self._grids.values():
             grid.interactor.setToolTip(note)
 
-    def _set_status(self, text: str, error: bool = False) -> None:
+    def set_status(self, text: str, error: bool = False) -> None:
         self.status.setText(text)
         self.status.setStyleSheet("color: #b3261e;" if error else "color: #444;")
 
     def _set_busy(self, text: str) -> None:
         if text:
-            self._set_status(text)
+            self.set_status(text)
         elif not self.status.styleSheet().startswith("color: #b3261e"):
-            self._set_status(self._caption_text())
+            self.set_status(self._caption_text())
         if text != self._busy:
             self._busy = text
             self.busyChanged.emit(text)
@@ -228,7 +226,7 @@ class ViewsPanel(QWidget):
     # --- events -----------------------------------------------------------------------
     def _on_view_change(self, _index: int) -> None:
         self.player.stop()
-        self._show_note()
+        self.show_note()
         self.refresh()
 
     def _on_session_change(self, _old: Session, _new: Session) -> None:
@@ -292,13 +290,13 @@ class ViewsPanel(QWidget):
         view, s = job.key
         self._data[view] = (s, data)  # kept for a switch back to this view
         if (view, s) == (self.view(), _relevant(self.model.session)) and not self.building:
-            self._set_status("")
+            self.set_status("")
             self._draw(view, data)
 
     def _job_failed(self, job: jobs.Job, message: str) -> None:
         self._failed[job.key] = message
         if job.key == (self.view(), _relevant(self.model.session)):
-            self._set_status(f"Could not show the {PANEL_VIEWS[job.key[0]]}: {message}", True)
+            self.set_status(f"Could not show the {PANEL_VIEWS[job.key[0]]}: {message}", True)
 
     def _job_finished(self) -> None:
         if len(self._failed) > 8:
@@ -342,7 +340,7 @@ class ViewsPanel(QWidget):
         self._fit_key = fit_key
         self._drawn = (view, layout, _relevant(s), tuple(plotter.window_size))
         if not self._busy and not self.status.styleSheet().startswith("color: #b3261e"):
-            self._set_status(self._caption_text())
+            self.set_status(self._caption_text())
         self.drawn.emit(view)
 
     def _redraw(self) -> None:
@@ -425,7 +423,22 @@ class ViewsPanel(QWidget):
         self.picked.emit(*vertex)
         return vertex
 
+    def clear_view(self) -> None:
+        """Empty the 3D view for the build animation (or after it): what was drawn is
+        forgotten, and drawn afresh at the next refresh."""
+        views.clear_view(self.plotter, self.result)
+        self.result = None
+        self._drawn = None
+        self._fit_key = None
+        self.stack.setCurrentWidget(self.plotter.interactor)
+        self.plotter.enable_trackball_style()
+
     # --- the end ----------------------------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        """Shut down (its window closed): it does nothing any more."""
+        return self._closed
+
     def shutdown(self) -> None:
         """Stop every job and timer and close the views (the window closes)."""
         if self._closed:
@@ -478,12 +491,12 @@ class BuildPlayer(QObject):
         """Build the session's net in the panel's view (the panel must be visible)."""
         self.stop()
         panel = self.panel
-        if panel._closed:
+        if panel.closed:
             return
         panel.cancel_preparing()
         panel.building = True
-        panel._show_note()
-        panel._set_status("Solving the net for the build animation …")
+        panel.show_note()
+        panel.set_status("Solving the net for the build animation …")
         s = panel.model.session
         job = jobs.start(_build_job, s, name="the build animation", key=s)
         job.succeeded.connect(lambda anim, j=job: self._ready(j, anim))
@@ -494,15 +507,9 @@ class BuildPlayer(QObject):
     def _ready(self, job: jobs.Job, anim: views.BuildAnimation) -> None:
         self._job = None
         panel = self.panel
-        if panel._closed or not panel.building or job.key != panel.model.session:
+        if panel.closed or not panel.building or job.key != panel.model.session:
             return
-        plotter = panel.plotter
-        views.clear_view(plotter, panel.result)
-        panel.result = None
-        panel._drawn = None
-        panel._fit_key = None
-        panel.stack.setCurrentWidget(plotter.interactor)
-        plotter.enable_trackball_style()
+        panel.clear_view()
         self.anim, self.shown = anim, []
         self._show(0)
         self._t0 = time.perf_counter()
@@ -511,8 +518,8 @@ class BuildPlayer(QObject):
     def _failed(self, message: str) -> None:
         self._job = None
         self.panel.building = False
-        self.panel._show_note()
-        self.panel._set_status(f"Could not build the net: {message}", True)
+        self.panel.show_note()
+        self.panel.set_status(f"Could not build the net: {message}", True)
         self.playingChanged.emit(False)
         self.failed.emit(message)
 
@@ -525,7 +532,7 @@ class BuildPlayer(QObject):
         finally:
             plotter.suppress_rendering = was
         plotter.render()
-        self.panel._set_status(self.anim.caption_of(t))  # wraps, unlike a caption in 3D
+        self.panel.set_status(self.anim.caption_of(t))  # wraps, unlike a caption in 3D
         self.shown.append(t)
         self.frameShown.emit(t)
 
@@ -537,7 +544,7 @@ class BuildPlayer(QObject):
         if self.shown[-1] >= n - 1:
             self._timer.stop()  # the net is complete: it stays on screen
             nx, ny = self.anim.cells
-            self.panel._set_status(
+            self.panel.set_status(
                 f"The net is complete: {nx} x {ny} cells. "
                 "Back to the view, or Animate > Build the net again."
             )
@@ -555,77 +562,10 @@ class BuildPlayer(QObject):
                 self.playingChanged.emit(False)
             return
         self.panel.building = False
-        if self.anim is not None:
-            views.clear_view(self.panel.plotter, self.panel.result)
-            self.panel.result = None
-            self.anim = None
-        self.panel._show_note()
-        self.panel._set_status("")
-        self.panel._drawn = None
+        self.anim = None
+        self.panel.clear_view()
+        self.panel.show_note()
+        self.panel.set_status("")
         self.playingChanged.emit(False)
-        if not self.panel._closed:
+        if not self.panel.closed:
             QTimer.singleShot(0, self.panel.refresh)
-
-
-def _menu(window, title: str):
-    for action in window.menuBar().actions():
-        if action.menu() is not None and action.text().replace("&", "") == title:
-            return action.menu()
-    return None
-
-
-class _CloseWatch(QObject):
-    """Shuts the panel down once its window has really closed (a close the user
-    cancels, at the save question, leaves it running)."""
-
-    def __init__(self, window, panel: ViewsPanel) -> None:
-        super().__init__(window)
-        self.window, self.panel = window, panel
-        window.installEventFilter(self)
-
-    def eventFilter(self, obj, event) -> bool:  # noqa: N802
-        if obj is self.window and event.type() == QEvent.Close:
-            QTimer.singleShot(0, self._check)
-        return False
-
-    def _check(self) -> None:
-        if not self.window.isVisible():
-            self.panel.shutdown()
-
-
-def install(window) -> ViewsPanel:
-    """Put a :class:`ViewsPanel` on ``window``'s session into a dock on its right
-    (hidden until asked for), with View > Teaching views (F9) and Animate > Build the
-    net; sets ``window.views_panel`` and ``window.views_dock``; the panel shuts down when
-    the window closes. Returns the panel."""
-    panel = ViewsPanel(window.model)
-    panel.net_source = lambda: window.net_frame
-    dock = QDockWidget("Teaching views", window)
-    dock.setObjectName("teaching-views")
-    dock.setWidget(panel)
-    window.addDockWidget(Qt.RightDockWidgetArea, dock)
-    dock.hide()
-    window.views_panel, window.views_dock = panel, dock
-    toggle = dock.toggleViewAction()
-    toggle.setText("&Teaching views")
-    toggle.setShortcut(QKeySequence(Qt.Key_F9))
-    view_menu = _menu(window, "View")
-    if view_menu is not None:
-        view_menu.addAction(toggle)
-    else:
-        window.addAction(toggle)
-    build = QAction("&Build the net", window)
-    build.setToolTip(views.NOTES["build"])
-
-    def play_build() -> None:
-        dock.show()
-        dock.raise_()
-        QTimer.singleShot(0, panel.player.play)  # once the dock is shown and sized
-
-    build.triggered.connect(play_build)
-    anim_menu = _menu(window, "Animate")
-    if anim_menu is not None:
-        anim_menu.addAction(build)
-    window.build_action = build
-    _CloseWatch(window, panel)
-    return panel

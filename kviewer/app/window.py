@@ -9,8 +9,6 @@ it never solves, checks a large file or writes an export on the GUI thread.
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 import time
 
 import numpy as np
@@ -18,52 +16,47 @@ from PySide6.QtCore import QSettings, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (
     QDockWidget,
-    QFileDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
     QProgressBar,
-    QProgressDialog,
     QPushButton,
     QSplitter,
+    QWidget,
 )
 from pyvistaqt import QtInteractor
 
-from ..core.animation import AnimationSettings
-from ..core.budget import OverBudget, available_memory, picture_estimate
-from ..core.files import check_output
+from ..core.budget import available_memory
 from ..core.grid import check_cells
 from ..core.net import sample_points
 from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
 from ..core.provenance import SESSION_KEY, is_picture
 from ..core.session import Session
-from ..scene.camera import cut_view, needs_refit
-from ..scene.export import MESH_FORMATS, export_session_mesh
-from ..scene.movie import check_movie
-from ..scene.render import check_background, picture_format, render_frames, save_png, show_frames
+from ..scene.camera import needs_refit
+from ..scene.render import show_frames
 from ..scene.scene import KScene
-from . import jobs
+from ..scene.views import NOTES
 from .animation import AnimationPanel, Animator, ConvergenceDialog
 from .controller import PREVIEW_N, FrameController
 from .curve_editor import CurveEditor
-from .document import Document, ask
-from .export_dialogs import MovieDialog, PictureDialog
-from .feedback import refused
-from .help import install as install_help
+from .document import Document
+from .exports import Exports
+from .feedback import Notice, refused
+from .help import HelpMenu
 from .inspector import HINT, InspectorPanel, VertexPicker
 from .layout import WindowLayout, default_size
 from .model import SessionModel
 from .panels import BacklundPanel, ControlsPanel
 from .presentation import Slides
-from .views_panel import install as install_views
+from .prompter import Prompter
+from .views_panel import ViewsPanel
 
 __all__ = ["MainWindow", "PREVIEW_N"]
 
 # a solve estimated beyond these (seconds, bytes) is asked for first
 LARGE_SOLVE = (20.0, 3 * 2**30)
 MAX_RECENT = 8
-MOVIE_SIZE = (960, 720)  # the size of `kviewer movie`'s frames unless asked
 # an edit whose surface takes longer than this dims the previous one (a quicker one
 # shows its new surface without a flash of the dimmed old one)
 STALE_MS = 300
@@ -80,19 +73,22 @@ def _frame_text(values: dict) -> str:
 
 class MainWindow(QMainWindow):
     """``surfaceShown`` fires whenever the view shows the full-resolution net, and the
-    smooth surface if it is asked for, of the current session."""
+    smooth surface if it is asked for, of the current session. Every question to the
+    user goes through ``prompter`` (see :mod:`kviewer.app.prompter`; default: Qt's
+    dialogs)."""
 
     surfaceShown = Signal()
     errorShown = Signal(str)
 
-    def __init__(self, session: Session | None = None) -> None:
+    def __init__(self, session: Session | None = None, prompter=None) -> None:
         super().__init__()
         self.setWindowTitle("kviewer")
+        self.prompter = prompter or Prompter(self)
         self.settings = QSettings("kviewer", "kviewer")
         self.model = SessionModel(session or Session.from_preset("generic"), self)
         self.document = Document(self, self.model)  # its file, modified state, recovery
         self.controller = FrameController(self.model, self)
-        self.exports: list[jobs.Job] = []  # movies and meshes being written
+        self.exports = Exports(self)  # pictures, movies and meshes being written
         self._shown_once = False  # False: the next frame resets the camera (a new document)
         self._fit_key = None  # the frame key the camera was last fitted to
         self._drag_frames: list[float] = []
@@ -120,10 +116,10 @@ class MainWindow(QMainWindow):
             lambda: self.statusBar().showMessage("no vertex under the pointer", 4000)
         )
         self._build_layout()
+        self._build_docks()
         self._build_menus()
         self._build_status()
-        install_views(self)  # View > Teaching views (F9), Animate > Build the net
-        install_help(self)  # after every other menu: the shortcuts are read when asked
+        self.help = HelpMenu(self)  # after every other menu: the shortcuts are read when asked
         self.slides = Slides(self)  # PageDown / PageUp in presentation mode
         self.views_panel.picked.connect(self.inspect_vertex)
 
@@ -140,7 +136,7 @@ class MainWindow(QMainWindow):
         self.backlund.edited.connect(self._panel_edited)
         self.controls.resetCamera.connect(self._reset_camera)
         self.animator = Animator(self, self.animation)
-        self.animation.movie.clicked.connect(self._movie_dialog)
+        self.animation.movie.clicked.connect(self.exports.movie_dialog)
         self.animation.study.clicked.connect(self.open_convergence_study)
 
         geometry = self.settings.value("geometry")
@@ -168,6 +164,36 @@ class MainWindow(QMainWindow):
         self.editor_panel, self.panel_scroll = left, self.layout_fit.scroll
         self.setCentralWidget(self.layout_fit.split)
 
+    def _build_docks(self) -> None:
+        """The vertex inspector and the teaching views, on the right, hidden until asked
+        for (View > Vertex inspector, Ctrl+I; View > Teaching views, F9)."""
+        self.inspector_dock = self._dock("Vertex inspector", "inspector", self.inspector)
+        self.inspector_dock.setToolTip(HINT)
+        self.views_panel = ViewsPanel(self.model)
+        self.views_panel.net_source = lambda: self.net_frame
+        self.views_dock = self._dock("Teaching views", "teaching-views", self.views_panel)
+
+    def _dock(self, title: str, name: str, widget: QWidget) -> QDockWidget:
+        dock = QDockWidget(title, self)
+        dock.setObjectName(name)
+        dock.setWidget(widget)
+        self.addDockWidget(Qt.RightDockWidgetArea, dock)
+        dock.hide()
+        return dock
+
+    def _dock_action(self, menu, dock: QDockWidget, text: str, shortcut) -> QAction:
+        act = dock.toggleViewAction()
+        act.setText(text)
+        act.setShortcut(QKeySequence(shortcut))
+        menu.addAction(act)
+        return act
+
+    def play_build(self) -> None:
+        """Animate > Build the net: the teaching views' build animation, in their dock."""
+        self.views_dock.show()
+        self.views_dock.raise_()
+        QTimer.singleShot(0, self.views_panel.player.play)  # once the dock is shown and sized
+
     def _action(self, menu, text, slot, shortcut=None) -> QAction:
         act = QAction(text, self)
         if shortcut is not None:
@@ -186,11 +212,12 @@ class MainWindow(QMainWindow):
         self._action(f, "Save &As...", self._save_as_dialog, QKeySequence.SaveAs)
         f.addSeparator()
         x = f.addMenu("&Export")
-        self._action(x, "Picture (PNG, SVG, PDF)...", self._picture_dialog)
-        self._action(x, "Movie (MP4, GIF)...", self._movie_dialog)
-        self._action(x, "Mesh of the net...", lambda: self._mesh_dialog("net"))
-        self._action(x, "Mesh of the smooth surface...", lambda: self._mesh_dialog("smooth"))
-        self._action(x, "Asymptotic polylines...", lambda: self._mesh_dialog("lines"))
+        ex = self.exports
+        self._action(x, "Picture (PNG, SVG, PDF)...", ex.picture_dialog)
+        self._action(x, "Movie (MP4, GIF)...", ex.movie_dialog)
+        self._action(x, "Mesh of the net...", lambda: ex.mesh_dialog("net"))
+        self._action(x, "Mesh of the smooth surface...", lambda: ex.mesh_dialog("smooth"))
+        self._action(x, "Asymptotic polylines...", lambda: ex.mesh_dialog("lines"))
         self._action(x, "Convergence study...", self.open_convergence_study)
         f.addSeparator()
         self._action(f, "&Quit", self.close, QKeySequence.Quit)
@@ -211,16 +238,8 @@ class MainWindow(QMainWindow):
             self._action(p, preset.title, lambda _=False, k=name: self.load_preset(k))
         v = bar.addMenu("&View")
         self._action(v, "Reset &Camera", self._reset_camera, "R")
-        self.inspector_dock = QDockWidget("Vertex inspector", self)
-        self.inspector_dock.setObjectName("inspector")
-        self.inspector_dock.setWidget(self.inspector)
-        self.inspector_dock.setToolTip(HINT)
-        self.addDockWidget(Qt.RightDockWidgetArea, self.inspector_dock)
-        self.inspector_dock.hide()
-        inspect_action = self.inspector_dock.toggleViewAction()
-        inspect_action.setText("Vertex &inspector")
-        inspect_action.setShortcut("Ctrl+I")
-        v.addAction(inspect_action)
+        self._dock_action(v, self.inspector_dock, "Vertex &inspector", "Ctrl+I")
+        self._dock_action(v, self.views_dock, "&Teaching views", Qt.Key_F9)
         self.presentation_action = self._action(
             v, "&Presentation mode", self.toggle_presentation, Qt.Key_F11
         )
@@ -240,6 +259,8 @@ class MainWindow(QMainWindow):
             a, "&Keep this frame", self.keep_animation_frame, "Ctrl+K"
         )
         self._action(a, "&Back to the session", lambda: self.animator.back_to_session())
+        self.build_action = self._action(a, "&Build the net", self.play_build)
+        self.build_action.setToolTip(NOTES["build"])
         self._update_recent_menu()
 
     def _build_status(self) -> None:
@@ -367,7 +388,7 @@ class MainWindow(QMainWindow):
         )
         self._asking = True
         try:
-            yes = bool(ask(self, "confirm", text))
+            yes = bool(self.prompter.ask("confirm", text))
         finally:
             self._asking = False
         if yes:
@@ -383,6 +404,16 @@ class MainWindow(QMainWindow):
         self.document.start(Session.from_preset(name))
         self._shown_once = False  # the camera is reset on the new surface's first frame
         return True
+
+    def event(self, e) -> bool:
+        if e.type() == Notice.TYPE:  # a widget's message (see kviewer.app.feedback)
+            if e.error:
+                self.show_error(e.text)
+            else:
+                self.statusBar().showMessage(e.text, 10000)
+            e.accept()
+            return True
+        return super().event(e)
 
     def show_error(self, message: str) -> None:
         refused(message)  # an input being submitted learns that it was refused, and why
@@ -609,15 +640,15 @@ class MainWindow(QMainWindow):
     def path(self, value: str | None) -> None:
         self.document.path = value
 
-    def open_file(self, path: str, wait: bool = True) -> bool:
+    def open_file(self, path: str):
         """Open a session file as a new document (after Save / Discard / Cancel if the
-        current one is modified). It is read and parsed in a job; ``wait`` returns when
-        it is done (the event loop runs meanwhile), otherwise at once. On any problem
-        the reason is shown and nothing changes."""
+        current one is modified): it is read and parsed in a job, returned at once (None
+        if the user cancelled); ``document.opened`` tells the result. On any problem the
+        reason is shown and nothing changes."""
         if not self.document.maybe_save():
-            return False
+            return None
         self.statusBar().showMessage(f"Opening {os.path.basename(path)} ...", 4000)
-        return self.document.read(path, self._file_read, wait)
+        return self.document.read(path, self._file_read)
 
     def _file_read(self, path: str, session: Session | None, reason: str) -> bool:
         if session is None:
@@ -654,149 +685,13 @@ class MainWindow(QMainWindow):
         return True
 
     def _open_dialog(self) -> None:
-        path = ask(self, "open-path", "Open session", os.path.dirname(self.path or ""))
+        path = self.prompter.ask("open-path", "Open session", os.path.dirname(self.path or ""))
         if path:
-            self.open_file(path, wait=False)
+            self.open_file(path)
 
     def _save_as_dialog(self) -> bool:
-        path = ask(self, "save-path", "Save session", self.path or "session.json")
+        path = self.prompter.ask("save-path", "Save session", self.path or "session.json")
         return self.save_as(path) if path else False
-
-    def _picture_dialog(self) -> None:
-        try:
-            view = self.scene.screenshot(None)
-        except (RuntimeError, ValueError):
-            view = None
-        name = os.path.splitext(os.path.basename(self.path or "kviewer"))[0]
-        values = PictureDialog(self, view, name).ask()
-        if values:
-            self.export_picture(**values)
-
-    def export_picture(
-        self,
-        path: str,
-        size: tuple[int, int] = (1920, 1080),
-        scale: int = 1,
-        transparent: bool = False,
-        background: str | None = None,
-        tubes: bool = False,
-    ) -> jobs.Job | None:
-        """A PNG (carrying the session shown), SVG or PDF of the frames shown, rendered
-        off-screen at exactly ``size`` times ``scale`` and framed for it, on a worker
-        thread (the window stays usable; an off-screen plotter in a thread beside the
-        on-screen view was tried: it renders correctly while the view renders).
-        Checked first (format, size, colour, folder); returns the job, None if refused."""
-        net = self.net_frame
-        if net is None:
-            self.show_error("nothing to export yet: the surface is being computed")
-            return None
-        s = self.controller.shown_session()
-        smooth = self.smooth_frame if self.controller.smooth_ok(net) else None
-        try:
-            picture_format(path)
-            check_background(background)
-            picture_estimate(tuple(size), scale).check(True)
-            check_output(path)
-        except (OSError, ValueError) as exc:
-            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
-            return None
-        opts = dict(size=tuple(size), scale=scale, transparent=transparent, tubes=tubes)
-        # the window's camera, cut to the picture's aspect: the picture the dialog previews
-        opts["view"] = cut_view(self.scene.view(), self.scene.aspect(), size[0] / size[1])
-        job = jobs.start(
-            lambda _ctx: render_frames(s, net, smooth, path, background=background, **opts),
-            name=f"picture {os.path.basename(path)}",
-        )
-        self._track_export(job, "Writing picture", path)
-        return job
-
-    def export_screenshot(self, path: str, scale: int = 1, transparent: bool = False) -> bool:
-        """PNG of the 3D view at its size times ``scale``, written atomically."""
-        try:
-            img = self.scene.screenshot(None, scale=scale, transparent=transparent)
-            save_png(img, path, self.controller.shown_session())  # atomic, with the session
-        except (OSError, ValueError, RuntimeError) as exc:
-            self.show_error(f"Cannot save {path}: {exc}")
-            return False
-        self.plotter.render()
-        return True
-
-    def _movie_dialog(self) -> None:
-        values = MovieDialog(self, self.animation.settings()).ask()
-        if values:
-            self.export_movie(**values)
-
-    def export_movie(
-        self,
-        path: str,
-        settings: AnimationSettings | None = None,
-        size: tuple[int, int] = MOVIE_SIZE,
-    ) -> jobs.Job | None:
-        """Render the panel's animation into ``path`` in a separate process (the command
-        line's ``kviewer movie``), with a progress dialog that does not block the window;
-        Cancel leaves no file. Checked first (format, folder, sizes); a movie over the
-        time or memory budget is asked for. ``settings``: the animation panel's by
-        default. Returns the job, None if refused."""
-        self.animator.stop()
-        s = self.model.session
-        settings = settings or self.animation.settings()
-        size = tuple(int(v) for v in size)
-        try:
-            try:
-                check_movie(s, settings, path, size)
-                yes = False
-            except OverBudget as exc:
-                if not ask(self, "confirm", f"{exc} Render it anyway?"):
-                    return None
-                yes = True
-        except ValueError as exc:
-            self.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
-            return None
-        folder = tempfile.mkdtemp(prefix="kviewer-movie-")
-        session_file = os.path.join(folder, "session.json")
-        s.save(session_file)
-        args = ["movie", session_file, "--animate", settings.kind, "--out", path]
-        args += ["--fps", repr(settings.fps), "--seconds", repr(settings.seconds)]
-        args += ["--L", repr(settings.L), "--mode", settings.sweep_mode]
-        args += ["--k", str(min(settings.ks)), str(max(settings.ks))] + ["--yes"] * yes
-        args += ["--size", str(size[0]), str(size[1])]
-        if settings.framing is not None:
-            args += ["--framing", settings.framing]
-        out_dir = os.path.dirname(os.path.abspath(path))
-        job = jobs.start_process(args, name=f"movie {os.path.basename(path)}", folder=out_dir)
-        job.finished.connect(lambda: shutil.rmtree(folder, ignore_errors=True))
-        self._track_export(job, "Writing movie", path)
-        return job
-
-    def _track_export(self, job: jobs.Job, what: str, path: str) -> None:
-        """A progress dialog that leaves the window usable; the outcome in the status."""
-        progress = QProgressDialog(f"{what} {os.path.basename(path)}...", "Cancel", 0, 100, self)
-        progress.setWindowModality(Qt.NonModal)
-        progress.setMinimumDuration(300)
-        progress.setAutoClose(False)
-        progress.setAutoReset(False)
-        progress.canceled.connect(job.cancel)
-        job.progressed.connect(lambda f, _text: progress.setValue(round(100 * f)))
-        job.succeeded.connect(lambda _r: self.statusBar().showMessage(f"Wrote {path}", 6000))
-        job.failed.connect(lambda m: self.show_error(f"Cannot write {os.path.basename(path)}: {m}"))
-        job.cancelled.connect(lambda: self.statusBar().showMessage(f"{what}: cancelled", 6000))
-        job.finished.connect(progress.close)
-        job.finished.connect(lambda: self.exports.remove(job))
-        self.export_progress = progress
-        self.exports.append(job)
-
-    def _mesh_dialog(self, what: str) -> None:
-        filters = "Meshes (" + " ".join(f"*.{e}" for e in MESH_FORMATS) + ")"
-        path, _ = QFileDialog.getSaveFileName(self, "Export mesh", f"{what}.vtp", filters)
-        if path:
-            self.export_mesh(path, what)
-
-    def export_mesh(self, path: str, what: str = "net") -> jobs.Job:
-        """Write a mesh of what is shown (at the full n) on a worker thread."""
-        s = self.controller.shown_session()
-        job = jobs.start(lambda _ctx: export_session_mesh(s, path, what), name="mesh export")
-        self._track_export(job, "Writing mesh", path)
-        return job
 
     def open_convergence_study(self) -> ConvergenceDialog:
         """Run the Fig. 3 study in a dialog (a job: closing the dialog cancels it)."""
@@ -836,8 +731,8 @@ class MainWindow(QMainWindow):
             return
         self.document.close()  # a clean close: no recovery file left
         self.animator.stop()
-        for job in self.exports:
-            job.cancel()
+        self.exports.cancel_all()
+        self.views_panel.shutdown()
         for dlg in self.findChildren(ConvergenceDialog):
             dlg.job.cancel()
         self.settings.setValue("geometry", self.saveGeometry())

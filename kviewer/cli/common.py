@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import sys
 import time
 import traceback
@@ -20,6 +21,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from ..core.presets import PRESET_NAMES
+from ..core.progress import PROGRESS_ENV, progress_line
 from ..core.session import Session, curve_changes, stages_text
 from ..core.text import debug_enabled
 
@@ -240,10 +242,12 @@ _progress_open = False  # a Progress line is on stderr, not yet ended by a newli
 
 
 class Progress:
-    """One self-overwriting line on stderr."""
+    """One self-overwriting line on stderr; for a program that runs the command (the
+    window), the lines of :mod:`kviewer.core.progress` on stdout instead."""
 
     def __init__(self, what: str) -> None:
         self.what, self.t0, self.last, self.finished = what, time.perf_counter(), 0.0, False
+        self.protocol = os.environ.get(PROGRESS_ENV) == "1"
 
     def __call__(self, done: float, total: float = 1.0, note: str = "") -> None:
         now = time.perf_counter()
@@ -251,6 +255,12 @@ class Progress:
             return
         self.last = now
         frac = done / total if total else 1.0
+        if self.protocol:
+            whole = float(done).is_integer() and float(total).is_integer() and total > 0
+            step = (done, total) if whole else (round(1000 * frac), 1000)
+            print(progress_line(*step, note or self.what), flush=True)
+            self.finished = done >= total
+            return
         global _progress_open
         sys.stderr.write(
             f"\r{self.what}: {100 * frac:5.1f}%  {now - self.t0:6.1f} s  {note[:60]:60}"

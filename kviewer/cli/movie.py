@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from .common import (
@@ -11,6 +12,7 @@ from .common import (
     UserError,
     headless,
     load_session,
+    one_line,
     session_args,
     session_overrides,
     yes_option,
@@ -33,7 +35,6 @@ def parser() -> argparse.ArgumentParser:
     session_args(p)
     p.add_argument(
         "--animate",
-        required=True,
         type=_animation,
         metavar="{" + ",".join(KINDS) + "}",
         help="family: the associated family, lambda over [1/L, L]; baecklund: the "
@@ -70,6 +71,13 @@ def parser() -> argparse.ArgumentParser:
         metavar=("K1", "K2"),
         help="convergence: eps = 2^-k for k = K1..K2",
     )
+    p.add_argument(
+        "--settings",
+        metavar="FILE.json",
+        help="the animation as the window writes it (AnimationSettings.to_dict: kind, fps, "
+        "seconds, L, mode, ks, framing), instead of --animate, --fps, --seconds, --L, "
+        "--mode, --framing and --k",
+    )
     session_overrides(p)
     yes_option(p)
     return p
@@ -90,17 +98,13 @@ def _animation(text: str) -> str:
 def settings_of(args: argparse.Namespace, s=None):
     """The AnimationSettings of the command line (validated); with the session ``s``,
     the convergence animation's k are checked against its domain first."""
-    from ..core.animation import MAX_K, AnimationSettings
-    from ..core.convergence import check_ks
+    from ..core.animation import AnimationSettings
 
     k1, k2 = args.k
     if k1 > k2:
         raise UserError(f"--k {k1} {k2}: needs K1 <= K2 (the coarsest k first: --k {k2} {k1})")
     if s is not None and args.animate == "convergence":
-        try:
-            check_ks(s.r, range(k1, k2 + 1), MAX_K)
-        except ValueError as exc:
-            raise UserError(f"--k {k1} {k2}: {exc}") from None
+        _check_ks(s, range(k1, k2 + 1), f"--k {k1} {k2}")
     return AnimationSettings(
         kind=args.animate,
         fps=args.fps,
@@ -112,11 +116,42 @@ def settings_of(args: argparse.Namespace, s=None):
     ).validate()
 
 
+def _check_ks(s, ks, given: str) -> None:
+    """The convergence animation's k checked against the session's domain."""
+    from ..core.animation import MAX_K
+    from ..core.convergence import check_ks
+
+    try:
+        check_ks(s.r, ks, MAX_K)
+    except ValueError as exc:
+        raise UserError(f"{given}: {exc}") from None
+
+
+def _settings_file(path: str):
+    """The AnimationSettings in the JSON file ``path`` (see ``--settings``)."""
+    from ..core.animation import AnimationSettings
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.loads(fh.read(1 << 16))
+        return AnimationSettings.from_dict(data)
+    except (OSError, ValueError, TypeError) as exc:
+        raise UserError(f"--settings {path}: {one_line(exc)}") from None
+
+
 def run(argv: list[str]) -> int:
     args = parser().parse_args(argv)
-    build = args.animate == "build"
+    if (args.animate is None) == (args.settings is None):
+        raise UserError("give the animation: --animate KIND, or --settings FILE.json (not both)")
     s = load_session(args)
-    settings = None if build else settings_of(args, s)
+    if args.settings is not None:
+        settings = _settings_file(args.settings)
+        if settings.kind == "convergence":
+            _check_ks(s, settings.ks, f"--settings {args.settings}")
+        args.animate = settings.kind
+    else:
+        settings = None if args.animate == "build" else settings_of(args, s)
+    build = args.animate == "build"
     if args.animate == "backlund" and not s.chain:
         raise UserError(
             "--animate baecklund: the session has no Baecklund step to animate (add steps "

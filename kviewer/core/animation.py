@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -127,6 +127,24 @@ class AnimationSettings:
 
     def replace(self, **changes: Any) -> AnimationSettings:
         return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings as JSON values (what ``kviewer movie --settings`` reads)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)} | {"ks": list(self.ks)}
+
+    @classmethod
+    def from_dict(cls, d: Any) -> AnimationSettings:
+        """The settings of :meth:`to_dict` (validated); ValueError naming an unknown key."""
+        if not isinstance(d, dict):
+            raise ValueError(f"animation settings must be a JSON object, got {type(d).__name__}")
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            known = ", ".join(sorted(names))
+            raise ValueError(f"unknown animation setting {unknown[0]!r}; the settings are {known}")
+        if not isinstance(d.get("ks", ()), (list, tuple)):
+            raise ValueError(f"ks must be a list of whole numbers, got {d['ks']!r}")
+        return cls(**d).validate()
 
     @property
     def sweep_mode(self) -> str:

@@ -24,13 +24,15 @@ def _settings(tmp_path, qapp):
 
 
 @pytest.fixture
-def make_window(qtbot):
+def make_window(qtbot, answers):
+    """``make_window(session)``: a window shown and current, asking ``answers``;
+    ``real_questions=True``: asking with Qt's dialogs."""
     from kviewer.app.window import MainWindow
 
     windows = []
 
-    def make(session=None):
-        w = MainWindow(session)
+    def make(session=None, real_questions=False):
+        w = MainWindow(session, prompter=None if real_questions else answers)
         qtbot.addWidget(w)
         w.show()
         qtbot.waitUntil(w.is_current, timeout=60000)
@@ -48,9 +50,10 @@ def window(make_window):
 
 
 class Answers:
-    """Answers the document's questions (save changes?, recover?, which file?) instead of
-    a modal dialog: with the replies a test queued for that kind of question, otherwise
-    Discard / no file. ``asked`` lists every (kind, text) asked."""
+    """The window's prompter in tests (see :mod:`kviewer.app.prompter`): answers its
+    questions (save changes?, recover?, which file?, an export dialog's values) instead
+    of a modal dialog, with the replies a test queued for that kind of question,
+    otherwise Discard / no / no file / cancelled. ``asked`` lists every (kind, text)."""
 
     def __init__(self):
         from PySide6.QtWidgets import QMessageBox
@@ -62,6 +65,7 @@ class Answers:
             "recover": QMessageBox.No,
             "open-path": "",
             "save-path": "",
+            "confirm": False,
         }
 
     def queue(self, kind: str, *replies) -> None:
@@ -70,20 +74,37 @@ class Answers:
     def kinds(self) -> list[str]:
         return [k for k, _ in self.asked]
 
-    def __call__(self, kind: str, text: str):
+    def ask(self, kind: str, text: str, start: str = ""):
         self.asked.append((kind, text))
         queued = self.replies.get(kind)
-        return queued.pop(0) if queued else self.defaults[kind]
+        return queued.pop(0) if queued else self.defaults.get(kind)
+
+    def recover(self, text: str, reply) -> None:
+        reply(self.ask("recover", text))
+
+    def fill(self, dialog):
+        """The values queued for the dialog's kind put into the real dialog, which is
+        then accepted, so that what it remembers and returns is what it does."""
+        values = self.ask(dialog.KIND, dialog.windowTitle())
+        if not values:
+            return None
+        dialog.set_values(**values)
+        dialog.accept()
+        return dialog.values()
 
 
-@pytest.fixture(autouse=True)
-def answers(monkeypatch):
+@pytest.fixture
+def answers():
     """No test ever waits on a modal question: see :class:`Answers`."""
-    from kviewer.app import document
+    return Answers()
 
-    rec = Answers()
-    monkeypatch.setattr(document, "answer", rec)
-    return rec
+
+def open_file(qtbot, window, path) -> bool:
+    """Open ``path`` in ``window`` as File > Open does; True once it is the document."""
+    with qtbot.waitSignal(window.document.opened, timeout=30000) as opened:
+        if window.open_file(str(path)) is None:
+            return False
+    return opened.args[1]
 
 
 def reveal(qtbot, window, widget) -> None:

@@ -144,7 +144,7 @@ def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, answers):
         if a.text().startswith("Movie")
     )
     action.trigger()
-    job = window.exports[0]
+    job = window.exports.jobs[0]
     assert job.running  # in the background: the window goes on answering
     with qtbot.waitSignal(job.finished, timeout=120000):
         pass
@@ -157,8 +157,8 @@ def test_cancel_a_movie_export_leaves_no_file(window, qtbot, tmp_path):
     out = tmp_path / "x.mp4"
     window.animation.fps.setValue(10)
     window.animation.seconds.setValue(3.0)
-    job = window.export_movie(str(out))
-    cancel = window.export_progress.findChild(QPushButton)
+    job = window.exports.movie(str(out))
+    cancel = window.exports.progress.findChild(QPushButton)
     QTimer.singleShot(1500, cancel.click)  # the dialog's Cancel button
     with qtbot.waitSignal(job.finished, timeout=60000):
         pass
@@ -168,7 +168,7 @@ def test_cancel_a_movie_export_leaves_no_file(window, qtbot, tmp_path):
 
 def test_screenshot_at_twice_the_view_size(window, tmp_path):
     out = tmp_path / "view.png"
-    assert window.export_screenshot(str(out), scale=2, transparent=True)
+    assert window.exports.screenshot(str(out), scale=2, transparent=True)
     img = iio.imread(out)
     size = window.plotter.window_size
     assert img.shape[1] == 2 * size[0] and img.shape[0] == 2 * size[1] and img.shape[2] == 4
@@ -179,7 +179,7 @@ def test_mesh_export_from_the_window(window, qtbot, tmp_path, what, ext):
     import pyvista as pv
 
     out = tmp_path / f"{what}.{ext}"
-    job = window.export_mesh(str(out), what)
+    job = window.exports.mesh(str(out), what)
     with qtbot.waitSignal(job.finished, timeout=60000):
         pass
     assert job.state == "done", job.error

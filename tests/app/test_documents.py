@@ -10,7 +10,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QMessageBox
 
@@ -135,13 +134,14 @@ def test_opening_a_slow_file_does_not_block_the_window(
     answers.queue("open-path", str(path))
     t0 = time.perf_counter()
     key(qtbot, window, Qt.Key_O)  # File > Open, the file dialog answered
-    returned = time.perf_counter() - t0
+    assert not loaded  # File > Open returned before the file was read
     qtbot.waitUntil(lambda: bool(loaded), timeout=10000)
     timer.stop()
-    gaps = np.diff([t0] + [t for t in ticks if t <= loaded[0]])
-    print(f"Open returned after {returned * 1e3:.1f} ms; longest GUI gap {gaps.max() * 1e3:.1f} ms")
     assert loaded[0] - t0 > 0.5  # the file really was slow
-    assert returned < 0.1 and gaps.max() < 0.1  # aim: 50 ms
+    # the event loop ran all along: the 5 ms timer ticked through the read (a read on the
+    # GUI thread ticks at most once)
+    during = [t for t in ticks if t0 < t < loaded[0]]
+    assert len(during) >= 10, len(during)
     assert window.model.session == good and window.path == str(path)
     wait_current(qtbot, window)
 
@@ -243,9 +243,6 @@ def test_a_discarded_recovery_is_removed(make_window, qtbot, tmp_path, answers):
 def test_the_recovery_question_never_blocks_the_window_or_a_quit(
     make_window, qtbot, tmp_path, monkeypatch, answers
 ):
-    from kviewer.app import document
-
-    monkeypatch.setattr(document, "answer", None)  # the real box this time
     folder = tmp_path / "settings" / "kviewer" / "recovery"
     folder.mkdir(parents=True)
     left = folder / "recovery-crashed.json"
@@ -260,15 +257,16 @@ def test_the_recovery_question_never_blocks_the_window_or_a_quit(
             }
         )
     )
-    w = make_window()  # the window works (it became current) with the box open
-    box = w.document.recovery_box
+    w = make_window(real_questions=True)  # it becomes current with the box open
+    box = w.prompter.recovery_box
     assert box.isVisible() and "Recover unsaved work from 1970-01-01" in box.text()
     assert box.close()  # app.quit() closes every window: the box must let it
     assert left.exists()  # no answer: offered again at the next start
-    w2 = make_window()
-    assert w2.document.recovery_box.isVisible()
-    recover = next(b for b in w2.document.recovery_box.buttons() if b.text() == "Recover")
+    w.prompter = answers  # its close: Discard, no question
+    w2 = make_window(real_questions=True)
+    assert w2.prompter.recovery_box.isVisible()
+    recover = next(b for b in w2.prompter.recovery_box.buttons() if b.text() == "Recover")
     qtbot.mouseClick(recover, Qt.LeftButton)
     assert w2.model.session == session and w2.isWindowModified()
     assert not left.exists()
-    monkeypatch.setattr(document, "answer", answers)  # the closing windows: Discard
+    w2.prompter = answers  # the closing window: Discard

@@ -15,6 +15,8 @@ from kviewer.core.grid import Box
 from kviewer.core.net import sample_points
 from kviewer.core.session import Session
 
+from .conftest import open_file
+
 
 def wait_current(qtbot, w):
     qtbot.waitUntil(w.is_current, timeout=60000)
@@ -261,7 +263,7 @@ def test_a_box_saved_and_opened_again_is_the_same_session(window, qtbot, tmp_pat
     assert json.loads(path.read_text())["version"] == 2
     window.load_preset("amsler")
     wait_current(qtbot, window)
-    assert window.open_file(str(path))
+    assert open_file(qtbot, window, path)
     assert window.model.session == s
     wait_current(qtbot, window)
     assert window.net_frame.F.shape == (133, 97, 3)
@@ -277,7 +279,7 @@ def test_a_version_1_file_still_opens(window, qtbot, tmp_path):
     d["b0"]["x"] = [x * 0.75 for x in d["b0"]["x"]]
     path = tmp_path / "v1.json"
     path.write_text(json.dumps(d))
-    assert window.open_file(str(path))
+    assert open_file(qtbot, window, path)
     s = window.model.session
     assert s.r == 3.0 and s.n == 96 and s.box == Box(0.0, 3.0, 0.0, 3.0)
     wait_current(qtbot, window)
@@ -350,10 +352,10 @@ def test_the_convergence_study_dialog_on_a_box(make_window, qtbot):
 
 
 def test_the_large_solve_question_counts_nx_times_ny_vertices(window, qtbot, monkeypatch):
-    from kviewer.app import document
-
     questions = []
-    monkeypatch.setattr(document, "answer", lambda kind, text: questions.append(text) or False)
+    monkeypatch.setattr(
+        window.prompter, "ask", lambda kind, text, start="": questions.append(text) or False
+    )
     c = window.controls
     c.same_n.click()
     type_into_spinbox(qtbot, c.n, "8192")  # 8193 x 129 vertices: a quick solve, not asked

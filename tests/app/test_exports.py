@@ -49,7 +49,7 @@ def test_picture_dialog_remembers_its_values_and_writes_the_size_asked(
         {"path": str(out), "size": (800, 450), "background": "#ffffff", "scale": 1},
     )
     _menu_action(window, "Picture").trigger()
-    job = window.exports[0]
+    job = window.exports.jobs[0]
     assert job.running  # on a worker: the window goes on answering
     _wait(qtbot, job)
     img = Image.open(out)
@@ -69,7 +69,7 @@ def test_a_picture_opens_as_the_scene_it_shows(window, qtbot, tmp_path, answers)
     qtbot.waitUntil(window.is_current, timeout=60000)
     shown = window.model.session
     out = tmp_path / "amsler.png"
-    _wait(qtbot, window.export_picture(str(out), size=(640, 360)))
+    _wait(qtbot, window.exports.picture(str(out), size=(640, 360)))
     window.load_preset("generic")
     qtbot.waitUntil(window.is_current, timeout=60000)
     answers.queue("open-path", str(out))
@@ -83,19 +83,19 @@ def test_vector_pictures_from_the_window(window, qtbot, tmp_path):
     window.model.apply("n", n=32)
     qtbot.waitUntil(window.is_current, timeout=60000)
     svg, pdf = tmp_path / "v.svg", tmp_path / "v.pdf"
-    _wait(qtbot, window.export_picture(str(svg), size=(640, 360)))
+    _wait(qtbot, window.exports.picture(str(svg), size=(640, 360)))
     root = ET.parse(svg).getroot()
     assert root.get("width").startswith("640") and root.get("height").startswith("360")
     counts = svg_stroke_paths(svg)
     assert all(counts.get(c, 0) >= 10 for c in LINE_COLOURS), counts
-    _wait(qtbot, window.export_picture(str(pdf), size=(640, 360)))
+    _wait(qtbot, window.exports.picture(str(pdf), size=(640, 360)))
     assert pdf.read_bytes().startswith(b"%PDF") and pdf.stat().st_size > 10000
 
 
 def test_a_refused_picture_says_why_and_writes_nothing(window, tmp_path):
-    assert window.export_picture(str(tmp_path / "x.jpg")) is None
+    assert window.exports.picture(str(tmp_path / "x.jpg")) is None
     assert ".png, .svg or .pdf" in window.status_message.text()
-    assert window.export_picture(str(tmp_path / "x.png"), background="nocolour") is None
+    assert window.exports.picture(str(tmp_path / "x.png"), background="nocolour") is None
     assert "background" in window.status_message.text()
     assert list(tmp_path.iterdir()) == []
 
@@ -111,7 +111,7 @@ def test_movie_dialog_remembers_and_the_movie_carries_its_session(window, qtbot,
         {"path": str(out), "size": (160, 120), "fps": 4, "seconds": 1.0, "framing": "fixed"},
     )
     _menu_action(window, "Movie").trigger()
-    _wait(qtbot, window.exports[0])
+    _wait(qtbot, window.exports.jobs[0])
     img = Image.open(out)
     assert img.size == (160, 120) and img.n_frames == 4
     assert Session.from_json(img.info["comment"]) == window.model.session
@@ -181,7 +181,7 @@ def test_the_picture_written_is_the_picture_previewed(window, qtbot, tmp_path):
     preview = np.frombuffer(shown.constBits(), np.uint8).reshape(ph, shown.bytesPerLine())
     preview = preview[:, : 3 * pw].reshape(ph, pw, 3).astype(float)
     out = tmp_path / "turned.png"
-    _wait(qtbot, window.export_picture(str(out), size=(pw, ph)))
+    _wait(qtbot, window.exports.picture(str(out), size=(pw, ph)))
     written = np.asarray(Image.open(out).convert("RGB"), dtype=float)
     assert written.shape == preview.shape
     bg = np.array([0xEE, 0xF0, 0xF2], dtype=float)
@@ -205,7 +205,7 @@ def test_a_picture_exported_after_a_long_session_is_not_black(make_window, qtbot
         w.close()
     window = make_window()
     out = tmp_path / "late.png"
-    _wait(qtbot, window.export_picture(str(out), size=(480, 320)))
+    _wait(qtbot, window.exports.picture(str(out), size=(480, 320)))
     img = np.asarray(Image.open(out).convert("RGB")).astype(int)
     centre = img[80:240, 120:360]
     assert centre.max() > 100 and centre.std() > 10  # the surface, not a black frame

@@ -120,10 +120,10 @@ def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
 
 
 def test_a_very_large_n_is_asked_for_first(window, qtbot, monkeypatch):
-    from kviewer.app import document
-
     questions = []
-    monkeypatch.setattr(document, "answer", lambda kind, text: questions.append(text) or False)
+    monkeypatch.setattr(
+        window.prompter, "ask", lambda kind, text, start="": questions.append(text) or False
+    )
     window.controls.n.setValue(8192)
     window.controls.n.editingFinished.emit()
     assert questions and "n = 8192" in questions[0] and "GiB" in questions[0]

@@ -7,7 +7,6 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QMessageBox
 
-from kviewer.app import document
 from kviewer.app import window as window_module
 from kviewer.app.feedback import invalid_reason, is_invalid
 from kviewer.core.presets import PRESETS
@@ -41,7 +40,7 @@ class Dialog:
         self.w, self.reply = w, reply
         self.asked: list[str] = []
 
-    def __call__(self, kind: str, text: str):
+    def __call__(self, kind: str, text: str, start: str = ""):
         if kind == "save-changes":
             return QMessageBox.Discard
         assert kind == "confirm", kind
@@ -56,7 +55,7 @@ def test_a_net_beyond_the_memory_the_machine_has_is_refused_without_a_question(
     """n = 16384 asked "22.0 GiB ... Solve it?" although only 18 GiB could be had."""
     monkeypatch.setattr(window_module, "available_memory", lambda: 18 * GiB)
     dialog = Dialog(window, reply=False)
-    monkeypatch.setattr(document, "answer", dialog)
+    monkeypatch.setattr(window.prompter, "ask", dialog)
     activate(qtbot, window)
     wait_current(qtbot, window)
     good, c = window.model.session, window.controls
@@ -95,7 +94,7 @@ def test_no_to_the_large_net_question_is_asked_once_and_leaves_the_last_good_val
     )
     monkeypatch.setattr(window_module, "available_memory", lambda: 64 * GiB)
     dialog = Dialog(w, reply=False)
-    monkeypatch.setattr(document, "answer", dialog)
+    monkeypatch.setattr(w.prompter, "ask", dialog)
     activate(qtbot, w)
     good, c = w.model.session, w.controls
     assert not c.same_n.isChecked() and (c.n.value(), c.ny.value()) == (4096, 64)

@@ -90,10 +90,8 @@ def display_of(renderer, point) -> tuple[float, float]:
 # --- in the window ---------------------------------------------------------------------
 
 
-def test_installed_panel_shows_each_view_of_the_window_session(qtbot, window):
-    from kviewer.app.views_panel import install
-
-    panel = install(window)
+def test_the_window_panel_shows_each_view_of_the_window_session(qtbot, window):
+    panel = window.views_panel
     try:
         assert window.views_panel is panel and not window.views_dock.isVisible()
         titles = [a.text() for a in window.menuBar().actions()]
@@ -142,9 +140,7 @@ def test_installed_panel_shows_each_view_of_the_window_session(qtbot, window):
 
 
 def test_window_edit_updates_the_panel_after_its_job(qtbot, window):
-    from kviewer.app.views_panel import install
-
-    panel = install(window)
+    panel = window.views_panel
     try:
         panel.set_view("domain")
         with qtbot.waitSignal(panel.drawn, timeout=LONG):

@@ -14,6 +14,8 @@ from kviewer.core.curves import Formula, Spline
 from kviewer.core.net import solve_net
 from kviewer.core.session import Session
 
+from .conftest import open_file
+
 
 def net_points(w):
     return np.array(w.scene.meshes["net"].points)
@@ -129,7 +131,7 @@ def test_save_and_reopen_give_the_same_session(window, make_window, qtbot, tmp_p
     path = str(tmp_path / "s.json")
     assert window.save_as(path)
     other = make_window(Session.from_preset("amsler"))
-    assert other.open_file(path)
+    assert open_file(qtbot, other, path)
     assert other.model.session == window.model.session
     wait_current(qtbot, other)
     np.testing.assert_allclose(net_points(other), net_points(window))
@@ -149,7 +151,7 @@ def test_a_broken_file_is_refused_and_nothing_is_lost(window, qtbot, tmp_path, c
     bad = tmp_path / "bad.json"
     bad.write_text(content)
     with qtbot.waitSignal(window.errorShown, timeout=5000):
-        assert not window.open_file(str(bad))
+        assert not open_file(qtbot, window, bad)
     assert "Cannot open bad.json" in window.status_message.text()
     assert window.model.session == before_session
     np.testing.assert_array_equal(net_points(window), before_points)
@@ -172,7 +174,7 @@ def test_a_picture_with_two_sessions_is_refused_as_ambiguous(window, qtbot, tmp_
     two = tmp_path / "two.png"
     two.write_bytes(data[:iend] + chunk + data[iend:])  # a second, different session
     with qtbot.waitSignal(window.errorShown, timeout=5000):
-        assert not window.open_file(str(two))
+        assert not open_file(qtbot, window, two)
     text = window.status_message.text()
     assert "Cannot open two.png" in text and "two different kviewer sessions" in text
     assert window.model.session == before

@@ -14,8 +14,8 @@ import pyvista as pv
 import vtk
 from PIL import Image
 
-from kviewer.core.geometry import grid_faces, line_runs, sphere_points
 from kviewer.core.consistency import bianchi_quadrilateral
+from kviewer.core.geometry import grid_faces, line_runs, sphere_points
 from kviewer.core.instruments import star_normals
 from kviewer.core.pipeline import Pipeline
 from kviewer.core.session import Session

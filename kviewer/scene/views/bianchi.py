@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
+from ...core.consistency import bianchi_quadrilateral
 from ...core.frame_lines import origin_among
 from ...core.grid import check_integer
-from ...core.consistency import bianchi_quadrilateral
 from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..camera import best_direction

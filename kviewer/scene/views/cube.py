@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from ...core.geometry import graph_direction
 from ...core.consistency import CUBE_EDGES, CUBE_FACES, CUBE_NAMES, baecklund_cube
+from ...core.geometry import graph_direction
 from ...core.net import check_backlund
 from ...core.pipeline import Pipeline
 from ...core.session import Session
