@@ -806,3 +806,55 @@ def test_a_box_beyond_the_knots_mirrors_the_splines_and_says_so(tmp_path, capsys
         assert new.x[0] == -4 and new.x[-1] == 4
         lo, hi = min(was.y), max(was.y)
         assert lo - 0.3 * (hi - lo) <= new(t).min() and new(t).max() <= hi + 0.3 * (hi - lo)
+
+
+def test_the_window_movie_settings_file_and_the_progress_protocol(tmp_path):
+    """What the window runs: the animation as its settings object's JSON (--settings,
+    k = 2, 4, 5 kept as they are, not widened to a range) and the progress as protocol
+    lines on stdout (before: regexes over whatever the command printed)."""
+    import json
+
+    from kviewer.core.progress import progress_line, read_progress
+
+    settings = AnimationSettings("convergence", fps=3, seconds=1, ks=(2, 4, 5))
+    assert AnimationSettings.from_dict(json.loads(json.dumps(settings.to_dict()))) == settings
+    path = tmp_path / "animation.json"
+    path.write_text(json.dumps(settings.to_dict()))
+    out = tmp_path / "m.gif"
+    argv = ["movie", "--preset", "amsler", "--settings", str(path), "--out", str(out)]
+    proc = subprocess.run(
+        [sys.executable, "-m", "kviewer", *argv, "--size", "160", "128"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=dict(os.environ, KVIEWER_PROGRESS="1"),
+    )
+    assert proc.returncode == 0, proc.stderr
+    steps = [p for p in map(read_progress, proc.stdout.splitlines()) if p is not None]
+    assert steps and steps[-1] == (1.0, "frame 3 of 3")
+    assert [f for f, _ in steps] == sorted(f for f, _ in steps)
+    assert len(list(iio.imiter(out))) == 3
+    assert read_progress(progress_line(2, 8, "frame  2\nof 8")) == (0.25, "frame 2 of 8")
+    for other in ("frame 3/4", "50 %", "kviewer-progress 5 4 x", "kviewer-progress a b"):
+        assert read_progress(other) is None
+
+
+@pytest.mark.parametrize(
+    "content,message",
+    [
+        ('{"kind": "family", "speed": 2}', "unknown animation setting 'speed'"),
+        ('{"kind": "family", "fps": 500}', "fps"),
+        ("[1, 2]", "must be a JSON object"),
+        ("{not json", "--settings"),
+    ],
+)
+def test_a_bad_settings_file_exits_2_with_the_reason(tmp_path, capsys, content, message):
+    path = tmp_path / "a.json"
+    path.write_text(content)
+    argv = ["movie", "--preset", "dini", "--settings", str(path), "--out", str(tmp_path / "m.gif")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert main(argv[:3] + ["--animate", "family"] + argv[3:]) == 2  # both: which one?
+    assert "not both" in capsys.readouterr().err
+    assert not (tmp_path / "m.gif").exists()

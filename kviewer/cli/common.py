@@ -67,11 +67,18 @@ class _Number:
 
 class Parser(argparse.ArgumentParser):
     """The parser of every subcommand: a negative number after an option is its value
-    (``--box -1e-300 1 -1 1``), never taken for an unknown option."""
+    (``--box -1e-300 1 -1 1``), never taken for an unknown option; ``--n`` takes one or
+    two whole numbers (see :func:`domain_options`)."""
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _Number()  # argparse's hook (-1, -1.5 only)
+
+    def parse_known_args(self, args=None, namespace=None):
+        # argparse has no "one or two" nargs: nargs="+" would take a session file after
+        # `--n 64` for a second number, so the numbers after --n are joined first
+        argv = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(_fuse_cells(argv), namespace)
 
 
 def session_args(p: argparse.ArgumentParser, required: bool = True) -> None:
@@ -105,9 +112,9 @@ def domain_options(p: argparse.ArgumentParser, n: bool = True) -> None:
     into ``args.box`` ((x0, x1), (y0, y1)) and ``args.n`` (N or (NX, NY)); both None when
     not given.
 
-    ``--n`` takes one or two numbers: the parser is taught to read the numbers after
-    ``--n`` (at most the whole numbers that follow it), so that a session file after
-    ``--n 64`` is still the session, not a third number."""
+    ``--n`` takes one or two numbers: :class:`Parser` reads the whole numbers that
+    follow it as its value, so that a session file after ``--n 64`` is still the
+    session, not a second number."""
     p.add_argument(
         "--box",
         nargs=4,
@@ -124,13 +131,6 @@ def domain_options(p: argparse.ArgumentParser, n: bool = True) -> None:
         metavar="N [NY]",
         help="cells a side, or NX NY along x and y; the origin must be a vertex",
     )
-    parse_known = p.parse_known_args
-
-    def parse_known_args(args=None, namespace=None):
-        return parse_known(_fuse_cells(sys.argv[1:] if args is None else list(args)), namespace)
-
-    p.parse_known_args = parse_known_args  # parse_args goes through it
-
 
 def _is_whole(text: str) -> bool:
     try:
