@@ -29,7 +29,14 @@ from ..core.convergence import ConvergenceResult, convergence_study
 from ..core.session import Session
 from . import jobs
 
-__all__ = ["AnimationPanel", "Animator", "ConvergenceDialog"]
+__all__ = ["TITLES", "AnimationPanel", "Animator", "ConvergenceDialog"]
+
+TITLES = {
+    "family": "associated family (lambda)",
+    "backlund": "Baecklund chain (stages)",
+    "convergence": "convergence (eps = 2^-k)",
+}
+"""The animation box's text for each kind (the core's name "backlund" is not shown)."""
 
 
 class AnimationPanel(QGroupBox):
@@ -38,7 +45,8 @@ class AnimationPanel(QGroupBox):
     def __init__(self, parent=None) -> None:
         super().__init__("Animation", parent)
         self.kind = QComboBox()
-        self.kind.addItems(ANIMATIONS)
+        for kind in ANIMATIONS:
+            self.kind.addItem(TITLES[kind], kind)
         self.L = QDoubleSpinBox(decimals=2, minimum=1.05, maximum=20.0, value=3.0, singleStep=0.25)
         self.L.setToolTip("family: lambda = exp(t) over [1/L, L]")
         self.mode = QComboBox()
@@ -77,11 +85,15 @@ class AnimationPanel(QGroupBox):
         lo, hi = sorted((self.k1.value(), self.k2.value()))
         return tuple(range(lo, hi + 1))
 
+    def set_kind(self, kind: str) -> None:
+        """Choose an animation by its kind (:data:`~kviewer.core.animation.ANIMATIONS`)."""
+        self.kind.setCurrentIndex(ANIMATIONS.index(kind))
+
     def settings(self) -> AnimationSettings:
         """What the panel shows, as the one settings object the animator, the movie
         export and the command line read."""
         return AnimationSettings(
-            kind=self.kind.currentText(),
+            kind=self.kind.currentData(),
             fps=float(self.fps.value()),
             seconds=float(self.seconds.value()),
             L=float(self.L.value()),
@@ -125,7 +137,7 @@ class Animator(QObject):
 
     def start(self) -> None:
         s = self.window.model.session
-        kind = self.panel.kind.currentText()
+        kind = self.panel.kind.currentData()
         if kind != self.kind:  # resuming the same animation goes on where it paused
             self.window.controller.clear_override()
             self.index = 0

@@ -16,7 +16,7 @@ def points(w):
 
 
 def test_play_and_pause_the_family_animation(window, qtbot):
-    window.animation.kind.setCurrentText("family")
+    window.animation.set_kind("family")
     lam0, pts0 = window.model.session.lam, points(window)
     qtbot.mouseClick(window.animation.play, Qt.LeftButton)
     assert window.animator.playing and window.animation.play.text() == "Pause"
@@ -38,7 +38,7 @@ def test_pausing_the_family_leaves_the_session_alone_until_the_frame_is_kept(
     window, qtbot, tmp_path
 ):
     """Issue 7, case 9: pausing left lambda = 0.896 in the session, saved, not undoable."""
-    window.animation.kind.setCurrentText("family")
+    window.animation.set_kind("family")
     lam0 = window.model.session.lam
     window.animator.start()
     qtbot.waitUntil(lambda: abs(window.net_frame.lam - lam0) > 0.05, timeout=20000)
@@ -61,7 +61,7 @@ def test_pausing_the_family_leaves_the_session_alone_until_the_frame_is_kept(
 def test_keeping_a_paused_frame_says_at_once_that_it_is_the_session(window, qtbot):
     """Issue 15: after Animate > Keep this frame the status still said "animation frame
     ... (not in the session)" until the smooth surface arrived."""
-    window.animation.kind.setCurrentText("family")
+    window.animation.set_kind("family")
     lam0 = window.model.session.lam
     window.animator.start()
     qtbot.waitUntil(lambda: abs(window.net_frame.lam - lam0) > 0.05, timeout=20000)
@@ -93,7 +93,10 @@ def test_space_toggles_play(window, qtbot):
 
 def test_the_baecklund_animation_morphs_between_stages(make_window, qtbot):
     w = make_window(Session.from_preset("vacuum"))
-    w.animation.kind.setCurrentText("backlund")
+    box = w.animation.kind
+    texts = [box.itemText(i) for i in range(box.count())]
+    assert "Baecklund chain (stages)" in texts and "backlund" not in " ".join(texts)
+    w.animation.set_kind("backlund")
     w.animation.seconds.setValue(1.0)
     w.animator.start()
     s = w.model.session
@@ -112,7 +115,7 @@ def test_pausing_the_chain_animation_shows_no_stale_smooth_surface(make_window, 
     shown stage stayed on screen (and in a PNG) and the status kept "..."."""
     s = Session.from_preset("generic")
     w = make_window(s.replace(chain=((1.3, 0.5), (0.7, 1.0))))
-    w.animation.kind.setCurrentText("backlund")
+    w.animation.set_kind("backlund")
     w.animation.seconds.setValue(2.0)
     w.animator.start()
     qtbot.wait(1000)
