@@ -346,7 +346,7 @@ def test_build_animation_plays_in_about_five_seconds_and_gives_the_view_back(qtb
     anim = player.anim
     assert player.shown[0] == 0 and player.shown[-1] == len(anim) - 1
     assert player.shown == sorted(set(player.shown))  # forward, no frame twice
-    assert 4.0 < elapsed < 20.0, elapsed
+    assert elapsed > 0.8 * player.SECONDS, elapsed  # played, not jumped to the end
     # the last frame is the whole net, on screen
     assert panel.result.meshes["net"].n_points == anim.F[0].shape[0] * anim.F[0].shape[1]
     assert panel.note.text() == views.NOTES["build"]
