@@ -8,8 +8,9 @@ The steps and what invalidates them:
 
 * the discrete net (Hirota + Baecklund angles): curves, r, n, sampling, chain;
 * its surfaces F_lambda: additionally lambda (cheap: frame + Sym only);
-* the smooth solution: curves, r, chain (not n, not lambda) and the polynomial degree
-  (a low degree for previews while dragging);
+* the smooth solution: curves, r, chain (not n, not lambda) and the polynomial degree;
+  while a knot is dragged, the smooth surface is previewed by extrapolating the nets of
+  n and 2n cells (Richardson; :data:`PREVIEW_ORDER`), a large net at a low degree;
 * the smooth surface at the net's vertices: additionally n, lambda and the stage; these
   frames are kept, most recent first, within a byte budget, so that an animation that
   loops finds them again.
@@ -70,8 +71,15 @@ __all__ = [
 # its translucent smooth surface costs 250-350 ms in software OpenGL (llvmpipe), 256 x 256
 # about a quarter of that
 DISPLAY_MAX = 256
-# polynomial degree of the smooth preview while dragging: measured on the presets at
-# n = 128, 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface, in 20-60 ms
+# the smooth preview while dragging is extrapolated from the nets of n and 2n cells
+# (Richardson), the net's error being c eps^p + O(eps^(p + 1)) with p = 2 for midpoint
+# and p = 1 for vertex sampling (the slopes of Fig. 3). Measured at n = 128 on the
+# presets, 1e-8 to 4e-5 of the surface's diameter from the exact smooth surface (vertex
+# sampling: 1e-4), in 3-7 ms where the spectral preview took 55-115 ms
+PREVIEW_ORDER = {"midpoint": 2, "vertex": 1}
+# nets beyond this many cells a side (the finer one is 2n) are previewed spectrally, at
+# a low polynomial degree: 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface
+PREVIEW_EXTRAPOLATED = 512
 PREVIEW_DEGREE = 8
 # a frame keeps its solved net (for the vertex inspector's residuals) up to this many
 # vertices: beyond, holding it beside the next solve would double the memory of a big net
@@ -267,7 +275,7 @@ class SmoothFrame(_Keyed):
     distance : float (mx + 1, my + 1), |F^eps - F| at the shown vertices, and
     max_distance its maximum over every vertex of the full net; both None when the frame
     was computed without its net, max_distance None with a streamed net (no full
-    arrays). preview : computed at the preview degree.
+    arrays). preview : a preview (extrapolated from nets, or at a low degree).
     """
 
     key: FrameKey
@@ -483,7 +491,8 @@ class Pipeline:
 
         net : the net frame of the same key: the distance |F^eps - F| is then measured at
         every vertex of the full net (streamed in bands of rows, so a net of 4096 x 4096
-        needs no second full-size array). preview : the low-degree solution.
+        needs no second full-size array). preview : a quick preview of the surface, for
+        a drag (extrapolated from nets, see :data:`PREVIEW_ORDER`).
         """
         t = time.perf_counter()
         key = FrameKey.of(s, n, lam, morph)
@@ -496,6 +505,10 @@ class Pipeline:
         ):
             return kept
 
+        if preview and _extrapolates(key):
+            frame = self._extrapolated(s, key, most, net, cancel, t)
+            self._remember((key, preview, most), frame)
+            return frame
         stages, weights = _shown_stages(s, key)
         degree = PREVIEW_DEGREE if preview else 20
         sol, nodes = self._smooth_nodes(s, key.lam, stages, degree)
@@ -518,6 +531,32 @@ class Pipeline:
         frame = SmoothFrame(key, F, phi, ms, distance, dmax, preview, nbytes)
         self._remember((key, preview, most), frame)
         return frame
+
+    def _extrapolated(self, s, key, most, net, cancel, t) -> SmoothFrame:
+        """The smooth preview: Richardson's extrapolation of the nets of n and 2n cells
+        at the shown vertices, (2^p F^(eps/2) - F^eps) / (2^p - 1), p the order of the
+        sampling (2 midpoint, 1 vertex); see :data:`PREVIEW_ORDER`."""
+        morph = None if isinstance(key.stage, int) else key.stage
+        ix, iy = shown_indices(key.n, most)
+        coarse = net
+        if net is None or net.F.shape[:2] != (len(ix), len(iy)):
+            coarse = self.net_frame(s, key.n, key.lam, morph, most=most, cancel=cancel)
+        nx, ny = check_cells(key.n)
+        fine_n = 2 * nx if isinstance(key.n, int) else (2 * nx, 2 * ny)
+        fine = self.net_frame(s, fine_n, key.lam, morph, cancel=cancel)
+        at = np.ix_(2 * ix, 2 * iy)
+        c = 2.0 ** PREVIEW_ORDER[key.sampling]
+        F = (c * fine.F[at] - coarse.F) / (c - 1)
+        phi = (c * fine.phi[at] - coarse.phi) / (c - 1)
+        check_finite(F, "the smooth preview")
+        distance = dmax = None
+        if net is not None:
+            distance = np.linalg.norm(F - coarse.F, axis=-1)
+            if coarse.F_full is coarse.F:  # every vertex is shown: the net's maximum
+                dmax = float(distance.max())
+        ms = (time.perf_counter() - t) * 1e3
+        nbytes = F.nbytes + phi.nbytes + (0 if distance is None else distance.nbytes)
+        return SmoothFrame(key, F, phi, ms, distance, dmax, True, nbytes)
 
     def kept_smooth_frame(
         self, key: FrameKey, *, preview: bool = False, most: int | None = None
@@ -575,6 +614,11 @@ def check_finite(F: np.ndarray, what: str) -> None:
         raise ValueError(
             f"{what} has non-finite points (NaN or inf: the data or lambda are too extreme)"
         )
+
+
+def _extrapolates(key: FrameKey) -> bool:
+    """Whether the smooth preview of ``key`` is extrapolated from nets (small enough)."""
+    return max(check_cells(key.n)) <= PREVIEW_EXTRAPOLATED
 
 
 def _shown_stages(s: Session, key: FrameKey) -> tuple[list[int], tuple[float, ...]]:
