@@ -5,11 +5,13 @@ A knot of a0 is moved programmatically, as a drag moves it, and the time until t
 has rendered exactly that edit is taken:
 
 * during a drag with the smooth overlay off (the net at the preview resolution);
-* during a drag with the smooth overlay on (net and low-degree smooth preview, shown
-  together);
+* during a drag with the smooth overlay on (the net and the smooth preview, extrapolated
+  from the nets of n and 2n cells, shown together), and its ratio to the drag with the
+  overlay off (goal: 1.3);
 * finished edits at n = 256 with the smooth overlay off;
 * n = 4096: time until the net is shown and until its smooth surface and full-n distance
-  are, with the longest stall of the GUI thread meanwhile and the peak resident memory.
+  are, with the longest stall of the GUI thread meanwhile and the peak resident memory,
+  against the bare API solve of the same net in the same process (goal: 2x).
 
 The GUI thread's longest stall is the longest single ``processEvents()`` call of the
 waiting loop: everything the window does between two looks at its event queue.
@@ -206,6 +208,12 @@ def main(argv: list[str] | None = None) -> None:
     wait(w.is_current)
     t_back = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    from .. import discrete_surface
+
+    s = w.model.session
+    t = time.perf_counter()
+    discrete_surface(s.a0, s.b0, s.r, args.large, lam=s.lam, sampling=s.sampling, backlund=s.chain)
+    t_api = time.perf_counter() - t
 
     view = w.plotter.interactor.size()
     print(f"kviewer app latency, {args.edits} edits, 3D view {view.width()} x {view.height()} px")
@@ -221,14 +229,25 @@ def main(argv: list[str] | None = None) -> None:
             f"   {np.median(sol):8.1f}"
         )
     print(f"smooth preview alone during the drag: median {np.median(smooth_s):.1f} ms")
+    ratio = np.median(lat_s) / np.median(lat_p)
+    print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
     print(f"one render of the view: {render:.1f} ms")
     print(
         f"n = {args.large}: net shown after {t_net:.1f} s, smooth surface and full-n distance "
         f"after {t_all:.1f} s; longest GUI-thread stall {big_stall:.0f} ms; back to n = 128 "
         f"in {t_back:.2f} s; peak resident memory of the process {peak:.0f} MiB"
     )
+    ratio = t_net / t_api
+    print(
+        f"n = {args.large}: net shown / the API's solve ({t_api:.1f} s): {ratio:.2f}  "
+        f"(goal 2.00){_over(ratio, 2.0)}"
+    )
     movie_cost(w, wait)
     w.close()
+
+
+def _over(value: float, goal: float) -> str:
+    return "  (over the goal)" if value > goal else ""
 
 
 def movie_cost(w, wait, fps: float = 12.0, seconds: float = 4.0, size=(960, 720)) -> None:
