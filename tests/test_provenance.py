@@ -4,6 +4,7 @@ picture.png``, Session.load); vector pictures (SVG / PDF) with the lines as path
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import struct
@@ -232,3 +233,59 @@ def test_hidden_lines_are_left_out_of_the_svg(tmp_path):
     )
     # 2 families x 25 lines x 24 segments, if every one were visible
     assert 0 < vertices < 2 * 25 * 24
+
+
+def _svg_polylines(path, colour: str) -> list[np.ndarray]:
+    """The stroked paths of ``colour`` in an SVG kviewer wrote, in pixels from the top."""
+    import re
+
+    runs = []
+    for e in ET.parse(path).getroot().iter():
+        if e.tag.endswith("path") and f"stroke: {colour}" in e.get("style", ""):
+            nums = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", e.get("d", ""))]
+            runs.append(np.array(nums).reshape(-1, 2))
+    return runs
+
+
+@pytest.mark.parametrize("name", ["amsler", "vacuum", "breather"])
+def test_the_svg_draws_the_highlighted_axes_where_the_png_shows_them(tmp_path, name):
+    """The SVG's line pieces against the PNG of the same view (issue 18: "one highlighted
+    curve is broken into pieces where the PNG shows it whole"): every green pixel of the
+    PNG's axes is on a piece of the SVG, so a curve the PNG shows whole is whole in the
+    SVG, and the SVG draws little axis where the PNG has none."""
+    from scipy.ndimage import distance_transform_edt
+
+    from kviewer.scene.render import render_session
+    from kviewer.scene.scene import COLORS
+
+    s = Session.from_preset(name)
+    s = s.replace(
+        display=dataclasses.replace(
+            s.display, highlight_axes=True, show_lines=False, show_smooth=False
+        )
+    )
+    w, h = 640, 480
+    png = render_session(s, str(tmp_path / "a.png"), size=(w, h))[..., :3].astype(float)
+    render_session(s, str(tmp_path / "a.svg"), size=(w, h))
+    colour = COLORS["highlight"]
+    runs = _svg_polylines(tmp_path / "a.svg", colour)
+    assert runs
+    rgb = np.array([int(colour[k : k + 2], 16) for k in (1, 3, 5)], float)
+    green = np.linalg.norm(png - rgb, axis=-1) < 40
+    # rasterise the SVG's pieces (their vertices, densified to half a pixel)
+    drawn = np.zeros((h, w), bool)
+    for run in runs:
+        for a, b in zip(run[:-1], run[1:]):
+            t = np.linspace(0, 1, int(np.hypot(*(b - a)) * 2) + 2)[:, None]
+            p = a + t * (b - a)
+            drawn[
+                np.clip(p[:, 1].astype(int), 0, h - 1), np.clip(p[:, 0].astype(int), 0, w - 1)
+            ] = True
+    to_svg = distance_transform_edt(~drawn)
+    to_png = distance_transform_edt(~green)
+    missing = green & (to_svg > 4)  # the PNG shows the axis, the SVG has nothing near
+    extra = drawn & (to_png > 4)
+    assert missing.sum() <= 0.01 * green.sum(), (missing.sum(), green.sum())
+    # measured 0.3-2 % (Amsler, vacuum) and 20 % on the breather, whose axes run along
+    # its folds: a piece grazing a fold is within the SVG's depth tolerance there
+    assert extra.sum() <= 0.25 * drawn.sum(), (extra.sum(), drawn.sum())
