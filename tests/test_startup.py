@@ -1,5 +1,6 @@
 """What the command imports before it works: ``kviewer --help`` and every subcommand's
-``--help`` load no pyvista, VTK, numba, scipy or Qt (seconds of imports), and the light
+``--help`` load no pyvista, VTK, numba, scipy, Qt or pyqtgraph (seconds of imports), a
+picture rendered from the command line loads no pyqtgraph (the window's plots), and the light
 lists the help reads (the views' catalog, the presets' names) say what the registries
 they stand for hold.
 
@@ -14,7 +15,7 @@ from kviewer.cli import SUBCOMMANDS
 from kviewer.core.presets import PRESET_NAMES, PRESETS
 from kviewer.scene.catalog import VIEW_NAMES
 
-HEAVY = ("pyvista", "vtk", "vtkmodules", "numba", "scipy", "matplotlib", "PySide6")
+HEAVY = ("pyvista", "vtk", "vtkmodules", "numba", "scipy", "matplotlib", "PySide6", "pyqtgraph")
 
 
 def loaded_by(argv: list[str]) -> tuple[str, set[str]]:
@@ -41,6 +42,20 @@ def test_help_imports_no_pyvista_vtk_numba_scipy_or_qt(argv):
     text, heavy = loaded_by(argv)
     assert "usage: kviewer" in text
     assert heavy == set()
+
+
+def test_a_picture_from_the_command_line_loads_no_pyqtgraph(tmp_path):
+    out = tmp_path / "dini.png"
+    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
+    code = (
+        "import sys\n"
+        "from kviewer.cli import main\n"
+        f"status = main({argv!r})\n"
+        "print(status, 'pyvista' in sys.modules, 'pyqtgraph' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split()[-3:] == ["0", "True", "False"]  # rendered, without pyqtgraph
+    assert out.stat().st_size > 0
 
 
 def test_render_help_lists_every_view_and_preset():

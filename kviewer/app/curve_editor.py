@@ -1,9 +1,12 @@
 """The spline editor of one Goursat curve: a graph with draggable knots, a knot table,
 and a formula or constant instead of knots.
 
-Signals follow pyqtgraph's ROI: ``dragStarted`` when a knot is grabbed, ``curveChanging``
-while it moves, ``curveEdited(curve, text)`` for every finished edit (the end of a drag,
-a double-click, Delete, an arrow key, a typed value or formula).
+The graph is pyqtgraph's PlotWidget: its axes, ticks, grid, wheel zoom and pan. The
+editor adds the knots (a ScatterPlotItem that drags them: grab offset kept, Shift locks
+an axis), the view that fits the curve after an edit and stays still during a drag, and
+its signals. They follow pyqtgraph's ROI: ``dragStarted`` when a knot is grabbed,
+``curveChanging`` while it moves, ``curveEdited(curve, text)`` for every finished edit
+(the end of a drag, a double-click, Delete, an arrow key, a typed value or formula).
 
 A curve lives on an interval [lo, hi] containing 0 (a0 on the box's [x0, x1], b0 on its
 [y0, y1]); the graph spans it and marks the origin with a vertical line.
@@ -14,19 +17,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, Signal
+import pyqtgraph as pg
+from PySide6.QtCore import QEvent, QPointF, QRectF, QSize, Qt, Signal
 from PySide6.QtGui import (
     QAction,
     QColor,
     QFont,
     QFontMetricsF,
+    QImage,
     QPainter,
     QPainterPath,
-    QPen,
-    QPolygonF,
+    QPalette,
 )
 from PySide6.QtWidgets import (
     QComboBox,
+    QGraphicsSimpleTextItem,
     QHBoxLayout,
     QHeaderView,
     QLabel,
@@ -69,16 +74,29 @@ KINDS = (
 )
 
 KNOT_RADIUS = 5.0
-HIT_RADIUS = 9.0
-LABEL_GAP = KNOT_RADIUS + 4  # y labels clear of a knot drawn on the left edge
+HIT_RADIUS = 9.0  # pixels from a knot's centre that still grab it
 DRAG_START = 2  # pixels (Manhattan) a press must move before it is a drag, not a click
 ZOOM_STEP = 0.85  # view span factor per wheel notch
+ZOOM_RANGE = (1e-6, 1e3)  # the x span a wheel may zoom to, in units of max(hi - lo, 1)
+
+INK = "#1d3557"  # the curve and the knots' rims
+FRAME = "#777777"  # the plot's frame, axes and ticks (the grid is its faint version)
+TEXT = "#555555"  # tick labels
+ORIGIN = "#9a9a9a"  # the lines x = 0 and y = 0
+SELECTED = "#f4a261"
+GRID_ALPHA = 0.22
+
+# pyqtgraph drops a mouse move that comes within 1/100 s of the one before (its
+# "mouseRateLimit"): the last move before the mouse stops can be lost, and a dragged knot
+# would stop short of the cursor. A knot redraws cheaply, so every move is taken. It is a
+# global option (no plot has its own), set here where the only plots are.
+pg.setConfigOption("mouseRateLimit", -1)
 
 GRAPH_HELP = (
     "Drag a knot to move it; hold Shift to move it only along the axis it mostly moves "
     "along. Double-click to add a knot, Delete removes the selected one, arrow keys nudge "
-    "it (Shift: 10 times more). Mouse wheel zooms, dragging the empty plot pans; "
-    "right-click > Reset view fits the curve again."
+    "it (Shift: 10 times more). Mouse wheel zooms (over an axis: along that axis), "
+    "dragging the empty plot pans; right-click > Reset view fits the curve again."
 )
 
 
@@ -90,66 +108,228 @@ def interval(span) -> tuple[float, float]:
     return 0.0, float(span)
 
 
-def _ticks(lo: float, hi: float, count: int) -> tuple[np.ndarray, float]:
-    span = max(hi - lo, 1e-12)
-    raw = span / count
-    mag = 10 ** math.floor(math.log10(raw))
-    step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=10 * mag)
-    t = np.arange(math.ceil(lo / step - 1e-9) * step, hi + 1e-9 * step, step)
-    return t[(t >= lo - 1e-9 * step) & (t <= hi + 1e-9 * step)], step
+class KnotItem(pg.ScatterPlotItem):
+    """Knots the mouse drags, in three phases as pyqtgraph's ROI has them.
+
+    ``grabbed(k)`` once a press on knot k has moved DRAG_START pixels (a click or a
+    tremor is no drag), ``moved(k, x, y)`` with where the knot goes, ``released(k)``.
+    The knot moves by the cursor's motion, so it keeps its offset to the cursor (a knot
+    grabbed off-centre does not jump); a coordinate the cursor did not move along stays
+    exactly what it was, and with Shift the knot moves only along the axis the cursor
+    mostly moved along."""
+
+    grabbed = Signal(int)
+    moved = Signal(int, float, float)
+    released = Signal(int)
+
+    def __init__(self) -> None:
+        super().__init__(pxMode=True, antialias=True)
+        self.setZValue(10)
+        self._grab: tuple[int, float, float] | None = None  # knot, its x and y at the press
+        self._moving = False
+
+    def pixelPadding(self) -> float:
+        # pyqtgraph offers a drag to the items whose bounds hold the press: a press within
+        # HIT_RADIUS of an outer knot must reach this item
+        return max(super().pixelPadding(), HIT_RADIUS)
+
+    def knot_at(self, scene_pos: QPointF) -> int | None:
+        """The knot within HIT_RADIUS pixels of a scene point (scene units are pixels)."""
+        x, y = self.getData()
+        view = self.getViewBox()
+        if view is None or not len(x):
+            return None
+        px = [view.mapViewToScene(QPointF(a, b)) for a, b in zip(x, y)]
+        d = np.hypot([p.x() - scene_pos.x() for p in px], [p.y() - scene_pos.y() for p in px])
+        k = int(np.argmin(d))
+        return k if d[k] <= HIT_RADIUS else None
+
+    def mouseDragEvent(self, ev) -> None:  # noqa: N802 - pyqtgraph's name
+        if ev.button() != Qt.LeftButton:
+            ev.ignore()
+            return
+        if ev.isStart():
+            k = self.knot_at(ev.buttonDownScenePos())
+            if k is None:
+                ev.ignore()  # the empty plot: the view box below pans
+                return
+            x, y = self.getData()
+            self._grab, self._moving = (k, float(x[k]), float(y[k])), False
+        if self._grab is None:
+            ev.ignore()
+            return
+        ev.accept()
+        k, x0, y0 = self._grab
+        d = ev.scenePos() - ev.buttonDownScenePos()
+        if not self._moving and d.manhattanLength() >= DRAG_START:
+            self._moving = True
+            self.grabbed.emit(k)
+        if self._moving:
+            dx, dy = d.x(), d.y()
+            if ev.modifiers() & Qt.ShiftModifier:  # lock to the axis it mostly moved along
+                dx, dy = (dx, 0.0) if abs(dx) > abs(dy) else (0.0, dy)
+            ux, uy = self.getViewBox().viewPixelSize()  # data units per pixel
+            self.moved.emit(k, x0 + dx * ux if dx else x0, y0 - dy * uy if dy else y0)
+        if ev.isFinish():
+            self._grab = None
+            if self._moving:
+                self._moving = False
+                self.released.emit(k)
 
 
-def _tick_text(t: float, step: float) -> str:
-    """A tick label with as many decimals as the step needs (0.25 steps: two)."""
-    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
-    if abs(round(step * 10**decimals) - step * 10**decimals) > 1e-6:
-        decimals += 1  # 2.5, 0.25, ...
-    text = f"{t:.{decimals}f}"
-    return "0" if float(text) == 0 else text
+class PlotBox(pg.ViewBox):
+    """The plot area: pans when the empty plot is dragged, zooms by ZOOM_STEP a wheel
+    notch about the cursor (over an axis, along that axis), not while ``still`` (a knot
+    is dragged: the axes stay still) nor past ``x_spans``.
+
+    Its children are clipped to a rectangle a knot wider than itself at the left and
+    right, so that knots at the ends of the curve's interval (the view's edges after a
+    fit) are drawn whole."""
+
+    def __init__(self) -> None:
+        super().__init__(enableMenu=False, defaultPadding=0.0)
+        self.still = False
+        self.x_spans = (0.0, math.inf)
+
+    def shape(self) -> QPainterPath:
+        m = KNOT_RADIUS + 2
+        path = QPainterPath()
+        path.addRect(self.boundingRect().adjusted(-m, 0, m, 0))
+        return path
+
+    def wheelEvent(self, ev, axis=None) -> None:  # noqa: N802 - pyqtgraph's name
+        if self.still or ev.orientation() != Qt.Vertical or not ev.delta():
+            ev.ignore()
+            return
+        ev.accept()
+        f = ZOOM_STEP ** (ev.delta() / 120.0)
+        (x0, x1), _ = self.viewRange()
+        if axis != 1 and not self.x_spans[0] <= (x1 - x0) * f <= self.x_spans[1]:
+            return
+        scale = [f if axis in (None, 0) else None, f if axis in (None, 1) else None]
+        self.scaleBy(scale, self.mapSceneToView(ev.scenePos()))
+        self.sigRangeChangedManually.emit([s is not None for s in scale])
 
 
-class CurveGraph(QWidget):
-    """The plot: axes, grid, the curve, the samples the net uses, and knots.
+class TickAxis(pg.AxisItem):
+    """An axis whose end labels may reach ``hideOverlappingLabels`` pixels past its ends
+    (pyqtgraph honours that tolerance only on an axis without a grid): the labels at the
+    ends of the curve's interval are shown, in the margin the plot keeps for them."""
+
+    def boundingRect(self) -> QRectF:
+        rect = super().boundingRect()
+        m = self.style["hideOverlappingLabels"]
+        if self.grid is False or isinstance(m, bool):
+            return rect
+        if self.orientation in ("left", "right"):
+            return rect.adjusted(0, -m, 0, m)
+        return rect.adjusted(-m, 0, m, 0)
+
+
+class CurveGraph(pg.PlotWidget):
+    """The plot of one curve: pyqtgraph's axes, ticks and grid, the curve on its interval,
+    the samples the net uses, and the knots.
 
     The view (x and y ranges) fits the curve after each edit, and only then: during a
     drag it stays still, so the knot stays under the cursor. Once the user zooms (wheel)
-    or pans (drag of the empty plot), the view is theirs until "Reset view"."""
+    or pans (drag of the empty plot), the view is theirs until "Reset view".
+
+    Mouse events reach it, as any QGraphicsView, through its ``viewport()``; positions
+    (``to_px``, ``knot_pos``, ``tick_labels``) are the viewport's pixels."""
 
     dragStarted = Signal()
     curveChanging = Signal(object)
     curveEdited = Signal(object, str)
 
     def __init__(self, label: str, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
+        super().__init__(
+            parent,
+            background=QPalette().color(QPalette.Window),
+            viewBox=PlotBox(),
+            axisItems={"left": TickAxis("left"), "bottom": TickAxis("bottom")},
+        )
         self.label = label
         self.curve: Curve = Constant(0.0)
         self.lo, self.hi = 0.0, 1.0  # the interval the curve lives on
         self.samples = np.empty(0)
         self.selected: int | None = None
-        self._drag: int | None = None  # the knot pressed
-        self._dragging = False  # the press has moved: a drag, not a click
-        self._press = QPointF()
-        self._origin = (0.0, 0.0)  # the pressed knot's data coordinates at the press
-        self._pan: tuple[QPointF, tuple, tuple] | None = None
-        self._xrange = (0.0, 1.0)
-        self._yrange = (-1.0, 1.0)
+        self._drag: int | None = None  # the knot being dragged
         self.auto_view = True  # fit the view to the curve after edits
-        self._layout_key = None
-        self._left = 0.0  # left margin (the y labels' width)
+        self.box: PlotBox = self.getViewBox()
+        plot = self.getPlotItem()
+        plot.hideButtons()  # pyqtgraph's "A" (auto-range) button: Reset view does that
+        plot.setMenuEnabled(False)  # its menu is pyqtgraph's; the graph has its own
+        self.box.disableAutoRange()  # the view fits after edits only (see _fit)
+        self.box.setBackgroundColor("w")
+        self.box.sigRangeChangedManually.connect(self._on_view_change_by_user)
+        self.box.sigRangeChanged.connect(self._draw_curve)
+        self.box.sigResized.connect(self._draw_curve)
+        self._style_axes(plot)
+        for angle in (0, 90):  # y = 0, and the origin: where the other curve's axis crosses
+            line = pg.InfiniteLine(0.0, angle, pen=pg.mkPen(ORIGIN))
+            line.setZValue(-5)
+            plot.addItem(line, ignoreBounds=True)
+        self.line = pg.PlotCurveItem(pen=pg.mkPen(INK, width=1.6), antialias=True)
+        self.dots = pg.ScatterPlotItem(pen=None, antialias=True)
+        self.knots = KnotItem()
+        for item in (self.line, self.dots, self.knots):
+            plot.addItem(item)
+        self.title = QGraphicsSimpleTextItem(label, self.box)  # in the plot's top left
+        self.title.setPos(6, 2)
+        self.title.setBrush(QColor(FRAME))
+        self.title.setZValue(20)
+        self.knots.grabbed.connect(self._on_knot_grabbed)
+        self.knots.moved.connect(self._on_knot_moved)
+        self.knots.released.connect(self._on_knot_released)
+        self.scene().setMoveDistance(DRAG_START)  # a press moving this far drags
         self.setFocusPolicy(Qt.StrongFocus)
         self.setMinimumSize(260, 150)
         self.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
-        self.setMouseTracking(True)
         self.setToolTip(GRAPH_HELP)
+
+    def sizeHint(self) -> QSize:  # noqa: N802 - Qt's name
+        # a QGraphicsView asks for the size of its scene, here the size it last had: the
+        # editors, back in the window's side column from a wide tab, would claim its width
+        return self.minimumSize()
+
+    def _style_axes(self, plot: pg.PlotItem) -> None:
+        """A frame of four axes, values left and below; small tick labels, each whole: the
+        plot keeps margins above (for the top y label) and right (for the last x label),
+        a label that would not fit is left out, and the y labels keep clear of a knot
+        drawn on the left edge."""
+        plot.showAxes(True, showValues=(True, False, False, True))
+        font = QFont(self.font())
+        font.setPointSizeF(max(7.0, font.pointSizeF() * 0.85))
+        fm = QFontMetricsF(font)
+        top = math.ceil(fm.height() / 2) + 2
+        right = math.ceil(fm.horizontalAdvance("-0.00") / 2) + 2
+        plot.setContentsMargins(2, top, right, 2)
+        for name in ("left", "top", "right", "bottom"):
+            axis = plot.getAxis(name)
+            axis.setPen(pg.mkPen(FRAME))
+            axis.setTextPen(pg.mkPen(TEXT))
+        for name, overhang, offset in (
+            ("left", top - 1, KNOT_RADIUS + 4),
+            ("bottom", right - 1, 3),
+        ):
+            axis = plot.getAxis(name)
+            axis.setTickFont(font)
+            # ticks, labels and faint grid lines at two levels (pyqtgraph draws three)
+            axis.setStyle(
+                hideOverlappingLabels=overhang, tickTextOffset=int(offset), maxTickLevel=1
+            )
+            axis.setGrid(int(255 * GRID_ALPHA))
 
     # --- data ---------------------------------------------------------------------
     @property
     def yrange(self) -> tuple[float, float]:
-        return self._yrange
+        lo, hi = self.box.viewRange()[1]
+        return float(lo), float(hi)
 
     @property
     def xrange(self) -> tuple[float, float]:
-        return self._xrange
+        lo, hi = self.box.viewRange()[0]
+        return float(lo), float(hi)
 
     @property
     def interval(self) -> tuple[float, float]:
@@ -166,16 +346,19 @@ class CurveGraph(QWidget):
         # a new domain or another kind of curve (a preset, an opened file) is a new view
         new_r = (lo, hi) != self.interval or curve.kind != self.curve.kind
         self.curve, self.lo, self.hi, self.samples = curve, lo, hi, samples
+        size = max(self.span, 1.0)
+        self.box.x_spans = (ZOOM_RANGE[0] * size, ZOOM_RANGE[1] * size)
         if not isinstance(curve, Spline) or (self.selected or 0) >= len(curve.x):
             self.selected = None
         if self._drag is None and not self.auto_view and not new_r:
             lo, hi = self._content()
-            if hi < self._yrange[0] or lo > self._yrange[1]:  # a zoomed view shows nothing
+            y0, y1 = self.yrange
+            if hi < y0 or lo > y1:  # a zoomed view shows nothing
                 self.auto_view = True
         if self._drag is None and (self.auto_view or new_r):
             self.auto_view = True
             self._fit(force=new_r)
-        self.update()
+        self._draw()
 
     def _content(self) -> tuple[float, float]:
         x = np.linspace(self.lo, self.hi, 200)
@@ -188,176 +371,102 @@ class CurveGraph(QWidget):
     def _fit(self, force: bool = False) -> None:
         """Fit the view to the curve on [lo, hi]; keep the y-range if the curve still lies
         well inside it and fills much of it (a small edit does not rescale the plot)."""
-        self._xrange = (self.lo, self.hi)
-        self._left = 0.0
         lo, hi = self._content()
         pad = max(0.15 * (hi - lo), 0.25)
         want = (lo - pad, hi + pad)
-        old_lo, old_hi = self._yrange
+        old_lo, old_hi = self.yrange
         inside = old_lo <= lo - 0.02 * (old_hi - old_lo) and hi + 0.02 * (old_hi - old_lo) <= old_hi
         fills = (want[1] - want[0]) >= 0.6 * (old_hi - old_lo)
-        if force or not (inside and fills):
-            self._yrange = want
+        y = want if force or not (inside and fills) else (old_lo, old_hi)
+        self.box.setRange(xRange=(self.lo, self.hi), yRange=y, padding=0.0)
 
     def reset_view(self) -> None:
         """Fit the view to the curve again and follow edits (context menu)."""
         self.auto_view = True
         self._fit(force=True)
-        self.update()
 
-    # --- geometry -----------------------------------------------------------------
-    def _small_font(self) -> QFont:
-        small = QFont(self.font())
-        small.setPointSizeF(max(7.0, small.pointSizeF() * 0.85))
-        return small
+    def _on_view_change_by_user(self, _mask) -> None:
+        self.auto_view = False
 
-    def _layout(self) -> tuple[QRectF, list[tuple[QRectF, str, float]], list]:
-        """The plot rectangle and the tick labels: (rect, text, value) for x and y.
+    # --- drawing ------------------------------------------------------------------
+    def _draw(self) -> None:
+        self._draw_curve()
+        self._draw_knots()
 
-        Margins are measured from the labels' text, so no label is clipped: the top tick
-        label fits above the plot, the widest y label to its left, the last x label
-        inside the right edge."""
-        key = (self.width(), self.height(), self._xrange, self._yrange, self.font().key())
-        if key == self._layout_key:
-            return self._layout_cache
-        fm = QFontMetricsF(self._small_font())
-        h = fm.height()
-        (x0, x1), (y0, y1) = self._xrange, self._yrange
-        yt, ystep = _ticks(y0, y1, 5)
-        xt, xstep = _ticks(x0, x1, 6)
-        ytext = [_tick_text(t, ystep) for t in yt]
-        xtext = [_tick_text(t, xstep) for t in xt]
-        left = max([fm.horizontalAdvance(t) for t in ytext] + [20.0]) + LABEL_GAP + 3
-        # the margin only grows while the user zooms and pans (the plot does not jitter
-        # under the cursor as labels get wider and narrower); a fit starts it afresh
-        left = self._left = max(left, self._left)
-        right = max([fm.horizontalAdvance(t) for t in xtext[-1:]] + [0.0]) / 2 + 4
-        top, bottom = h / 2 + 3, h + 8
-        R = QRectF(left, top, max(10.0, self.width() - left - right), 0)
-        R.setHeight(max(10.0, self.height() - top - bottom))
-        ylabels, xlabels = [], []
-        for t, text in zip(yt, ytext):
-            py = R.bottom() - (t - y0) / (y1 - y0) * R.height()
-            w = fm.horizontalAdvance(text)
-            ylabels.append((QRectF(R.left() - LABEL_GAP - w, py - h / 2, w, h), text, float(t)))
-        for t, text in zip(xt, xtext):
-            px = R.left() + (t - x0) / (x1 - x0) * R.width()
-            w = fm.horizontalAdvance(text)
-            px = min(max(px - w / 2, 0.0), self.width() - w)
-            xlabels.append((QRectF(px, R.bottom() + 3, w, h), text, float(t)))
-        self._layout_key, self._layout_cache = key, (R, xlabels, ylabels)
-        return self._layout_cache
+    def _draw_curve(self, *_) -> None:
+        """The curve on the visible part of [lo, hi], a point or more a pixel, and the
+        samples the net uses at the current eps on it."""
+        (x0, x1), width = self.xrange, self.box.width()
+        x0, x1 = max(x0, self.lo), min(x1, self.hi)
+        if x1 > x0:
+            x = np.linspace(x0, x1, max(200, int(width)))
+            self.line.setData(x, self.curve(x), connect="finite")
+        else:
+            self.line.setData([], [])
+        t = self.samples
+        y = self.curve(t) if t.size else t
+        ok = np.isfinite(y)
+        dense = t.size > width / 6
+        self.dots.setData(
+            t[ok],
+            y[ok],
+            size=3.2 if dense else 5.2,
+            brush=pg.mkBrush(214, 40, 40, 110 if dense else 170),
+        )
 
-    def _plot_rect(self) -> QRectF:
-        return self._layout()[0]
+    def _draw_knots(self) -> None:
+        if not isinstance(self.curve, Spline):
+            self.knots.setData([], [])
+            return
+        sel = np.arange(len(self.curve.x)) == (-1 if self.selected is None else self.selected)
+        self.knots.setData(
+            np.array(self.curve.x),
+            np.array(self.curve.y),
+            size=np.where(sel, 2 * KNOT_RADIUS + 2, 2 * KNOT_RADIUS),
+            pen=pg.mkPen(INK, width=1.5),
+            brush=[pg.mkBrush(SELECTED if s else "w") for s in sel],
+        )
 
-    def tick_labels(self) -> list[tuple[QRectF, str]]:
-        """Where each tick label is drawn (x labels, then y labels), and its text."""
-        _, xl, yl = self._layout()
-        return [(rect, text) for rect, text, _ in xl + yl]
+    # --- geometry (viewport pixels) -------------------------------------------------
+    def plot_rect(self) -> QRectF:
+        """The plot area (the view box) in the viewport's pixels."""
+        return self.viewportTransform().mapRect(self.box.sceneBoundingRect())
 
     def to_px(self, x: float, y: float) -> QPointF:
-        px, py = self._px(x, y)
-        return QPointF(float(px), float(py))
+        return self.viewportTransform().map(self.box.mapViewToScene(QPointF(x, y)))
 
-    def _px(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Vectorised to_px: pixel coordinates of arrays of data points."""
-        R = self._plot_rect()
-        (x0, x1), (y0, y1) = self._xrange, self._yrange
-        px = R.left() + (np.asarray(x) - x0) / (x1 - x0) * R.width()
-        py = R.bottom() - (np.asarray(y) - y0) / (y1 - y0) * R.height()
-        return np.clip(px, -1e4, 1e4), np.clip(py, -1e4, 1e4)
-
-    def _per_px(self) -> tuple[float, float]:
-        """Data units per pixel along x and y."""
-        R = self._plot_rect()
-        (x0, x1), (y0, y1) = self._xrange, self._yrange
-        return (x1 - x0) / R.width(), (y1 - y0) / R.height()
+    def _to_scene(self, p: QPointF) -> QPointF:
+        return self.viewportTransform().inverted()[0].map(QPointF(p))
 
     def to_data(self, p: QPointF) -> tuple[float, float]:
-        R = self._plot_rect()
-        (x0, x1), (y0, y1) = self._xrange, self._yrange
-        return (
-            x0 + (p.x() - R.left()) / R.width() * (x1 - x0),
-            y0 + (R.bottom() - p.y()) / R.height() * (y1 - y0),
-        )
+        q = self.box.mapSceneToView(self._to_scene(p))
+        return q.x(), q.y()
 
     def knot_at(self, p: QPointF) -> int | None:
         if not isinstance(self.curve, Spline):
             return None
-        px, py = self._px(self.curve.x, self.curve.y)
-        d = np.hypot(px - p.x(), py - p.y())
-        k = int(np.argmin(d))
-        return k if d[k] <= HIT_RADIUS else None
+        return self.knots.knot_at(self._to_scene(p))
 
     def knot_pos(self, k: int) -> QPointF:
         return self.to_px(self.curve.x[k], self.curve.y[k])
 
-    # --- painting -----------------------------------------------------------------
-    def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
-        p = QPainter(self)
-        p.setRenderHint(QPainter.Antialiasing)
-        R, xlabels, ylabels = self._layout()
-        p.fillRect(self.rect(), self.palette().window())
-        p.fillRect(R, QColor("#ffffff"))
-        p.setFont(self._small_font())
-        grid = QPen(QColor("#e3e3e3"))
-        for rect, text, t in xlabels:
-            q = self.to_px(t, 0.0)
-            p.setPen(grid)
-            p.drawLine(QPointF(q.x(), R.top()), QPointF(q.x(), R.bottom()))
-            p.setPen(QColor("#555555"))
-            p.drawText(rect, Qt.AlignCenter, text)
-        for rect, text, t in ylabels:
-            q = self.to_px(0.0, t)
-            p.setPen(grid)
-            p.drawLine(QPointF(R.left(), q.y()), QPointF(R.right(), q.y()))
-            p.setPen(QColor("#555555"))
-            p.drawText(rect, Qt.AlignRight | Qt.AlignVCenter, text)
-        lo, hi = self._yrange
-        if lo < 0 < hi:
-            p.setPen(QPen(QColor("#9a9a9a"), 1))
-            q = self.to_px(0, 0)
-            p.drawLine(QPointF(R.left(), q.y()), QPointF(R.right(), q.y()))
-        x0, x1 = self._xrange
-        if x0 < 0 < x1:  # the origin: where the other curve's axis crosses this one
-            p.setPen(QPen(QColor("#9a9a9a"), 1))
-            q = self.to_px(0, 0)
-            p.drawLine(QPointF(q.x(), R.top()), QPointF(q.x(), R.bottom()))
-        p.setPen(QPen(QColor("#777777"), 1))
-        p.drawRect(R)
-        p.drawText(QRectF(R.left() + 6, R.top() + 2, 120, 16), Qt.AlignLeft, self.label)
-        p.setClipRect(R)
-        x0, x1 = max(self._xrange[0], self.lo), min(self._xrange[1], self.hi)
-        if x1 > x0:
-            x = np.linspace(x0, x1, max(200, int(R.width())))
-            px, py = self._px(x, self.curve(x))
-            path = QPainterPath()
-            path.addPolygon(QPolygonF([QPointF(a, b) for a, b in zip(px, py) if np.isfinite(b)]))
-            p.setPen(QPen(QColor("#1d3557"), 1.6))
-            p.drawPath(path)
-        if self.samples.size:
-            p.setPen(Qt.NoPen)
-            # the samples the net uses at the current eps, drawn over the curve
-            dense = self.samples.size > R.width() / 6
-            p.setBrush(QColor(214, 40, 40, 110 if dense else 170))
-            rad = 1.6 if dense else 2.6
-            for a, b in zip(*self._px(self.samples, self.curve(self.samples))):
-                if np.isfinite(b):
-                    p.drawEllipse(QPointF(a, b), rad, rad)
-        if isinstance(self.curve, Spline):
-            m = KNOT_RADIUS + 2  # knots at the ends of [lo, hi] are drawn whole
-            p.setClipRect(R.adjusted(-m, -m, m, m))
-            for k, (xx, yy) in enumerate(zip(self.curve.x, self.curve.y)):
-                sel = k == self.selected
-                p.setPen(QPen(QColor("#1d3557"), 1.5))
-                p.setBrush(QColor("#f4a261") if sel else QColor("#ffffff"))
-                p.drawEllipse(
-                    self.to_px(xx, yy),
-                    KNOT_RADIUS + (1 if sel else 0),
-                    KNOT_RADIUS + (1 if sel else 0),
-                )
-        p.end()
+    def tick_labels(self) -> list[tuple[QRectF, str]]:
+        """The tick labels the axes draw (x labels, then y labels): the rectangle of each
+        text in the viewport's pixels, and the text."""
+        out = []
+        image = QImage(1, 1, QImage.Format_ARGB32)
+        p = QPainter(image)
+        try:
+            for name in ("bottom", "left"):
+                axis = self.getPlotItem().getAxis(name)
+                p.setFont(axis.style["tickFont"])
+                _, _, texts = axis.generateDrawSpecs(p)
+                for rect, flags, text in texts:
+                    drawn = axis.mapRectToScene(p.boundingRect(rect, int(flags), text))
+                    out.append((self.viewportTransform().mapRect(drawn), text))
+        finally:
+            p.end()
+        return out
 
     # --- interaction --------------------------------------------------------------
     def _moved(self, k: int, x: float, y: float) -> Spline:
@@ -368,97 +477,40 @@ class CurveGraph(QWidget):
         x = min(max(x, lo), hi) if lo <= hi else s.x[k]
         return s.with_knot(k, float(x), float(y))
 
-    def mousePressEvent(self, e) -> None:  # noqa: N802
-        self.setFocus()
-        k = self.knot_at(e.position())
-        self.selected = k
-        if e.button() == Qt.LeftButton:
-            self._press = QPointF(e.position())
-            self._dragging = False
-            if k is not None:
-                # the drag starts once the press moves (a click is no edit)
-                self._drag = k
-                self._origin = (self.curve.x[k], self.curve.y[k])
-            else:
-                self._pan = (QPointF(e.position()), self._xrange, self._yrange)
-        self.update()
+    def _on_knot_grabbed(self, k: int) -> None:
+        self._drag = k
+        self.box.still = True
+        self.dragStarted.emit()
 
-    def mouseMoveEvent(self, e) -> None:  # noqa: N802
-        pos = e.position()
-        if self._pan is not None and e.buttons() & Qt.LeftButton:
-            start, (x0, x1), (y0, y1) = self._pan
-            d = pos - start
-            if self._dragging or d.manhattanLength() >= DRAG_START:
-                self._dragging = True
-                self.auto_view = False
-                sx, sy = (
-                    (x1 - x0) / self._plot_rect().width(),
-                    (y1 - y0) / self._plot_rect().height(),
-                )
-                self._xrange = (x0 - d.x() * sx, x1 - d.x() * sx)
-                self._yrange = (y0 + d.y() * sy, y1 + d.y() * sy)
-                self.update()
-            return
-        if self._drag is None:
-            self.setCursor(
-                Qt.PointingHandCursor if self.knot_at(pos) is not None else Qt.ArrowCursor
-            )
-            return
-        d = pos - self._press
-        if not self._dragging:
-            if d.manhattanLength() < DRAG_START:
-                return
-            self._dragging = True
-            self.dragStarted.emit()
-        dx, dy = d.x(), d.y()
-        if e.modifiers() & Qt.ShiftModifier:  # lock to the axis it mostly moved along
-            dx, dy = (dx, 0.0) if abs(dx) > abs(dy) else (0.0, dy)
-        # the knot keeps its offset to the cursor: it moves by the cursor's motion, and
-        # a coordinate the cursor did not move along stays exactly what it was
-        ux, uy = self._per_px()
-        x0, y0 = self._origin
-        x = x0 + dx * ux if dx else x0
-        y = y0 - dy * uy if dy else y0
-        new = self._moved(self._drag, x, y)
+    def _on_knot_moved(self, k: int, x: float, y: float) -> None:
+        new = self._moved(k, x, y)
         if new != self.curve:
             self.curve = new
-            self.update()
+            self._draw()
             self.curveChanging.emit(new)
 
-    def mouseReleaseEvent(self, e) -> None:  # noqa: N802
-        if e.button() != Qt.LeftButton:
-            return
-        self._pan = None
-        if self._drag is not None:
-            dragged, self._drag, self._dragging = self._dragging, None, False
-            if dragged:
-                if self.auto_view:
-                    self._fit()
-                self.curveEdited.emit(self.curve, "Move knot")
-            self.update()
-        self._dragging = False
+    def _on_knot_released(self, _k: int) -> None:
+        self._drag = None
+        self.box.still = False
+        if self.auto_view:
+            self._fit()
+        self._draw()
+        self.curveEdited.emit(self.curve, "Move knot")
 
-    def wheelEvent(self, e) -> None:  # noqa: N802
-        notches = e.angleDelta().y() / 120.0
-        if not notches or self._drag is not None:
-            return
-        f = ZOOM_STEP**notches
-        cx, cy = self.to_data(e.position())
-        (x0, x1), (y0, y1) = self._xrange, self._yrange
-        size = max(self.span, 1.0)
-        if (x1 - x0) * f < 1e-6 * size or (x1 - x0) * f > 1e3 * size:
-            return
-        self._xrange = (cx + (x0 - cx) * f, cx + (x1 - cx) * f)
-        self._yrange = (cy + (y0 - cy) * f, cy + (y1 - cy) * f)
-        for _ in range(2):  # the new labels may move the plot: keep (cx, cy) under the cursor
-            ex, ey = self.to_data(e.position())
-            (x0, x1), (y0, y1) = self._xrange, self._yrange
-            self._xrange, self._yrange = (x0 + cx - ex, x1 + cx - ex), (y0 + cy - ey, y1 + cy - ey)
-        self.auto_view = False
-        self.update()
-        e.accept()
+    def mousePressEvent(self, e) -> None:  # noqa: N802 - Qt's name
+        self.setFocus()
+        self.selected = self.knot_at(e.position())  # a press selects (a click is no edit)
+        self._draw_knots()
+        super().mousePressEvent(e)
+
+    def mouseMoveEvent(self, e) -> None:  # noqa: N802
+        if not e.buttons():
+            over = self.knot_at(e.position()) is not None
+            self.viewport().setCursor(Qt.PointingHandCursor if over else Qt.ArrowCursor)
+        super().mouseMoveEvent(e)
 
     def mouseDoubleClickEvent(self, e) -> None:  # noqa: N802
+        super().mouseDoubleClickEvent(e)
         if not isinstance(self.curve, Spline) or self.knot_at(e.position()) is not None:
             return
         x, y = self.to_data(e.position())
@@ -484,6 +536,7 @@ class CurveGraph(QWidget):
         menu = QMenu(self)
         if k is not None:
             self.selected = k
+            self._draw_knots()
             act = QAction("Delete knot", menu)
             act.setEnabled(len(self.curve.x) > 2)
             act.triggered.connect(self.delete_selected)
@@ -501,7 +554,7 @@ class CurveGraph(QWidget):
         if self.selected is None or not isinstance(self.curve, Spline):
             return super().keyPressEvent(e)
         big = 10.0 if e.modifiers() & Qt.ShiftModifier else 1.0
-        lo, hi = self._yrange
+        lo, hi = self.yrange
         dy, dx = 0.01 * (hi - lo) * big, 0.01 * self.span * big
         k = self.selected
         x, y = self.curve.x[k], self.curve.y[k]
@@ -548,8 +601,8 @@ class CurveEditor(QWidget):
         self.name, self.var = name, var
         self.graph = CurveGraph(f"{name}({var})")
         self.kind = QComboBox()
-        for k, (name, text, tip) in enumerate(KINDS):
-            self.kind.addItem(text, name)
+        for k, (kind, text, tip) in enumerate(KINDS):
+            self.kind.addItem(text, kind)
             self.kind.setItemData(k, tip, Qt.ToolTipRole)
         self.formula = FormulaField()
         self.formula.setPlaceholderText("expression in x, e.g. 0.5 + 0.3*sin(2*x)")

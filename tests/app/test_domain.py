@@ -85,7 +85,7 @@ def test_the_symmetric_square_puts_the_origin_in_the_middle(window, qtbot):
     # a double-click left of the origin, between two knots, adds a knot there
     g = window.editor_a.graph
     y = float(s.a0(np.array([-1.25]))[0])
-    qtbot.mouseDClick(g, Qt.LeftButton, pos=g.to_px(-1.25, y).toPoint())
+    qtbot.mouseDClick(g.viewport(), Qt.LeftButton, pos=g.to_px(-1.25, y).toPoint())
     a0 = window.model.session.a0
     added = sorted(set(a0.x) - set(s.a0.x))
     assert len(a0.x) == len(s.a0.x) + 1 and added == [pytest.approx(-1.25, abs=0.03)]
@@ -296,14 +296,14 @@ def test_the_drag_preview_on_a_box_keeps_the_origin_a_vertex(window, qtbot):
     g = window.editor_a.graph
     k = 3
     start = g.knot_pos(k)
-    qtbot.mousePress(g, Qt.LeftButton, pos=start.toPoint())
+    qtbot.mousePress(g.viewport(), Qt.LeftButton, pos=start.toPoint())
     for dy in (4, 8, 12):
-        qtbot.mouseMove(g, (start + QPointF(0, -dy)).toPoint())
+        qtbot.mouseMove(g.viewport(), (start + QPointF(0, -dy)).toPoint())
     qtbot.waitUntil(lambda: window.net_frame.key.n != (256, 512), timeout=60000)
     f = window.net_frame
     i0, j0 = origin_vertex(f)
     assert np.abs(f.F[i0, j0]).max() == 0.0 and f.grid.nx <= 128 and f.grid.ny <= 128
-    qtbot.mouseRelease(g, Qt.LeftButton, pos=(start + QPointF(0, -12)).toPoint())
+    qtbot.mouseRelease(g.viewport(), Qt.LeftButton, pos=(start + QPointF(0, -12)).toPoint())
     wait_current(qtbot, window)
     assert window.net_frame.key.n == (256, 512)
 

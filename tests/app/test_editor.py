@@ -4,11 +4,11 @@ drag, labels are not clipped, wheel zoom and pan, the spline kinds, the formula 
 
 import numpy as np
 import pytest
-from PySide6.QtCore import QEvent, QPoint, QPointF, Qt
-from PySide6.QtGui import QFontMetricsF, QMouseEvent, QWheelEvent
+from PySide6.QtCore import QEvent, QPoint, QPointF, Qt, QTimer
+from PySide6.QtGui import QContextMenuEvent, QFontMetricsF, QMouseEvent, QPalette, QWheelEvent
 from PySide6.QtWidgets import QApplication
 
-from kviewer.app.curve_editor import CurveEditor
+from kviewer.app.curve_editor import CurveEditor, CurveGraph
 from kviewer.core import Formula, Spline, get_preset
 
 R = 4.0
@@ -26,12 +26,24 @@ def editor(qtbot):
 
 
 def send(graph, kind, pos, buttons=Qt.LeftButton, mods=Qt.NoModifier):
-    button = Qt.NoButton if kind == QEvent.MouseMove else Qt.LeftButton
+    """A mouse event at ``pos`` on the graph's viewport (the widget the mouse is over)."""
+    button = Qt.NoButton if kind == QEvent.MouseMove else buttons
     if kind == QEvent.MouseButtonRelease:
         buttons = Qt.NoButton
     p = QPointF(pos)
-    e = QMouseEvent(kind, p, graph.mapToGlobal(p), button, buttons, mods)
-    QApplication.sendEvent(graph, e)
+    surface = graph.viewport()
+    e = QMouseEvent(kind, p, surface.mapToGlobal(p), button, buttons, mods)
+    QApplication.sendEvent(surface, e)
+
+
+def wheel(graph, pos, notches=1):
+    p = QPointF(pos)
+    surface = graph.viewport()
+    e = QWheelEvent(
+        p, surface.mapToGlobal(p), QPoint(), QPoint(0, 120 * notches), Qt.NoButton,
+        Qt.NoModifier, Qt.NoScrollPhase, False,
+    )  # fmt: skip
+    QApplication.sendEvent(surface, e)
 
 
 def drag(graph, start, moves, mods=Qt.NoModifier, during=None):
@@ -42,6 +54,29 @@ def drag(graph, start, moves, mods=Qt.NoModifier, during=None):
         if during is not None:
             during()
     send(graph, QEvent.MouseButtonRelease, start + moves[-1], mods=mods)
+
+
+def choose_from_menu(graph, pos, text):
+    """Right-click at ``pos`` and choose ``text`` in the menu that opens; the menu's texts."""
+    offered = []
+
+    def choose():
+        menu = QApplication.activePopupWidget()
+        offered.extend(a.text() for a in menu.actions())
+        for a in menu.actions():
+            if a.text() == text:
+                a.trigger()
+        menu.close()
+
+    QTimer.singleShot(50, choose)
+    surface = graph.viewport()
+    p = QPointF(pos).toPoint()
+    send(graph, QEvent.MouseButtonPress, pos, buttons=Qt.RightButton)
+    QApplication.sendEvent(
+        surface, QContextMenuEvent(QContextMenuEvent.Mouse, p, surface.mapToGlobal(p))
+    )
+    send(graph, QEvent.MouseButtonRelease, pos, buttons=Qt.RightButton)
+    return offered
 
 
 def recorder(ed):
@@ -107,7 +142,7 @@ def test_a_click_on_a_knot_that_does_not_move_is_no_edit(editor):
 def test_a_click_in_the_window_leaves_the_undo_stack_empty(window, qtbot):
     graph = window.editor_a.graph
     before = window.model.session
-    qtbot.mouseClick(graph, Qt.LeftButton, pos=graph.knot_pos(3).toPoint())
+    qtbot.mouseClick(graph.viewport(), Qt.LeftButton, pos=graph.knot_pos(3).toPoint())
     assert window.model.undo_stack.count() == 0
     assert not window.model.dragging and window.model.session is before
 
@@ -146,21 +181,24 @@ def test_a_small_edit_does_not_rescale_the_plot(editor):
     "curve", [get_preset("generic").a0, Formula("-1200*x/1000 + 0.001"), Formula("0.25*x")]
 )
 def test_tick_labels_are_inside_the_widget_and_not_cut(qtbot, curve, size):
-    ed = CurveEditor("a0", "x")
-    qtbot.addWidget(ed)
-    ed.set_curve(curve, R, np.empty(0))
-    g = ed.graph
+    g = CurveGraph("a0(x)")
+    qtbot.addWidget(g)
+    g.set_curve(curve, R, np.empty(0))
     g.resize(*size)
-    fm = QFontMetricsF(g._small_font())
-    labels = g.tick_labels()
+    g.show()
+    qtbot.waitExposed(g)
+    qtbot.wait(20)  # the plot's layout settles (axes take the width their labels need)
+    fm = QFontMetricsF(g.getPlotItem().getAxis("left").style["tickFont"])
+    labels = g.tick_labels()  # where pyqtgraph's axes draw each label's text
     assert len(labels) >= 6
-    inside = g.rect().toRectF()
+    inside = g.viewport().rect().toRectF()
     for rect, text in labels:
         assert inside.contains(rect), (text, rect, inside)
         assert rect.width() >= fm.horizontalAdvance(text) - 1e-9
-    ys = sorted(
-        rect.top() for rect, _ in labels[len(labels) // 2 :] if rect.right() < g._plot_rect().left()
-    )
+    xs = [float(text) for rect, text in labels if rect.top() > g.plot_rect().bottom()]
+    assert min(xs) == 0.0 and max(xs) == R  # the ends of the interval are labelled
+    ys = sorted(rect.top() for rect, _ in labels if rect.right() < g.plot_rect().left())
+    assert len(ys) >= 2
     assert all(b - a >= fm.height() - 1e-9 for a, b in zip(ys, ys[1:]))  # no overlap
     assert not g.grab().isNull()  # and it paints
 
@@ -169,17 +207,7 @@ def test_wheel_zooms_empty_drag_pans_and_reset_view_fits(editor):
     g = editor.graph
     x0 = g.xrange
     c = g.to_px(2.0, 0.5)
-    e = QWheelEvent(
-        c,
-        g.mapToGlobal(c),
-        QPoint(),
-        QPoint(0, 120),
-        Qt.NoButton,
-        Qt.NoModifier,
-        Qt.NoScrollPhase,
-        False,
-    )
-    QApplication.sendEvent(g, e)
+    wheel(g, c)
     assert g.xrange[1] - g.xrange[0] == pytest.approx(0.85 * (x0[1] - x0[0]))
     cx, cy = g.to_data(c)
     assert (cx, cy) == pytest.approx((2.0, 0.5), abs=1e-3)  # zoomed about the cursor
@@ -189,8 +217,84 @@ def test_wheel_zooms_empty_drag_pans_and_reset_view_fits(editor):
     got = recorder(editor)
     drag(g, empty, [QPointF(10, 0), QPointF(40, 0)])
     assert g.xrange[0] < before[0] and got["edited"] == []  # panned, no edit
-    g.reset_view()
+    assert not g.auto_view
+    assert choose_from_menu(g, empty, "Reset view") == ["Reset view"]  # no knot there
     assert g.xrange == (0.0, R) and g.auto_view
+
+
+def test_the_wheel_over_an_axis_zooms_along_that_axis_alone(editor):
+    g = editor.graph
+    x0, y0 = g.xrange, g.yrange
+    left = g.plot_rect().left()
+    wheel(g, QPointF(left - 12, g.plot_rect().center().y()))  # over the y labels
+    assert g.xrange == x0
+    assert g.yrange[1] - g.yrange[0] == pytest.approx(0.85 * (y0[1] - y0[0]))
+
+
+def test_the_wheel_does_not_zoom_during_a_drag(editor):
+    g = editor.graph
+    got = recorder(editor)
+    view = (g.xrange, g.yrange)
+    start = g.knot_pos(3)
+    send(g, QEvent.MouseButtonPress, start)
+    send(g, QEvent.MouseMove, start + QPointF(0, -10))
+    wheel(g, start + QPointF(0, -10), notches=3)
+    assert (g.xrange, g.yrange) == view
+    send(g, QEvent.MouseMove, start + QPointF(0, -20))
+    assert g.knot_pos(3).y() == pytest.approx(start.y() - 20, abs=0.01)  # still in hand
+    send(g, QEvent.MouseButtonRelease, start + QPointF(0, -20))
+    assert got["started"] == 1 and [t for _, t in got["edited"]] == ["Move knot"]
+
+
+def test_a_double_click_adds_a_knot_there_but_not_on_a_knot(editor, qtbot):
+    g = editor.graph
+    got = recorder(editor)
+    a0 = editor.curve
+    qtbot.mouseDClick(g.viewport(), Qt.LeftButton, pos=g.knot_pos(3).toPoint())
+    assert got["edited"] == []
+    y = float(a0(np.array([1.25]))[0]) + 0.1
+    qtbot.mouseDClick(g.viewport(), Qt.LeftButton, pos=g.to_px(1.25, y).toPoint())
+    ((curve, text),) = got["edited"]
+    assert text == "Add knot" and len(curve.x) == len(a0.x) + 1
+    k = g.selected
+    assert (curve.x[k], curve.y[k]) == pytest.approx((1.25, y), abs=0.02)  # under the cursor
+    assert curve.x[k - 1] < 1.25 < curve.x[k + 1]
+
+
+def test_right_click_and_the_delete_key_remove_a_knot(editor, qtbot):
+    g = editor.graph
+    got = recorder(editor)
+    a0 = editor.curve
+    offered = choose_from_menu(g, g.knot_pos(2), "Delete knot")
+    assert offered == ["Delete knot", "Reset view"]
+    curve, text = got["edited"][-1]
+    assert text == "Delete knot" and curve.x == a0.x[:2] + a0.x[3:]
+    editor.set_curve(a0, R, g.samples)
+    qtbot.mouseClick(g.viewport(), Qt.LeftButton, pos=g.knot_pos(4).toPoint())  # selects
+    qtbot.keyClick(g, Qt.Key_Delete)
+    curve, text = got["edited"][-1]
+    assert text == "Delete knot" and curve.x == a0.x[:4] + a0.x[5:]
+
+
+def test_the_plot_is_light_and_shows_the_curve_on_its_interval_with_whole_end_knots(editor):
+    g = editor.graph
+    image = g.grab().toImage()
+    window = editor.palette().color(QPalette.Window)
+    assert image.pixelColor(1, 1) == window  # the app's background around the plot, not black
+    r = g.plot_rect()
+    empty = g.to_px(0.3, g.yrange[0] + 0.03 * (g.yrange[1] - g.yrange[0])).toPoint()
+    assert image.pixelColor(empty).lightness() > 235  # the plot area is white
+    # the knots at the ends of [0, R] sit on the plot's edges and are drawn whole: their
+    # rims outside the plot area are there, in the curve's ink
+    for k, side in ((0, -1), (-1, 1)):
+        c = g.knot_pos(k)
+        assert abs(c.x() - (r.left() if side < 0 else r.right())) < 1
+        rim = [image.pixelColor(round(c.x() + side * d), round(c.y())) for d in (4, 5, 6)]
+        assert min(p.lightness() for p in rim) < 120, rim
+    # the curve is drawn on its interval only, also when the view shows more
+    drag(g, g.to_px(1.0, g.yrange[0] + 0.03 * (g.yrange[1] - g.yrange[0])), [QPointF(60, 0)])
+    x, _ = g.line.getData()
+    assert g.xrange[0] < 0 and x.min() == 0.0 and x.max() <= R
 
 
 def test_the_kind_box_offers_shape_preserving_splines(editor):
@@ -230,12 +334,7 @@ def test_the_baecklund_table_uses_the_same_number_format(qtbot):
 
 def test_a_zoomed_view_is_kept_over_edits_until_it_shows_nothing(editor):
     g = editor.graph
-    c = g.to_px(2.0, 0.5)
-    e = QWheelEvent(
-        c, g.mapToGlobal(c), QPoint(), QPoint(0, 240), Qt.NoButton, Qt.NoModifier,
-        Qt.NoScrollPhase, False,
-    )  # fmt: skip
-    QApplication.sendEvent(g, e)
+    wheel(g, g.to_px(2.0, 0.5), notches=2)
     view = (g.xrange, g.yrange)
     a0 = editor.curve
     editor.set_curve(a0.with_knot(4, a0.x[4], a0.y[4] + 0.01), R, g.samples)

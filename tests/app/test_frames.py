@@ -99,16 +99,16 @@ def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
     window.controller.frameReady.connect(
         lambda: shown.append((window.net_frame, window.smooth_frame))
     )
-    qtbot.mousePress(graph, Qt.LeftButton, pos=start)
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=start)
     for dy in range(1, 41, 4):
-        qtbot.mouseMove(graph, QPoint(start.x(), start.y() - dy))
+        qtbot.mouseMove(graph.viewport(), QPoint(start.x(), start.y() - dy))
         qtbot.wait(60)
     during = [(n, s) for n, s in shown if s is not None and s.preview]
     assert during, "no smooth frame was shown during the drag"
     # during the drag, every picture pairs a net with the smooth frame of the same data
     assert all(n.key == s.key for n, s in during)
     assert window.scene.is_visible("smooth")
-    qtbot.mouseRelease(graph, Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
     qtbot.waitUntil(window.is_current, timeout=60000)
     assert not window.smooth_frame.preview
     # the preview was within 1e-4 of the full-degree smooth surface at the vertices

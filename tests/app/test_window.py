@@ -41,11 +41,11 @@ def test_dragging_a_knot_with_the_mouse_moves_the_surface(window, qtbot):
     before = net_points(window)
     old_curve = window.model.session.a0
     start = graph.knot_pos(4).toPoint()
-    qtbot.mousePress(graph, Qt.LeftButton, pos=start)
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=start)
     for dy in range(1, 41, 4):
-        qtbot.mouseMove(graph, QPoint(start.x(), start.y() - dy))
+        qtbot.mouseMove(graph.viewport(), QPoint(start.x(), start.y() - dy))
         qtbot.wait(5)
-    qtbot.mouseRelease(graph, Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
     wait_current(qtbot, window)
     new_curve = window.model.session.a0
     assert new_curve.y[4] > old_curve.y[4]
@@ -212,17 +212,17 @@ def test_a_typed_formula_replaces_the_knots_and_a_bad_one_is_refused(window, qtb
 
 def test_keyboard_deletes_and_nudges_knots(window, qtbot):
     graph = window.editor_a.graph
-    qtbot.mouseClick(graph, Qt.LeftButton, pos=graph.knot_pos(2).toPoint())
+    qtbot.mouseClick(graph.viewport(), Qt.LeftButton, pos=graph.knot_pos(2).toPoint())
     y = window.model.session.a0.y[2]
     qtbot.keyClick(graph, Qt.Key_Up)
     assert window.model.session.a0.y[2] > y
     count = len(window.model.session.a0.x)
-    qtbot.mouseClick(graph, Qt.LeftButton, pos=graph.knot_pos(3).toPoint())
+    qtbot.mouseClick(graph.viewport(), Qt.LeftButton, pos=graph.knot_pos(3).toPoint())
     qtbot.keyClick(graph, Qt.Key_Delete)
     assert len(window.model.session.a0.x) == count - 1
     # a knot added by double-click
     p = graph.to_px(1.25, 0.3).toPoint()
-    qtbot.mouseDClick(graph, Qt.LeftButton, pos=p)
+    qtbot.mouseDClick(graph.viewport(), Qt.LeftButton, pos=p)
     a0 = window.model.session.a0
     assert len(a0.x) == count and np.isclose(min(abs(np.array(a0.x) - 1.25)), 0, atol=0.02)
 
