@@ -132,6 +132,7 @@ def domain_options(p: argparse.ArgumentParser, n: bool = True) -> None:
         help="cells a side, or NX NY along x and y; the origin must be a vertex",
     )
 
+
 def _is_whole(text: str) -> bool:
     try:
         int(text)

@@ -315,7 +315,7 @@ def box_window(make_window, r, n):
 
 def test_the_convergence_animation_on_a_box_keeps_eps_x_eps_y_and_the_origin(make_window, qtbot):
     w = box_window(make_window, ((-1.0, 3.0), (-1.0, 1.0)), (64, 32))
-    w.animation.kind.setCurrentText("convergence")
+    w.animation.set_kind("convergence")
     w.animation.k1.setValue(3)
     w.animation.k2.setValue(4)
     qtbot.mouseClick(w.animation.play, Qt.LeftButton)

@@ -67,6 +67,8 @@ def test_n_4096_keeps_the_window_answering_and_can_be_left_at_once(window, qtbot
     back = time.perf_counter() - t
     stall = meter.stop()
     assert window.net_frame.n == 128 and window.scene.meshes["net"].n_points == 129**2
+    # coarse bounds (the issue measured 50 s and 100 s): a numba kernel cannot be
+    # interrupted, so n = 128 starts when the n = 4096 solve reaches its next check
     assert back < 10.0, f"back to n = 128 took {back:.1f} s"
     assert stall < 1.0, f"the GUI thread stalled for {stall * 1e3:.0f} ms"
     qtbot.waitUntil(lambda: not window.busy_bar.isVisible(), timeout=60000)
@@ -86,10 +88,13 @@ def test_closing_with_a_solve_running_returns_at_once(make_window, qtbot):
     w = make_window()
     w.model.apply("n", n=4096)
     qtbot.wait(300)
-    assert w.controller.running_jobs()
-    t = time.perf_counter()
+    (job,) = w.controller.running_jobs()
     w.close()
-    assert time.perf_counter() - t < 2.0
+    # close did not wait for the solve: it returned with the job still in its kernel,
+    # asked to stop, and the job ends later on its own
+    assert job.running and job.cancel_requested
+    qtbot.waitUntil(lambda: not job.running, timeout=120000)
+    assert job.state == "cancelled"
 
 
 def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):

@@ -30,9 +30,7 @@ def errors(name, changes, ns, morph=None):
         net = pipe.net_frame(s, morph=morph)
         preview = pipe.smooth_frame(s, net=net, morph=morph, preview=True)
         diameter = np.ptp(G.reshape(-1, 3), axis=0).max()
-        out.append(
-            (np.abs(preview.F - G).max() / diameter, np.abs(net.F - G).max() / diameter)
-        )
+        out.append((np.abs(preview.F - G).max() / diameter, np.abs(net.F - G).max() / diameter))
     return out, net, preview
 
 
