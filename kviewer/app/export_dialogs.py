@@ -1,16 +1,16 @@
 """The export dialogs: a picture (PNG, SVG, PDF) and a movie (MP4, GIF) of the view.
 
-Both ask through :meth:`_ExportDialog.ask`, which goes through the document's one
-question hook (:data:`kviewer.app.document.answer`) when it is set: the tests answer
-``"export-picture"`` or ``"export-movie"`` with a dict of values put into the real
-dialog, which is then accepted (or None: cancelled), so that what is remembered and
-what is written is what the dialog does.
+Both are shown through the window's prompter (:meth:`Prompter.fill
+<kviewer.app.prompter.Prompter.fill>`): the tests' prompter answers ``"export-picture"``
+or ``"export-movie"`` with a dict of values put into the real dialog (``set_values``),
+which is then accepted, so that what is remembered and what is written is what the
+dialog does.
 
 Each remembers its last folder and values in QSettings (``export/picture/*`` and
 ``export/movie/*``): the next opening starts where the last accepted one ended. The
-dialogs only ask; the window writes (``MainWindow.export_picture`` renders the frames
-shown off-screen on a worker thread at exactly the size asked for,
-``MainWindow.export_movie`` runs ``kviewer movie`` in a separate process).
+dialogs only ask; :mod:`kviewer.app.exports` writes (a picture of the frames shown,
+rendered off-screen on a worker thread at exactly the size asked for; a movie by
+``kviewer movie`` in a separate process).
 """
 
 from __future__ import annotations
@@ -41,7 +41,6 @@ from PySide6.QtWidgets import (
 from ..core.animation import ANIMATIONS, AnimationSettings
 from ..core.budget import MAX_PICTURE_SIDE
 from ..scene.scene import COLORS
-from . import document
 
 __all__ = ["MovieDialog", "PictureDialog"]
 
@@ -114,17 +113,6 @@ class _ExportDialog(QDialog):
 
     def values(self) -> dict:  # pragma: no cover - overridden
         raise NotImplementedError
-
-    def ask(self) -> dict | None:
-        """Show the dialog (modal); the values accepted, None if cancelled."""
-        if document.answer is not None:
-            reply = document.answer(self.KIND, self.windowTitle())
-            if not reply:
-                return None
-            self.set_values(**reply)
-            self.accept()
-            return self.values()
-        return self.values() if self.exec() else None
 
     def _lay_out(self, rows: list[tuple[str, QWidget]], above=(), below=()) -> None:
         """The dialog's form of (label, field) rows between ``above`` and ``below``

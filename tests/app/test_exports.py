@@ -209,3 +209,20 @@ def test_a_picture_exported_after_a_long_session_is_not_black(make_window, qtbot
     img = np.asarray(Image.open(out).convert("RGB")).astype(int)
     centre = img[80:240, 120:360]
     assert centre.max() > 100 and centre.std() > 10  # the surface, not a black frame
+
+
+def test_the_window_prompter_shows_the_real_export_dialog(make_window, qtbot):
+    """Without the tests' answers: File > Export > Picture opens the dialog itself
+    (modal); Cancel writes nothing, Save hands its values over."""
+    from PySide6.QtCore import QTimer
+
+    from kviewer.app.export_dialogs import PictureDialog
+
+    w = make_window(real_questions=True)
+    dialog = PictureDialog(w)
+    QTimer.singleShot(300, dialog.reject)
+    assert w.prompter.fill(dialog) is None
+    dialog = PictureDialog(w)
+    QTimer.singleShot(300, dialog.accept)
+    values = w.prompter.fill(dialog)
+    assert values == dialog.values() and values["path"].endswith(".png")
