@@ -288,12 +288,70 @@ class SmoothFrame(_Keyed):
     nbytes: int = field(default=0, repr=False)
 
 
-class Pipeline:
-    """Caching evaluator of sessions (see the module docstring)."""
+class SmoothStore:
+    """Smooth solutions and their surfaces at the nodes, shared by the pipelines of a
+    process (:data:`SMOOTH_STORE`): a new window, a preset chosen again and the window's
+    two workers ask for the same arrays, and the frame march at a lambda takes about a
+    second. Safe from any thread; the ``most`` solutions asked for last are kept, each
+    with its ``surfaces`` most recent surfaces (read-only arrays)."""
 
-    def __init__(self) -> None:
+    def __init__(self, most: int = 4, surfaces: int = 8) -> None:
+        self.most, self.surfaces = most, surfaces
+        self._lock = threading.Lock()
+        # (data, degree) -> (solution, the lambdas its elements are sized for, surfaces)
+        self._items: OrderedDict[tuple, tuple[SmoothSolution, tuple, OrderedDict]] = OrderedDict()
+
+    def solution(self, s: Session, lam_range, degree: int) -> tuple[SmoothSolution, tuple]:
+        """The solution of ``s`` at ``degree`` and the lambdas its elements are sized
+        for (solved for ``lam_range`` if none is kept)."""
+        key = (s.a0, s.b0, s.r, s.chain, degree)
+        with self._lock:
+            have = self._items.get(key)
+            if have is not None:
+                self._items.move_to_end(key)
+                return have[0], have[1]
+        sol = solve_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree)
+        with self._lock:
+            self._items[key] = (sol, tuple(lam_range), OrderedDict())
+            while len(self._items) > self.most:
+                self._items.popitem(last=False)
+        return sol, tuple(lam_range)
+
+    def forget(self, sol: SmoothSolution) -> None:
+        with self._lock:
+            for key in [k for k, v in self._items.items() if v[0] is sol]:
+                del self._items[key]
+
+    def surfaces_nodes(self, sol: SmoothSolution, lam: float, stages: list[int]) -> list:
+        """``sol.surfaces_nodes(lam, stages)``, kept with the solution."""
+        key = (float(lam), tuple(stages))
+        with self._lock:
+            kept = next((v[2] for v in self._items.values() if v[0] is sol), None)
+            if kept is not None and key in kept:
+                kept.move_to_end(key)
+                return kept[key]
+        out = sol.surfaces_nodes(lam, stages)
+        for F in out:
+            F.setflags(write=False)  # shared: nobody may change it
+        if kept is not None:
+            with self._lock:
+                kept[key] = out
+                while len(kept) > self.surfaces:
+                    kept.popitem(last=False)
+        return out
+
+
+SMOOTH_STORE = SmoothStore()
+"""The smooth solutions every :class:`Pipeline` of this process shares by default."""
+
+
+class Pipeline:
+    """Caching evaluator of sessions (see the module docstring); ``store``: where its
+    smooth solutions are kept (:data:`SMOOTH_STORE` by default)."""
+
+    def __init__(self, store: SmoothStore | None = None) -> None:
         self._net: tuple[object, KNet] | None = None
-        self._smooth: dict[int, tuple[object, SmoothSolution, tuple]] = {}  # by degree
+        self._store = SMOOTH_STORE if store is None else store
         # smooth frames by (key, preview, most), most recent last: an animation that
         # loops finds its frames here after the first pass
         self._smooth_frames: OrderedDict[tuple, SmoothFrame] = OrderedDict()
@@ -425,17 +483,10 @@ class Pipeline:
         )  # fmt: skip
 
     def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
-        """The smooth solution (cached per degree). Its elements are sized for
+        """The smooth solution (kept in the store). Its elements are sized for
         ``lam_range``; a solution sized for other lambdas is kept while its frames
         converge."""
-        key = (s.a0, s.b0, s.r, s.chain)
-        have = self._smooth.get(degree)
-        if have is None or have[0] != key:
-            sol = solve_smooth(
-                s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree
-            )
-            self._smooth[degree] = have = (key, sol, tuple(lam_range))
-        return have[1]
+        return self._store.solution(s, lam_range, degree)[0]
 
     def smooth_normals(self, s: Session, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
         """The smooth frame's unit normal N = Phi^-1 (-i sigma_3) Phi
@@ -463,16 +514,16 @@ class Pipeline:
         self, s: Session, lam: float, stages: list[int], degree: int
     ) -> tuple[SmoothSolution, list[np.ndarray]]:
         """F_lambda of ``stages`` (ascending) at the nodes, one frame march for all."""
-        sol = self.smooth(s, (lam, 1.0), degree)
+        sol, sized = self._store.solution(s, (lam, 1.0), degree)
         try:
-            return sol, sol.surfaces_nodes(lam, stages)
+            return sol, self._store.surfaces_nodes(sol, lam, stages)
         except RuntimeError:
-            if lam in self._smooth[degree][2]:
+            if lam in sized:
                 raise
             # elements too long for this lambda: re-solve with elements sized for it
-            del self._smooth[degree]
+            self._store.forget(sol)
             sol = self.smooth(s, (lam, 1.0), degree)
-            return sol, sol.surfaces_nodes(lam, stages)
+            return sol, self._store.surfaces_nodes(sol, lam, stages)
 
     def smooth_frame(
         self,

@@ -113,3 +113,30 @@ def test_interpolation_on_an_axis_of_any_size_is_that_of_the_unit_axis(scale):
         got = small.interpolate(f, scale * x)
     np.testing.assert_allclose(got, unit.interpolate(f, x), rtol=0, atol=1e-12)
     np.testing.assert_allclose(unit.interpolate(f, x), np.cos(3 * x) + x**3, atol=1e-9)
+
+
+def test_pipelines_share_the_smooth_solution_and_its_surfaces():
+    """A second window (a second Pipeline) on the same data finds the frame march done:
+    the same solution and the same read-only arrays, and the surface it shows equal to
+    that of a pipeline with a store of its own."""
+    from kviewer.core.pipeline import Pipeline, SmoothStore
+    from kviewer.core.session import Session
+
+    s = Session.from_preset("generic").replace(n=32)
+    store = SmoothStore()
+    one, two = Pipeline(store), Pipeline(store)
+    F1 = one.smooth_frame(s).F
+    assert two.smooth(s) is one.smooth(s)
+    (nodes,) = store.surfaces_nodes(one.smooth(s), s.lam, [0])
+    assert not nodes.flags.writeable
+    with pytest.raises(ValueError):
+        nodes[0, 0, 0] = 1.0
+    np.testing.assert_array_equal(two.smooth_frame(s).F, F1)
+    np.testing.assert_array_equal(Pipeline(SmoothStore()).smooth_frame(s).F, F1)
+    other = s.replace(lam=1.3)  # another lambda: another surface of the same solution
+    assert not np.array_equal(two.smooth_frame(other).F, F1)
+    assert two.smooth(other) is one.smooth(s)
+    first = one.smooth(s)
+    for r in (1.0, 2.0, 3.0, 5.0):  # four other data: the store keeps the last four
+        Pipeline(store).smooth(s.replace(r=r))
+    assert one.smooth(s) is not first
