@@ -61,7 +61,7 @@ def parser() -> argparse.ArgumentParser:
         "--framing",
         choices=("follow", "fixed"),
         help="camera: follow each frame (smoothly) or fit all frames at once "
-        "(default: follow for family, fixed for baecklund and convergence)",
+        "(default: follow for family and baecklund, fixed for convergence)",
     )
     p.add_argument(
         "--k",

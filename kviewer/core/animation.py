@@ -41,10 +41,11 @@ MODES = ("loop", "ping-pong")
 DEFAULT_MODES = {"family": "ping-pong", "backlund": "loop", "convergence": "loop"}
 # the camera of a movie: "follow" keeps each frame filling the view (smoothly), "fixed"
 # fits all frames at once. The family changes size and shape a lot with lambda (fixed, the
-# lambda = 1 surface is small in a corner); the convergence frames are nearly the same
-# surface; the chain's stages move apart (a fixed camera shows where they go)
+# lambda = 1 surface is small in a corner), and so do the chain's stages (fixed, the
+# vacuum's seed spanned under half the frame); the convergence frames are nearly the
+# same surface
 FRAMINGS = ("follow", "fixed")
-DEFAULT_FRAMINGS = {"family": "follow", "backlund": "fixed", "convergence": "fixed"}
+DEFAULT_FRAMINGS = {"family": "follow", "backlund": "follow", "convergence": "fixed"}
 _KINDS = "'family', 'backlund' (the Baecklund chain) or 'convergence'"
 MAX_L = 1e3  # lambda over [1e-3, 1e3] already leaves the surface unreadable
 MAX_K = 16  # eps = 2^-16: a net of r 65536 cells a side; the net's own budget decides

@@ -333,6 +333,7 @@ def follow_views(
     *,
     box: tuple[float, float, float, float] = BOX,
     smooth_frames: float = 6.0,
+    zoom_per_frame: float = 0.03,
     periodic: bool = True,
     orbit: float = 0.0,
 ) -> list[View]:
@@ -342,11 +343,12 @@ def follow_views(
     turn, but for ``orbit``); the focal points of the per-frame fits are smoothed with
     a Gaussian of ``smooth_frames`` frames (wrapped around for a movie that loops), and
     the distance is the least that fits each frame from its smoothed focal point,
-    raised to the running maximum over the kernel's reach and smoothed the same way:
-    never closer than the frame needs (so the frame lies inside the box), and without
-    jumps.
+    raised to the least envelope that changes by at most ``zoom_per_frame`` (relative)
+    from one frame to the next: never closer than a frame needs (it lies inside the
+    box), no jumps, and zoomed in again as soon as that rate allows (a running maximum
+    over a fixed window held a shrinking surface at a third of the frame).
     """
-    from scipy.ndimage import gaussian_filter1d, maximum_filter1d
+    from scipy.ndimage import gaussian_filter1d
 
     sets = [sample_points(p, 1000) for p in point_sets]
     d, up = best_direction(np.concatenate(sets), aspect)
@@ -361,10 +363,22 @@ def follow_views(
     tx, ty = _tans(aspect, VIEW_ANGLE)
     D = np.array([_distance_for(P, c, b, box, tx, ty) for P, c, b in zip(sets, foci, bases)])
     if len(sets) > 1:
-        reach = int(truncate * sigma + 0.5)
-        D = maximum_filter1d(D, 2 * reach + 1, mode=mode)
-        D = gaussian_filter1d(D, sigma, mode=mode, truncate=truncate)
+        D = np.exp(slope_envelope(np.log(D), math.log1p(zoom_per_frame), periodic))
     return [View(c, c + Di * b[2], b[1]) for c, Di, b in zip(foci, D, bases)]
+
+
+def slope_envelope(v: np.ndarray, slope: float, periodic: bool = False) -> np.ndarray:
+    """The least sequence >= ``v`` whose neighbours differ by at most ``slope``:
+    max over j of v[j] - slope |i - j| (the distance wrapped around when
+    ``periodic``), by one pass each way."""
+    v = np.asarray(v, dtype=float)
+    n = len(v)
+    w = np.tile(v, 3) if periodic else v.copy()
+    for k in range(1, len(w)):
+        w[k] = max(w[k], w[k - 1] - slope)
+    for k in range(len(w) - 2, -1, -1):
+        w[k] = max(w[k], w[k + 1] - slope)
+    return w[n : 2 * n] if periodic else w
 
 
 LEAST_SPAN = 0.5  # the least share of the frame's width or height a framed surface spans

@@ -387,6 +387,9 @@ class _Mp4Sink:
         self.err.close()
 
 
+ZOOM_PER_SECOND = 1.5  # how fast a following camera may move in or out (relative)
+
+
 def movie_views(
     pipe: Pipeline,
     s: Session,
@@ -406,7 +409,12 @@ def movie_views(
     orbit = 40.0 if settings.kind == "convergence" else 0.0
     if settings.view_framing == "follow":
         return follow_views(
-            sets, aspect, box=box, smooth_frames=max(1.0, 0.08 * settings.fps), orbit=orbit
+            sets,
+            aspect,
+            box=box,
+            smooth_frames=0.08 * settings.fps,
+            zoom_per_frame=ZOOM_PER_SECOND / settings.fps,
+            orbit=orbit,
         )
     return fixed_views(sets, aspect, box=box, orbit=orbit)
 

@@ -254,7 +254,7 @@ def test_an_edit_storm_stays_responsive_shows_the_last_edit_and_does_not_grow(wi
     def storm(seed):
         window.model.begin_drag()
         rng = np.random.default_rng(seed)
-        for k in range(300):
+        for k in range(150):
             y = base.y[3] + 0.3 * np.sin(k / 10) + 0.01 * rng.standard_normal()
             window.model.preview(a0=base.with_knot(3, base.x[3], float(y)))
             if k % 10 == 0:

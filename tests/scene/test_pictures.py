@@ -382,3 +382,59 @@ def test_mesh_exports_of_a_box_keep_its_shape(tmp_path):
     assert set(sizes[fam == 0]) == {13} and set(sizes[fam == 1]) == {33}
     grid = export_session_mesh(s, str(tmp_path / "n.vts"), "net")
     assert tuple(grid.dimensions) == (13, 33, 1)
+
+
+# --- every frame of the default movies, measured on the pictures written ----------------
+MOVIES = [
+    ("two-soliton", "family"),
+    ("generic", "family"),
+    ("vacuum", "backlund"),
+    ("generic", "convergence"),
+    ("generic", "build"),
+]
+
+
+@pytest.mark.parametrize("name,kind", MOVIES)
+def test_every_frame_of_a_default_movie_fills_half_the_frame_clear_of_the_legend(
+    tmp_path, monkeypatch, name, kind
+):
+    """Issue 18: the default family movie of the two-soliton had frames where the surface
+    spanned 39 % of the frame. Each frame as it goes to the GIF encoder (the rendered
+    picture): the drawn pixels outside the legend and the caption span at least half the
+    frame's width or height, and inside the legend's box every frame shows the legend
+    (the pixels every frame shares there) to within a few pixels."""
+    import kviewer.scene.movie as movie
+
+    frames = []
+    add = movie._GifSink.add
+    monkeypatch.setattr(
+        movie._GifSink, "add", lambda sink, img: (frames.append(img), add(sink, img))
+    )
+    s = Session.from_preset(name)
+    w, h = 480, 360
+    out = tmp_path / "m.gif"
+    if kind == "build":
+        movie.write_build_movie(s, str(out), size=(w, h), fps=6, seconds=4)
+    else:
+        movie.write_movie(s, AnimationSettings(kind=kind, fps=6), str(out), size=(w, h))
+    assert len(frames) == 24
+    stack = np.stack(frames).astype(float)
+    bg = np.array(pv.Color(COLORS["background"]).int_rgb, float)
+    drawn = np.abs(stack - bg).max(axis=-1) > 12
+    scene = KScene(offscreen_plotter(w, h))
+    scene.update_net(np.random.default_rng(0).normal(size=(5, 5, 3)), np.ones((5, 5)))
+    top = scene.legend_fraction() if kind != "build" else 0.0
+    scene.plotter.close()
+    legend = np.zeros((h, w), bool)
+    legend[h - int(np.ceil(top * h)) :, int(0.25 * w) : int(0.75 * w)] = True
+    caption = np.zeros((h, w), bool)
+    caption[: int(0.08 * h)] = True
+    spans = []
+    for k, d in enumerate(drawn):
+        ys, xs = np.nonzero(d & ~legend & ~caption)
+        spans.append(max((np.ptp(xs) + 1) / w, (np.ptp(ys) + 1) / h))
+        if top:  # the legend's pixels are the ones most frames share
+            reference = np.median(stack[:, legend], axis=0)
+            covered = np.abs(stack[k][legend] - reference).max(axis=-1) > 40
+            assert covered.sum() <= 20, (k, covered.sum())
+    assert min(spans) >= 0.5, (min(spans), int(np.argmin(spans)))
