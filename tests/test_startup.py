@@ -75,3 +75,21 @@ def test_the_views_catalog_names_the_registry_in_its_order():
 def test_the_presets_names_are_those_of_the_presets():
     assert PRESET_NAMES == tuple(PRESETS)
     assert all(PRESETS[name].name == name for name in PRESET_NAMES)
+
+
+def test_neither_a_picture_nor_the_window_loads_all_of_vtk(tmp_path):
+    """``import vtk`` loads every VTK module (1.1 s against 0.27 s for the classes
+    kviewer uses): the window's modules imported it through the views panel, the
+    inspector and two teaching views."""
+    out = tmp_path / "dini.png"
+    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
+    code = (
+        "import sys\n"
+        "from kviewer.cli import main\n"
+        f"main({argv!r})\n"
+        "picture = 'vtk' in sys.modules\n"
+        "import kviewer.app.window, kviewer.scene.views\n"
+        "print(picture, 'vtk' in sys.modules, 'vtkmodules' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split()[-3:] == ["False", "False", "True"]

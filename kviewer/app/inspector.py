@@ -17,9 +17,9 @@ import math
 
 import numpy as np
 import pyvista as pv
-import vtk
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtWidgets import QLabel, QScrollArea, QVBoxLayout, QWidget
+from vtkmodules.vtkRenderingCore import vtkCellPicker
 
 from ..core.instruments import VertexStar, vertex_star
 from ..core.pipeline import NetFrame
@@ -156,7 +156,7 @@ class VertexPicker(QObject):
         self.plotter = plotter
         self.actor_of = actor_of  # () -> the actor to pick on, or None
         self._press: tuple[int, int] | None = None
-        self._picker = vtk.vtkCellPicker()
+        self._picker = vtkCellPicker()
         self._picker.SetTolerance(0.0005)
         self._iren = plotter.iren.interactor
         # pyvista's add_observer: its interactor style swallows release events, so the

@@ -27,7 +27,6 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-import vtk
 from PySide6.QtCore import QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -40,6 +39,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 from pyvistaqt import QtInteractor
+from vtkmodules.vtkInteractionStyle import vtkInteractorStyleUser
 
 from ..core.pipeline import NetFrame, Pipeline
 from ..core.session import Display, Session
@@ -358,7 +358,7 @@ class ViewsPanel(QWidget):
     @staticmethod
     def _style(plotter: QtInteractor, view: str) -> None:
         if views.VIEWS[view].vertex_at is not None:  # flat: clicks pick, nothing turns it
-            plotter.iren.interactor.SetInteractorStyle(vtk.vtkInteractorStyleUser())
+            plotter.iren.interactor.SetInteractorStyle(vtkInteractorStyleUser())
         else:
             plotter.enable_trackball_style()
 

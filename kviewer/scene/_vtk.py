@@ -10,6 +10,7 @@ from vtkmodules.vtkCommonCore import VTK_FONT_FILE, vtkDoubleArray, vtkObject, v
 from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
 from vtkmodules.vtkRenderingCore import (
     vtkActor2D,
+    vtkBillboardTextActor3D,
     vtkCoordinate,
     vtkPolyDataMapper2D,
     vtkTextActor,
@@ -19,6 +20,7 @@ from vtkmodules.vtkRenderingCore import (
 __all__ = [
     "VTK_FONT_FILE",
     "vtkActor2D",
+    "vtkBillboardTextActor3D",
     "vtkCellArray",
     "vtkCoordinate",
     "vtkDoubleArray",

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 import pyvista as pv
-import vtk
 
+from .. import _vtk as vtk
 from ..legend import FONT_FILE, ColorLegend, text_property
 from ..scene import CMAPS
 

@@ -10,11 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
-import vtk
 
 from ...core.instruments import zero_contours
 from ...core.pipeline import Pipeline, display_indices
 from ...core.session import Session
+from .. import _vtk as vtk
 from ..legend import text_property
 from ..meshes import grid_mesh
 from ..scene import CMAPS, COLORS
