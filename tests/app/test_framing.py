@@ -2,8 +2,9 @@
 angle, of lambda to near its ends, or of the stages shown together, the surface spans at
 least half the view and stays clear of the colour legend.
 
-Measured through VTK's own camera (its composite projection matrix), as
-tests/scene/test_pictures.py does, not through kviewer's camera module."""
+Measured twice: through VTK's own camera (its composite projection matrix), as
+tests/scene/test_pictures.py does, not through kviewer's camera module; and on the
+picture the view renders (the drawn pixels, with the legend hidden for the moment)."""
 
 from __future__ import annotations
 
@@ -27,12 +28,40 @@ def framing(w) -> tuple[float, float, float, float]:
     return q[:, 0].min(), q[:, 0].max(), q[:, 1].min(), q[:, 1].max()
 
 
+def drawn_pixels(w) -> np.ndarray:
+    """What the view draws but its legend, bool (H, W): the pixels unlike the
+    background in a picture rendered with the legend hidden for the moment."""
+    import pyvista as pv
+
+    from kviewer.scene.scene import COLORS
+
+    legend = w.scene._legend
+    legend.set_visible(False)
+    try:
+        w.plotter.render()  # pyvista's screenshot reads the window as it was last rendered
+        img = w.plotter.screenshot(None)[..., :3].astype(float)
+    finally:
+        legend.set_visible(True)
+        w.plotter.render()
+    bg = np.array(pv.Color(COLORS["background"]).int_rgb, float)
+    return np.abs(img - bg).max(axis=-1) > 12
+
+
 def assert_framed(w, what: str) -> None:
     x0, x1, y0, y1 = framing(w)
     legend_top = -1.0 + 2.0 * w.scene.legend_fraction()
     assert max(x1 - x0, y1 - y0) / 2 >= 0.5, (what, x0, x1, y0, y1)
     assert x0 >= -1 and x1 <= 1 and y1 <= 1, (what, x0, x1, y0, y1)
     assert y0 >= legend_top, (what, y0, legend_top)  # clear of the phi legend
+    # the same on the rendered picture
+    d = drawn_pixels(w)
+    h, wd = d.shape
+    ys, xs = np.nonzero(d)
+    assert max((np.ptp(xs) + 1) / wd, (np.ptp(ys) + 1) / h) >= 0.5, what
+    edge = d[0].sum() + d[:, 0].sum() + d[:, -1].sum()
+    assert edge <= 3, (what, "the surface runs off the view", edge)
+    box = d[h - int(np.ceil(w.scene.legend_fraction() * h)) :, int(0.25 * wd) : int(0.75 * wd)]
+    assert box.sum() <= 0.002 * box.size, (what, "the surface is over the legend", box.sum())
 
 
 def test_amsler_angle_keeps_the_surface_framed_and_off_the_legend(window, qtbot):
