@@ -593,12 +593,17 @@ class Pipeline:
         if net is None or net.F.shape[:2] != (len(ix), len(iy)):
             coarse = self.net_frame(s, key.n, key.lam, morph, most=most, cancel=cancel)
         nx, ny = check_cells(key.n)
-        fine_n = 2 * nx if isinstance(key.n, int) else (2 * nx, 2 * ny)
-        fine = self.net_frame(s, fine_n, key.lam, morph, cancel=cancel)
+        fine = self.net(s, 2 * nx if isinstance(key.n, int) else (2 * nx, 2 * ny))
+        cancel()
+        # the fine net's shown stage (or blend) at the coarse net's shown vertices only
+        used = [(k, w) for k, w in zip(*_shown_stages(s, key)) if w != 0.0]
         at = np.ix_(2 * ix, 2 * iy)
+        F2 = fine.surfaces(key.lam, [k for k, _ in used])
+        F2 = sum(w * G[at] for (_, w), G in zip(used, F2))
+        phi2 = sum(w * fine.phi(k)[at] for k, w in used)
         c = 2.0 ** PREVIEW_ORDER[key.sampling]
-        F = (c * fine.F[at] - coarse.F) / (c - 1)
-        phi = (c * fine.phi[at] - coarse.phi) / (c - 1)
+        F = (c * F2 - coarse.F) / (c - 1)
+        phi = (c * phi2 - coarse.phi) / (c - 1)
         check_finite(F, "the smooth preview")
         distance = dmax = None
         if net is not None:
