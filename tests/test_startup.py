@@ -44,20 +44,6 @@ def test_help_imports_no_pyvista_vtk_numba_scipy_or_qt(argv):
     assert heavy == set()
 
 
-def test_a_picture_from_the_command_line_loads_no_pyqtgraph(tmp_path):
-    out = tmp_path / "dini.png"
-    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
-    code = (
-        "import sys\n"
-        "from kviewer.cli import main\n"
-        f"status = main({argv!r})\n"
-        "print(status, 'pyvista' in sys.modules, 'pyqtgraph' in sys.modules)\n"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert done.stdout.split()[-3:] == ["0", "True", "False"]  # rendered, without pyqtgraph
-    assert out.stat().st_size > 0
-
-
 def test_render_help_lists_every_view_and_preset():
     text, _ = loaded_by(["render", "--help"])
     flat = " ".join(text.split())
@@ -77,8 +63,9 @@ def test_the_presets_names_are_those_of_the_presets():
     assert all(PRESETS[name].name == name for name in PRESET_NAMES)
 
 
-def test_neither_a_picture_nor_the_window_loads_all_of_vtk(tmp_path):
-    """``import vtk`` loads every VTK module (1.1 s against 0.27 s for the classes
+def test_a_picture_loads_neither_pyqtgraph_nor_all_of_vtk_and_the_window_not_vtk(tmp_path):
+    """A picture from the command line needs pyvista, not the window's plots (pyqtgraph);
+    and ``import vtk`` loads every VTK module (1.1 s against 0.27 s for the classes
     kviewer uses): the window's modules imported it through the views panel, the
     inspector and two teaching views."""
     out = tmp_path / "dini.png"
@@ -86,10 +73,13 @@ def test_neither_a_picture_nor_the_window_loads_all_of_vtk(tmp_path):
     code = (
         "import sys\n"
         "from kviewer.cli import main\n"
-        f"main({argv!r})\n"
-        "picture = 'vtk' in sys.modules\n"
+        f"status = main({argv!r})\n"
+        "print(status, *(m in sys.modules for m in ('pyvista', 'pyqtgraph', 'vtk')))\n"
         "import kviewer.app.window, kviewer.scene.views\n"
-        "print(picture, 'vtk' in sys.modules, 'vtkmodules' in sys.modules)\n"
+        "print('vtk' in sys.modules, 'vtkmodules' in sys.modules)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert done.stdout.split()[-3:] == ["False", "False", "True"]
+    picture, window = done.stdout.splitlines()[-2:]
+    assert picture.split() == ["0", "True", "False", "False"]  # rendered, without them
+    assert out.stat().st_size > 0
+    assert window.split() == ["False", "True"]
