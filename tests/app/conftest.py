@@ -101,10 +101,19 @@ def answers():
 
 def open_file(qtbot, window, path) -> bool:
     """Open ``path`` in ``window`` as File > Open does; True once it is the document."""
-    with qtbot.waitSignal(window.document.opened, timeout=30000) as opened:
-        if window.open_file(str(path)) is None:
+    results = []
+
+    def opened(_path, ok):
+        results.append(ok)
+
+    window.document.opened.connect(opened)
+    try:
+        if window.open_file(str(path)) is None:  # the user kept the document
             return False
-    return opened.args[1]
+        qtbot.waitUntil(lambda: bool(results), timeout=30000)
+    finally:
+        window.document.opened.disconnect(opened)
+    return results[0]
 
 
 def reveal(qtbot, window, widget) -> None:
