@@ -98,16 +98,18 @@ def main(argv: list[str] | None = None) -> None:
         "--movie-only", action="store_true", help="only the GUI against headless movie cost"
     )
     ap.add_argument("--startup", action="store_true", help="only the start-up rows")
+    ap.add_argument("--drag", action="store_true", help="only the drag rows and their ratio")
     ap.add_argument(
         "--before",
         metavar="FOLDER",
         help="a folder with an older kviewer package (git archive): its start-up beside",
     )
     args = ap.parse_args(argv)
-    first_surface(before=args.before)
-    if args.startup:
-        return
-    print()
+    if not args.drag:
+        first_surface(before=args.before)
+        if args.startup:
+            return
+        print()
 
     from PySide6.QtWidgets import QApplication, QMessageBox
 
@@ -183,6 +185,10 @@ def main(argv: list[str] | None = None) -> None:
 
     preview, (lat_p, solve_p, _) = drag(False, 0)
     _, (lat_s, solve_s, smooth_s) = drag(True, 500)
+    if args.drag:
+        _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s)
+        w.close()
+        return
     w.model.apply("n", n=256, show_smooth=False)
     wait(w.is_current)
     lat_f, solve_f, _ = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)
@@ -215,22 +221,7 @@ def main(argv: list[str] | None = None) -> None:
     discrete_surface(s.a0, s.b0, s.r, args.large, lam=s.lam, sampling=s.sampling, backlund=s.chain)
     t_api = time.perf_counter() - t
 
-    view = w.plotter.interactor.size()
-    print(f"kviewer app latency, {args.edits} edits, 3D view {view.width()} x {view.height()} px")
-    print(f"{'':44} {'median':>8} {'p90':>8}   solve median")
-    rows = (
-        (f"drag, smooth off (n = {preview})", lat_p, solve_p),
-        (f"drag, smooth preview on (n = {preview})", lat_s, solve_s),
-        ("finished edit (n = 256), smooth off", lat_f, solve_f),
-    )
-    for label, lat, sol in rows:
-        print(
-            f"{label:44} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
-            f"   {np.median(sol):8.1f}"
-        )
-    print(f"smooth preview alone during the drag: median {np.median(smooth_s):.1f} ms")
-    ratio = np.median(lat_s) / np.median(lat_p)
-    print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
+    _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, (lat_f, solve_f))
     print(f"one render of the view: {render:.1f} ms")
     print(
         f"n = {args.large}: net shown after {t_net:.1f} s, smooth surface and full-n distance "
@@ -244,6 +235,27 @@ def main(argv: list[str] | None = None) -> None:
     )
     movie_cost(w, wait)
     w.close()
+
+
+def _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, finished=None):
+    view = w.plotter.interactor.size()
+    print(f"kviewer app latency, {args.edits} edits, 3D view {view.width()} x {view.height()} px")
+    print(f"{'':44} {'median':>8} {'p90':>8}   solve median")
+    rows = [
+        (f"drag, smooth off (n = {preview})", lat_p, solve_p),
+        (f"drag, smooth preview on (n = {preview})", lat_s, solve_s),
+    ]
+    if finished is not None:
+        rows.append(("finished edit (n = 256), smooth off", *finished))
+    for label, lat, sol in rows:
+        print(
+            f"{label:44} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
+            f"   {np.median(sol):8.1f}"
+        )
+    alone = np.median(smooth_s)
+    print(f"smooth preview alone during the drag (in the net job): median {alone:.1f} ms")
+    ratio = np.median(lat_s) / np.median(lat_p)
+    print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
 
 
 def _over(value: float, goal: float) -> str:

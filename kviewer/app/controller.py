@@ -15,9 +15,11 @@ Rules, all in :meth:`update`:
   going from n = 4096 back to n = 128 does not wait for the big solve.
 * the smooth frame is computed for a net frame of the same key only (it measures the
   distance to that net at every vertex); while the smooth surface is needed and a knot is
-  dragged, the net frame is held back until its smooth frame (a low-degree preview)
-  arrives, so that the two always appear together; outside drags the net is shown at once
-  and the smooth surface is hidden until its own frame is there.
+  dragged, the net job computes the smooth preview of its net right after it (one job,
+  no second one to wait for), and the two always appear together (a net solved without
+  it, when the overlay was turned on mid-drag, is held back until a smooth job's preview
+  arrives); outside drags the net is shown at once and the smooth surface is hidden until
+  its own frame is there.
 * a key whose job failed is not tried again until something changes; the failure is
   reported once, and the readouts say so instead of "computing".
 """
@@ -39,10 +41,26 @@ __all__ = ["PREVIEW_N", "FrameController"]
 PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
 
 
-def _net_job(ctx, pipe: Pipeline, s: Session, key: FrameKey, morph) -> NetFrame:
-    return pipe.net_frame(
+def _net_job(
+    ctx, pipe: Pipeline, s: Session, key: FrameKey, morph, preview: Pipeline | None = None
+) -> tuple[NetFrame, SmoothFrame | str | None]:
+    """The net frame, and with ``preview`` (the pipeline of a drag's smooth previews) its
+    smooth preview too, computed right after it in the same job (no second job to wait
+    for): (net, smooth frame, or why it failed; None without ``preview``)."""
+    net = pipe.net_frame(
         s, key.n, key.lam, morph, most=DISPLAY_MAX, cancel=ctx.check, stages=_chain_shown(s)
     )
+    if preview is None:
+        return net, None
+    try:
+        smooth = preview.smooth_frame(
+            s, key.n, key.lam, morph, net=net, most=DISPLAY_MAX, preview=True, cancel=ctx.check
+        )
+    except jobs.Cancelled:
+        raise
+    except Exception as exc:  # the net is shown without its smooth surface, and why
+        return net, jobs.describe_error(exc, "smooth")
+    return net, smooth
 
 
 def _chain_shown(s: Session) -> bool:
@@ -80,7 +98,9 @@ class FrameController(QObject):
         self.smooth_frame: SmoothFrame | None = None
         self.override: dict = {}  # lam / n / morph of an animation frame
         self.animating = False  # set by the animator while it plays
-        self._pipes = {"net": Pipeline(), "smooth": Pipeline()}
+        # the drag's smooth previews have their own pipeline: the net job computes them
+        # while a smooth job may still use the smooth one
+        self._pipes = {"net": Pipeline(), "smooth": Pipeline(), "preview": Pipeline()}
         # one net and one smooth job at a time, the latest request winning
         self._jobs = {name: jobs.LatestJob(self.update, self) for name in ("net", "smooth")}
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
@@ -134,8 +154,8 @@ class FrameController(QObject):
             return "off"
         if self.smooth_ok(self.net_frame):
             return "shown"
-        fail = self.failures.get("smooth")
-        if fail is not None and self.net_frame is not None and fail[0] == self.net_frame.key:
+        fail = self.failures.get("smooth") or (self.dragging and self.failures.get("preview"))
+        if fail and self.net_frame is not None and fail[0] == self.net_frame.key:
             return f"failed: {fail[1]}"
         return "computing"
 
@@ -191,8 +211,9 @@ class FrameController(QObject):
         if self._closed:
             return
         key, s = self.wanted(), self.model.session
-        if self._held is not None and not self.dragging:
+        if not self.dragging:
             self._held = None  # the drag ended: its held preview is not wanted any more
+            self.failures.pop("preview", None)  # nor why a preview failed
         if self._held is None and not _net_ok(self.net_frame, key, s):
             self._want_net(s, key)
         target = self._held
@@ -204,9 +225,12 @@ class FrameController(QObject):
 
     def _want_net(self, s: Session, key: FrameKey) -> None:
         morph = self.override.get("morph")
+        preview = self._pipes["preview"] if self.dragging and needs_smooth(s) else None
         job = self._jobs["net"].want(
             key,
-            lambda: jobs.start(_net_job, self._pipes["net"], s, key, morph, name="net", key=key),
+            lambda: jobs.start(
+                _net_job, self._pipes["net"], s, key, morph, preview, name="net", key=key
+            ),
             cancel=not self.dragging,
             failed=self.failures.get("net", (None,))[0] == key,
         )
@@ -239,16 +263,25 @@ class FrameController(QObject):
             job.succeeded.connect(self._smooth_arrived)
             job.failed.connect(lambda m, k=net.key: self._failed("smooth", k, m))
 
-    def _net_done(self, frame: NetFrame) -> None:
+    def _net_done(self, result: tuple[NetFrame, SmoothFrame | str | None]) -> None:
+        frame, smooth = result
         if self._closed:
             return  # a frame that comes after the window closed is never shown
         if frame.key != self.wanted() and not self.dragging:
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
-        if self.dragging and self.needs_smooth():
-            self._held = frame  # shown together with its smooth frame
-        else:
+        if not (self.dragging and self.needs_smooth()):
             self._show_net(frame)
+        elif isinstance(smooth, SmoothFrame):  # the drag's net with its preview
+            self._held = None
+            self.net_frame, self.smooth_frame = frame, smooth
+            self.failures.pop("preview", None)
+            self._ready()
+        elif smooth is not None:  # the preview failed: the net alone, and why (that does
+            self._held, self.net_frame = None, frame  # not stop the exact surface after)
+            self._failed("preview", frame.key, smooth)  # shows it
+        else:
+            self._held = frame  # shown together with its smooth frame, from a smooth job
 
     def _show_net(self, frame: NetFrame) -> None:
         self.net_frame = frame
@@ -270,7 +303,7 @@ class FrameController(QObject):
             return
         self.failures[kind] = (key, message)
         self.failed.emit(message)
-        if kind == "smooth":
+        if kind != "net":
             self._ready()  # the readouts say why there is no smooth surface
 
     def _report_busy(self) -> None:

@@ -496,6 +496,7 @@ class MainWindow(QMainWindow):
         if self.model.dragging:
             self._drag_frames.append(time.perf_counter())
         self._refresh_inspector()
+        self.scene.set_quick(self.model.dragging)
         self.plotter.render()
         self._update_status()
         if self.is_current():

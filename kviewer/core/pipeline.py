@@ -275,12 +275,14 @@ class SmoothFrame(_Keyed):
     distance : float (mx + 1, my + 1), |F^eps - F| at the shown vertices, and
     max_distance its maximum over every vertex of the full net; both None when the frame
     was computed without its net, max_distance None with a streamed net (no full
-    arrays). preview : a preview (extrapolated from nets, or at a low degree).
+    arrays). preview : a preview (extrapolated from nets, or at a low degree). phi : the
+    smooth phi at the shown vertices; None in an extrapolated preview (a drag shows no
+    smooth phi, and the fine net's phi costs as much as the rest of the preview).
     """
 
     key: FrameKey
     F: np.ndarray
-    phi: np.ndarray
+    phi: np.ndarray | None
     solve_ms: float
     distance: np.ndarray | None = None
     max_distance: float | None = None
@@ -600,10 +602,8 @@ class Pipeline:
         at = np.ix_(2 * ix, 2 * iy)
         F2 = fine.surfaces(key.lam, [k for k, _ in used])
         F2 = sum(w * G[at] for (_, w), G in zip(used, F2))
-        phi2 = sum(w * fine.phi(k)[at] for k, w in used)
         c = 2.0 ** PREVIEW_ORDER[key.sampling]
         F = (c * F2 - coarse.F) / (c - 1)
-        phi = (c * phi2 - coarse.phi) / (c - 1)
         check_finite(F, "the smooth preview")
         distance = dmax = None
         if net is not None:
@@ -611,8 +611,8 @@ class Pipeline:
             if coarse.F_full is coarse.F:  # every vertex is shown: the net's maximum
                 dmax = float(distance.max())
         ms = (time.perf_counter() - t) * 1e3
-        nbytes = F.nbytes + phi.nbytes + (0 if distance is None else distance.nbytes)
-        return SmoothFrame(key, F, phi, ms, distance, dmax, True, nbytes)
+        nbytes = F.nbytes + (0 if distance is None else distance.nbytes)
+        return SmoothFrame(key, F, None, ms, distance, dmax, True, nbytes)
 
     def kept_smooth_frame(
         self, key: FrameKey, *, preview: bool = False, most: int | None = None

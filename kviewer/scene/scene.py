@@ -444,6 +444,14 @@ class KScene:
                 self.actors[name].prop.line_width = wide
                 self.actors[name].prop.render_lines_as_tubes = self._tubes
 
+    def set_quick(self, on: bool) -> None:
+        """While a knot is dragged: translucent surfaces blended in the order drawn, not
+        by VTK's order-independent pass (a full-view pass that cost about 15 ms of a
+        60 ms frame in software GL). One translucent colour over opaque surfaces (the
+        smooth surface over its net) looks the same either way; the ghosts of a chain
+        drawn with it may be blended out of order until the drag ends."""
+        self.plotter.renderer.SetUseOIT(not on)
+
     def set_caption(self, text: str | None) -> None:
         """A caption at the top left (a movie's lambda, stage or eps), sized from the
         view's height; None removes it."""

@@ -124,6 +124,55 @@ def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
     assert np.abs(preview.F - G).max() < 1e-4
 
 
+def test_a_drags_smooth_preview_comes_with_its_net_from_one_job(window, qtbot, monkeypatch):
+    """During a drag with the overlay on, each net job computes its smooth preview too
+    (no smooth job to wait for), and the view draws translucency without VTK's
+    order-independent pass (Scene.set_quick) until the drag ends."""
+    import kviewer.app.controller as controller
+
+    started, oit = [], []
+    start = controller.jobs.start
+    monkeypatch.setattr(
+        controller.jobs,
+        "start",
+        lambda fn, *a, name, **k: started.append(name) or start(fn, *a, name=name, **k),
+    )
+    window.controller.frameReady.connect(lambda: oit.append(window.plotter.renderer.GetUseOIT()))
+    graph = window.editor_a.graph
+    at = graph.knot_pos(4).toPoint()
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
+    for dy in range(1, 25, 4):
+        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
+        qtbot.wait(60)
+    qtbot.waitUntil(lambda: window.smooth_frame is not None and window.smooth_frame.preview)
+    assert "net" in started and "smooth" not in started, started
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 24))
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert "smooth" in started  # the exact surface after the release, from its own job
+    assert window.plotter.renderer.GetUseOIT()
+    assert False in oit[:-1]  # drawn quick during the drag
+
+
+def test_a_failed_drag_preview_shows_the_net_alone_and_why(window, qtbot, monkeypatch):
+    pipe = window.controller._pipes["preview"]
+
+    def fails(*args, **kwargs):
+        raise ValueError("the smooth preview is not finite")
+
+    monkeypatch.setattr(pipe, "smooth_frame", fails)
+    graph = window.editor_a.graph
+    at = graph.knot_pos(4).toPoint()
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
+    qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - 12))
+    key = window.controller.wanted()
+    qtbot.waitUntil(lambda: window.net_frame is not None and window.net_frame.key == key)
+    assert window.controller.smooth_state() == "failed: the smooth preview is not finite"
+    assert not window.scene.is_visible("smooth")
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 12))
+    qtbot.waitUntil(window.is_current, timeout=60000)  # the exact surface after it
+    assert window.scene.is_visible("smooth")
+
+
 def test_a_very_large_n_is_asked_for_first(window, qtbot, monkeypatch):
     questions = []
     monkeypatch.setattr(

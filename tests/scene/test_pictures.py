@@ -253,6 +253,34 @@ def test_chain_together_ghosts_earlier_stages_with_labels(plotters):
     assert not any(a.GetVisibility() for a in scene._labels)
 
 
+@pytest.mark.parametrize("name", ["generic", "amsler", "breather"])
+def test_a_drags_quick_translucency_draws_the_smooth_surface_as_the_full_pass(plotters, name):
+    """While a knot is dragged the translucent smooth surface is blended in the order
+    drawn (Scene.set_quick), not by VTK's order-independent pass: over its net it gives
+    the same picture, where it is far from the net (a coarse net) and where it folds over
+    itself."""
+    s = Session.from_preset(name).replace(n=8, show_smooth=True)
+    pipe = Pipeline()
+    net = pipe.net_frame(s)
+    scene = KScene(plotters(640, 480))
+    show_frames(scene, s, net, pipe.smooth_frame(s, net=net))
+    scene.reset_camera()
+    assert scene.is_visible("smooth") and scene.actors["smooth"].prop.opacity < 1
+    full = scene.screenshot()[..., :3].astype(int)
+    scene.set_quick(True)
+    quick = scene.screenshot()[..., :3].astype(int)
+    scene.set_quick(False)
+    again = scene.screenshot()[..., :3].astype(int)
+    assert np.array_equal(full, again)
+    scene.set_visible("smooth", False)  # the smooth surface makes a difference here
+    bare = scene.screenshot()[..., :3].astype(int)
+    assert (np.abs(full - bare).max(axis=-1) > 8).mean() > 0.01
+    # the same picture but for the edges of the polygons: there the two passes differ,
+    # in about 1 % of the pixels (0.1 to 0.4 grey levels in the mean)
+    d = np.abs(full - quick).max(axis=-1)
+    assert d.mean() < 1.0 and (d > 8).mean() < 0.02, (d.mean(), (d > 8).mean())
+
+
 def test_axes_highlight_is_a_display_option_not_a_preset_name(plotters):
     s = Session.from_preset("amsler")
     assert s.display.highlight_axes
