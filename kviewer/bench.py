@@ -2,11 +2,14 @@
 
 Prints the start-up of the command (issue 17: ``kviewer render`` of the generic preset
 and ``kviewer --help`` in fresh processes, wall and CPU seconds, each against its goal),
-then milliseconds per operation for n = 64 ... 2048 (best of a few runs), the net on
-other domains against the square [0, r]^2 of the same vertex count (a box around the
-origin, solved outward into four quadrants; a lattice with eps_x != eps_y), and the peak
-resident memory. Not a test: the numbers depend on the machine (and on its load: the CPU
-seconds, user + sys of the child, say what the work cost when the wall time is shared).
+the commands that must keep to a budget against a process that only solves their nets
+(``kviewer render`` of an n = 4096 net, the Fig. 3 sweep: ratio and peak memory against
+the goals, :data:`BUDGET_ROWS`), then milliseconds per operation for n = 64 ... 2048
+(best of a few runs), the net on other domains against the square [0, r]^2 of the same
+vertex count (a box around the origin, solved outward into four quadrants; a lattice
+with eps_x != eps_y), and the peak resident memory. Not a test: the numbers depend on
+the machine (and on its load: the CPU seconds, user + sys of the child, say what the
+work cost when the wall time is shared).
 """
 
 from __future__ import annotations
@@ -28,23 +31,83 @@ STARTUP_GOALS = {"render": 2.5, "help": None, "render --help": None}
 only that it imports no pyvista, VTK, numba or scipy (a test checks that)."""
 
 
-def run_child(cmd: list[str], cwd: str | None = None) -> tuple[float, float]:
-    """Wall and CPU seconds (user + sys) of one run of ``cmd`` in a fresh process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+def run_child(cmd: list[str], cwd: str | None = None) -> tuple[float, float, float]:
+    """Wall and CPU seconds (user + sys) of one run of ``cmd`` in a fresh process, and
+    its peak resident memory in MiB."""
     t = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, cwd=cwd)
+    child = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    err = child.stderr.read()
+    _, status, usage = os.wait4(child.pid, 0)
     wall = time.perf_counter() - t
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
-    return wall, cpu
+    child.returncode = os.waitstatus_to_exitcode(status)
+    if child.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed: {err.decode(errors='replace')[-2000:]}")
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
 
 
-def best_of(cmd: list[str], repeat: int = 3, cwd: str | None = None) -> tuple[float, float]:
+def best_of(cmd: list[str], repeat: int = 3, cwd: str | None = None) -> tuple[float, ...]:
     """The least wall and the least CPU seconds of ``repeat`` runs, after one run that
-    fills numba's cache and the system's file cache (warm start)."""
+    fills numba's cache and the system's file cache (warm start), and the largest peak
+    resident memory (MiB)."""
     run_child(cmd, cwd)
     runs = [run_child(cmd, cwd) for _ in range(repeat)]
-    return min(w for w, _ in runs), min(c for _, c in runs)
+    return tuple(f(r[i] for r in runs) for i, f in enumerate((min, min, max)))
+
+
+BUDGET_ROWS = (
+    (
+        "kviewer render --preset generic --n 4096",
+        ["render", "--preset", "generic", "--n", "4096", "--yes", "--out", "{out}"],
+        "solve the n = 4096 net",
+        "from kviewer.core import get_preset, solve_net\n"
+        "p = get_preset('generic')\n"
+        "solve_net(p.a0, p.b0, p.r, 4096).surface()",
+        3.0,
+    ),
+    (
+        "kviewer convergence --preset generic --r 1 4 --k 5 11 --sampling vertex",
+        ["convergence", "--preset", "generic", "--r", "1", "4", "--k", "5", "11"]
+        + ["--sampling", "vertex", "--out", "{out}"],
+        "solve four n = 4096 nets",
+        "from kviewer.core import get_preset, solve_net\n"
+        "p = get_preset('generic')\n"
+        "for _ in range(4):\n"
+        "    solve_net(p.a0, p.b0, p.r, 4096, sampling='vertex').surface()",
+        2.0,
+    ),
+)
+"""Commands that must keep to a budget (issue 17): (command, its arguments, what the
+baseline does, the baseline: a process that imports kviewer and only solves, the goal
+for command / baseline). The sweep's finest net (r = 4, eps = 2^-11: 8192 cells a side)
+has as many vertices as four nets of n = 4096."""
+
+MEMORY_GOAL_MIB = 2048
+"""Peak resident memory each budget row's command must stay under (issue 17)."""
+
+
+def budgets(repeat: int = 2) -> None:
+    """Each command of :data:`BUDGET_ROWS` against its baseline, run alternately in fresh
+    processes (warm), with the ratio of their wall times and the command's peak memory."""
+    load = os.getloadavg()[0]
+    print(f"commands against a process that only solves, best of {repeat} (load {load:.1f})")
+    print(f"{'':74} {'wall s':>7} {'base s':>7} {'ratio':>6} {'goal':>5} {'MiB':>6}")
+    kviewer = [sys.executable, "-m", "kviewer"]
+    for label, argv, _what, code, goal in BUDGET_ROWS:
+        with tempfile.TemporaryDirectory() as folder:
+            out = os.path.join(folder, "x.png" if argv[0] == "render" else "c.csv")
+            cmd = kviewer + [a.format(out=out) for a in argv]
+            base = [sys.executable, "-c", code]
+            run_child(cmd), run_child(base)
+            runs = [(run_child(cmd), run_child(base)) for _ in range(repeat)]
+        wall = min(c[0] for c, _ in runs)
+        base_wall = min(b[0] for _, b in runs)
+        peak = max(c[2] for c, _ in runs)
+        ratio = wall / base_wall
+        over = ratio > goal or peak > MEMORY_GOAL_MIB
+        print(
+            f"{label:74} {wall:7.2f} {base_wall:7.2f} {ratio:6.2f} {goal:5.1f} {peak:6.0f}"
+            + ("  (over the goal)" if over else "")
+        )
 
 
 def startup(repeat: int = 3, before: str | None = None) -> None:
@@ -71,7 +134,7 @@ def startup(repeat: int = 3, before: str | None = None) -> None:
         )
         for label, key, argv in rows:
             old = best_of(kviewer + argv, repeat, cwd=before) if before else None
-            wall, cpu = best_of(kviewer + argv, repeat)
+            wall, cpu, _ = best_of(kviewer + argv, repeat)
             goal = STARTUP_GOALS[key]
             line = f"{label:46} {wall:7.2f} {cpu:7.2f} "
             line += f"{'-':>7}" if goal is None else f"{goal:7.1f}"
@@ -97,13 +160,21 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--startup", action="store_true", help="only the start-up rows")
     ap.add_argument(
+        "--budgets", action="store_true", help="only the commands against their baselines"
+    )
+    ap.add_argument(
         "--before",
         metavar="FOLDER",
         help="a folder with an older kviewer package (git archive): its start-up beside",
     )
     args = ap.parse_args(argv)
-    startup(before=args.before)
-    if args.startup:
+    if not args.budgets:
+        startup(before=args.before)
+        if args.startup:
+            return
+        print()
+    budgets()
+    if args.budgets:
         return
     print()
     p = get_preset("generic")

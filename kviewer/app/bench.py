@@ -9,6 +9,8 @@ has rendered exactly that edit is taken:
   from the nets of n and 2n cells, shown together), and its ratio to the drag with the
   overlay off (goal: 1.3);
 * finished edits at n = 256 with the smooth overlay off;
+* choosing the Amsler preset: seconds to its exact smooth surface shown, against the
+  API's solve of that smooth surface (goal: 1.5x);
 * n = 4096: time until the net is shown and until its smooth surface and full-n distance
   are, with the longest stall of the GUI thread meanwhile and the peak resident memory,
   against the bare API solve of the same net in the same process (goal: 2x).
@@ -183,6 +185,8 @@ def main(argv: list[str] | None = None) -> None:
         wait(w.is_current)
         return preview, res
 
+    if not args.drag:
+        smooth_in_window(w, wait)
     preview, (lat_p, solve_p, _) = drag(False, 0)
     _, (lat_s, solve_s, smooth_s) = drag(True, 500)
     if args.drag:
@@ -256,6 +260,35 @@ def _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, finis
     print(f"smooth preview alone during the drag (in the net job): median {alone:.1f} ms")
     ratio = np.median(lat_s) / np.median(lat_p)
     print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
+
+
+def smooth_in_window(w, wait, preset: str = "amsler", repeat: int = 3) -> None:
+    """Seconds from choosing ``preset`` (from the generic one, no smooth solution kept)
+    to its exact smooth surface shown, against the API's solve of that smooth surface
+    (``kviewer.smooth_surface``, the same data and n), alternately, medians; goal 1.5."""
+    from .. import smooth_surface
+    from ..core.pipeline import SMOOTH_STORE
+    from ..core.session import Session
+
+    s = Session.from_preset(preset)
+    window, api = [], []
+    for _ in range(repeat):
+        w.load_preset("generic")
+        wait(w.is_current)
+        SMOOTH_STORE.forget()
+        t = time.perf_counter()
+        w.load_preset(preset)
+        wait(lambda: w.model.session.a0 == s.a0 and w.is_current())
+        window.append(time.perf_counter() - t)
+        SMOOTH_STORE.forget()
+        t = time.perf_counter()
+        smooth_surface(s.a0, s.b0, s.box.spec(), s.n, lam=s.lam, backlund=s.chain)
+        api.append(time.perf_counter() - t)
+    tw, ta = np.median(window), np.median(api)
+    print(
+        f"{preset} preset chosen -> its exact smooth surface shown: {tw:.2f} s, the API's "
+        f"smooth_surface {ta:.2f} s: {tw / ta:.2f}  (goal 1.50){_over(tw / ta, 1.5)}"
+    )
 
 
 def _over(value: float, goal: float) -> str:

@@ -199,7 +199,12 @@ class FrameController(QObject):
             self.override.pop("morph")  # a blend of another chain means nothing
         shown = self._shown
         self.update()
-        if old.display != new.display and self.net_frame is not None and shown == self._shown:
+        if (
+            old.display != new.display
+            and self.net_frame is not None
+            and shown == self._shown
+            and not self.shown_is_stale()  # another surface's frame (a preset): its own soon
+        ):
             self._ready()  # display options: show at once what is there (once)
 
     def _ready(self) -> None:
@@ -271,7 +276,9 @@ class FrameController(QObject):
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
         if not (self.dragging and self.needs_smooth()):
-            self._show_net(frame)
+            self.net_frame = frame
+            self.update()  # its smooth job starts before the window draws the net (the
+            self._ready()  # first frame of a preset is fitted and drawn in 0.1-0.5 s)
         elif isinstance(smooth, SmoothFrame):  # the drag's net with its preview
             self._held = None
             self.net_frame, self.smooth_frame = frame, smooth

@@ -17,18 +17,25 @@ and why, without knowing the model.
 knowing it: a :class:`Notice` event goes up the widget's parents until one accepts it
 (the main window shows an error as a refusal, a note in its status bar for a while), as
 Qt's own status tips do.
+
+:class:`BusyClock` says that something is being computed, and for how long, repainting
+once a second (an animated progress bar repainted the window some 30 times a second, and
+with software OpenGL every repaint composes the whole window: it took the CPU the
+computation needed).
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
-from PySide6.QtCore import QCoreApplication, QEvent, Qt
+from PySide6.QtCore import QCoreApplication, QEvent, Qt, QTimer
 from PySide6.QtGui import QBrush, QColor
-from PySide6.QtWidgets import QTableWidgetItem, QWidget
+from PySide6.QtWidgets import QLabel, QTableWidgetItem, QWidget
 
 __all__ = [
     "INVALID_STYLE",
+    "BusyClock",
     "Notice",
     "clear_invalid",
     "is_invalid",
@@ -145,3 +152,30 @@ def refused(reason: str) -> bool:
     if _pending[-1][1] is None:
         _pending[-1][1] = reason
     return True
+
+
+class BusyClock(QLabel):
+    """The seconds since the window became busy ("0 s", "1 s", ...), shown while it is
+    (:meth:`set_busy`), updated once a second."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setToolTip("Seconds this computation has taken so far")
+        self.setVisible(False)
+        self._since = 0.0
+        self._timer = QTimer(self, interval=1000)
+        self._timer.timeout.connect(self._tick)
+
+    def set_busy(self, busy: bool) -> None:
+        if busy == self._timer.isActive():
+            return
+        if busy:
+            self._since = time.monotonic()
+            self._timer.start()
+            self._tick()
+        else:
+            self._timer.stop()
+        self.setVisible(busy)
+
+    def _tick(self) -> None:
+        self.setText(f"{time.monotonic() - self._since:.0f} s")

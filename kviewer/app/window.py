@@ -19,7 +19,6 @@ from PySide6.QtWidgets import (
     QLabel,
     QMainWindow,
     QMessageBox,
-    QProgressBar,
     QPushButton,
     QSplitter,
     QWidget,
@@ -42,7 +41,7 @@ from .controller import PREVIEW_N, FrameController
 from .curve_editor import CurveEditor
 from .document import Document
 from .exports import Exports
-from .feedback import Notice, refused
+from .feedback import BusyClock, Notice, refused
 from .help import HelpMenu
 from .inspector import HINT, InspectorPanel, VertexPicker
 from .layout import WindowLayout, default_size
@@ -244,7 +243,7 @@ class MainWindow(QMainWindow):
             v, "&Presentation mode", self.toggle_presentation, Qt.Key_F11
         )
         self.presentation_action.setCheckable(True)
-        # Esc leaves presentation mode. Outside it Esc is the busy bar's Cancel (the
+        # Esc leaves presentation mode. Outside it Esc is the status bar's Cancel (the
         # button's shortcut): Qt gives a key to one enabled, visible shortcut only, so
         # this one is enabled only in presentation mode, where the bar is hidden
         self.leave_presentation_action = self._action(
@@ -272,10 +271,7 @@ class MainWindow(QMainWindow):
         self.status_message = QLabel()
         self.status_message.setStyleSheet("color: #b00020;")
         self.status_busy = QLabel()
-        self.busy_bar = QProgressBar()
-        self.busy_bar.setRange(0, 0)  # busy, no fraction: a solve has no progress to tell
-        self.busy_bar.setMaximumWidth(90)
-        self.busy_bar.setVisible(False)
+        self.busy_clock = BusyClock()  # not an animated bar: see BusyClock
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setToolTip("Stop the computation; undo the edit that asked for it (Esc)")
         self.cancel_button.setShortcut(Qt.Key_Escape)
@@ -283,7 +279,7 @@ class MainWindow(QMainWindow):
         self.cancel_button.setVisible(False)
         for w in (
             self.status_busy,
-            self.busy_bar,
+            self.busy_clock,
             self.cancel_button,
             self.status_grid,
             self.status_time,
@@ -569,7 +565,7 @@ class MainWindow(QMainWindow):
         if self.scene.dimmed:
             text = "previous surface (dimmed)" + (f" while {text}" if text else "")
         self.status_busy.setText(text)
-        self.busy_bar.setVisible(bool(self._busy))
+        self.busy_clock.set_busy(bool(self._busy))
         self.cancel_button.setVisible(bool(self._busy))
 
     def cancel_work(self) -> None:

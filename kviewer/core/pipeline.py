@@ -319,9 +319,10 @@ class SmoothStore:
                 self._items.popitem(last=False)
         return sol, tuple(lam_range)
 
-    def forget(self, sol: SmoothSolution) -> None:
+    def forget(self, sol: SmoothSolution | None = None) -> None:
+        """Forget ``sol`` (every solution when None: the app bench times fresh solves)."""
         with self._lock:
-            for key in [k for k, v in self._items.items() if v[0] is sol]:
+            for key in [k for k, v in self._items.items() if sol is None or v[0] is sol]:
                 del self._items[key]
 
     def surfaces_nodes(self, sol: SmoothSolution, lam: float, stages: list[int]) -> list:

@@ -96,14 +96,22 @@ def _hull_area(Q: np.ndarray) -> float:
         return 0.0
 
 
-def _hull_vertices(P: np.ndarray) -> np.ndarray:
-    """The vertices of the convex hull of P (M, 3), or P itself when it is flat."""
+def shadow_areas(P: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """The areas of the orthographic projections of the convex hull of P (M, 3) along
+    each of ``directions`` (K, 3, unit), float (K,): by Cauchy's formula, half the sum
+    over the hull's faces of |A_f n_f . d| (each point of the shadow is covered by the
+    front and the back of the body once). One hull for all directions; the same areas
+    as :func:`projected_area` (measured in tests/scene), which computes a hull for each.
+    A flat or degenerate set (no 3D hull) gets :func:`projected_area`'s areas."""
     from scipy.spatial import ConvexHull, QhullError
 
     try:
-        return P[ConvexHull(P).vertices]
+        hull = ConvexHull(P)
     except (QhullError, ValueError):
-        return P
+        return np.array([projected_area(P, d) for d in directions])
+    a, b, c = (hull.points[hull.simplices[:, k]] for k in range(3))
+    faces = 0.5 * np.cross(b - a, c - a)  # area times unit normal
+    return 0.5 * np.abs(np.asarray(directions, float) @ faces.T).sum(axis=1)
 
 
 def projected_area(points: np.ndarray, direction: np.ndarray) -> float:
@@ -134,16 +142,15 @@ def best_direction(
     if len(P) < 3 or np.ptp(P, axis=0).max() <= 0:
         return np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0), np.array([0.0, 0.0, 1.0])
     P = P - P.mean(axis=0)
-    P = _hull_vertices(P)  # a projection's outline is that of the 3D hull's vertices
     cands = fibonacci_directions(400)
-    areas = np.array([projected_area(P, d) for d in cands])
+    areas = shadow_areas(P, cands)
     d0 = cands[int(np.argmax(areas))]
     e1, e2 = _plane_basis(d0)
     ring = [
         math.cos(tilt) * d0 + math.sin(tilt) * (math.cos(t) * e1 + math.sin(t) * e2)
         for t in np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
     ]
-    ring_areas = np.array([projected_area(P, d) for d in ring])
+    ring_areas = shadow_areas(P, np.array(ring))
     # of the near-best tilts, the one seen from higher up (+z): a view from above
     good = ring_areas >= 0.97 * ring_areas.max()
     score = np.where(good, np.array([d[2] for d in ring]), -np.inf)

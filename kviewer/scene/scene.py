@@ -78,7 +78,9 @@ class KScene:
         else:
             mesh = make()
             self.meshes[name] = mesh
-            self.actors[name] = self.plotter.add_mesh(mesh, name=name, reset_camera=False, **style)
+            self.actors[name] = self.plotter.add_mesh(  # drawn with the rest, once
+                mesh, name=name, reset_camera=False, render=False, **style
+            )
         self._layouts[name] = layout
         return mesh
 

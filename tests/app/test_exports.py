@@ -142,9 +142,9 @@ def test_presentation_mode_shows_only_the_view_and_f11_or_escape_leave_it(window
     assert not window.presenting and all(w.isVisible() for w in panels)
 
 
-def test_escape_is_still_the_busy_bars_cancel_outside_presentation_mode(window, qtbot):
+def test_escape_is_still_the_status_bars_cancel_outside_presentation_mode(window, qtbot):
     """Qt gives a key to one enabled shortcut: outside presentation mode Esc belongs to
-    the busy bar's Cancel; the action that leaves presentation mode is enabled only in
+    the status bar's Cancel; the action that leaves presentation mode is enabled only in
     it (where the status bar, and the button, are hidden)."""
     assert window.cancel_button.shortcut().toString() == "Esc"
     assert not window.leave_presentation_action.isEnabled()

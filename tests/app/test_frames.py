@@ -5,7 +5,7 @@ overlay on."""
 import time
 
 import numpy as np
-from PySide6.QtCore import QPoint, Qt, QTimer
+from PySide6.QtCore import QEvent, QObject, QPoint, Qt, QTimer
 
 from kviewer.core.net import solve_net
 from kviewer.core.pipeline import DISPLAY_MAX
@@ -58,7 +58,7 @@ def test_n_4096_keeps_the_window_answering_and_can_be_left_at_once(window, qtbot
     meter = StallMeter()
     window.controls.n.setValue(4096)
     window.controls.n.editingFinished.emit()
-    qtbot.waitUntil(lambda: window.busy_bar.isVisible(), timeout=5000)  # says it is busy
+    qtbot.waitUntil(lambda: window.busy_clock.isVisible(), timeout=5000)  # says it is busy
     qtbot.wait(1000)
     assert window.model.session.n == 4096 and not window.is_current()
     t = time.perf_counter()
@@ -71,7 +71,40 @@ def test_n_4096_keeps_the_window_answering_and_can_be_left_at_once(window, qtbot
     # interrupted, so n = 128 starts when the n = 4096 solve reaches its next check
     assert back < 10.0, f"back to n = 128 took {back:.1f} s"
     assert stall < 1.0, f"the GUI thread stalled for {stall * 1e3:.0f} ms"
-    qtbot.waitUntil(lambda: not window.busy_bar.isVisible(), timeout=60000)
+    qtbot.waitUntil(lambda: not window.busy_clock.isVisible(), timeout=60000)
+
+
+class Paints(QObject):
+    """Counts the paint events of a widget."""
+
+    def __init__(self, widget) -> None:
+        super().__init__()
+        self.count = 0
+        widget.installEventFilter(self)
+
+    def eventFilter(self, obj, event) -> bool:
+        self.count += event.type() == QEvent.Paint
+        return False
+
+
+def test_saying_it_is_busy_leaves_the_cpu_to_the_computation(window, qtbot):
+    """An animated busy bar repainted the status bar some 30 times a second while a job
+    ran; with software OpenGL each repaint composed the whole window, and the smooth
+    surface of the Amsler preset took 3-4 s in the window against 0.3 s in the API. The
+    status bar now repaints once a second while busy (all of it, once), and says for how
+    long."""
+    window.controls.n.setValue(4096)
+    window.controls.n.editingFinished.emit()
+    qtbot.waitUntil(lambda: window.busy_clock.isVisible(), timeout=5000)
+    qtbot.wait(400)  # the repaints of the edit itself are over
+    paints = Paints(window.busy_clock)
+    qtbot.wait(2000)
+    assert window.controller.running_jobs(), "the solve ended before it was watched"
+    assert paints.count <= 3, f"the busy indicator was painted {paints.count} times in 2 s"
+    assert window.busy_clock.text() in ("2 s", "3 s")  # since the edit
+    window.model.apply("n", n=128)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    qtbot.waitUntil(lambda: not window.busy_clock.isVisible(), timeout=60000)
 
 
 def test_cancel_undoes_the_edit_that_asked_for_a_long_solve(window, qtbot):

@@ -16,7 +16,14 @@ from kviewer.core.curves import Constant
 from kviewer.core.pipeline import FrameKey, Pipeline
 from kviewer.core.presets import PRESETS
 from kviewer.core.session import Session
-from kviewer.scene.camera import View, apply_view, needs_refit
+from kviewer.scene.camera import (
+    View,
+    apply_view,
+    needs_refit,
+    projected_area,
+    sample_points,
+    shadow_areas,
+)
 from kviewer.scene.legend import sci
 from kviewer.scene.movie import movie_views
 from kviewer.scene.offscreen import offscreen_plotter
@@ -62,6 +69,25 @@ def shown_scene(plotters, s: Session, w: int = 960, h: int = 540) -> tuple[KScen
     show_frames(scene, s, net, None)
     scene.reset_camera()
     return scene, net
+
+
+# --- the view that shows a surface largest -----------------------------------------------
+@pytest.mark.parametrize("name", ["generic", "amsler", "dini", "two-soliton"])
+def test_shadow_areas_of_the_hull_are_the_areas_of_each_projections_hull(name):
+    """Cauchy's formula (half the sum of |A_f n_f . d| over the 3D hull's faces, one hull
+    for all directions) against a 2D hull of each projection, as the camera search did."""
+    from kviewer.core.geometry import fibonacci_directions
+
+    s = Session.from_preset(name).replace(n=32)
+    P = sample_points(Pipeline().net_frame(s).F, 1500)
+    P = P - P.mean(axis=0)
+    D = fibonacci_directions(60)
+    exact = np.array([projected_area(P, d) for d in D])
+    assert np.allclose(shadow_areas(P, D), exact, rtol=1e-9, atol=0)
+    box = np.random.default_rng(3).uniform(-1, 1, (200, 3)) * [3.0, 1.0, 0.2]
+    assert np.allclose(shadow_areas(box, D), [projected_area(box, d) for d in D], rtol=1e-9)
+    flat = box * [1.0, 1.0, 0.0]  # no 3D hull: each projection's own
+    assert np.allclose(shadow_areas(flat, D), [projected_area(flat, d) for d in D])
 
 
 # --- when the window refits --------------------------------------------------------------
