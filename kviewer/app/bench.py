@@ -91,33 +91,37 @@ def first_surface(repeat: int = 3, before: str | None = None) -> None:
         )
 
 
+PARTS = ("startup", "smooth", "drag", "large", "movie")
+"""The parts of the bench, in the order they run (``--only`` picks some)."""
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m kviewer.app.bench", description=__doc__)
     ap.add_argument("--edits", type=int, default=40)
     ap.add_argument("--size", nargs=2, type=int, default=(1600, 1000))
     ap.add_argument("--large", type=int, default=4096, help="n of the large-net run")
     ap.add_argument(
-        "--movie-only", action="store_true", help="only the GUI against headless movie cost"
+        "--only",
+        nargs="+",
+        choices=PARTS,
+        default=PARTS,
+        metavar="PART",
+        help=f"run only these parts: {', '.join(PARTS)} (default: all)",
     )
-    ap.add_argument("--startup", action="store_true", help="only the start-up rows")
-    ap.add_argument("--drag", action="store_true", help="only the drag rows and their ratio")
     ap.add_argument(
         "--before",
         metavar="FOLDER",
         help="a folder with an older kviewer package (git archive): its start-up beside",
     )
     args = ap.parse_args(argv)
-    if not args.drag:
+    if "startup" in args.only:
         first_surface(before=args.before)
-        if args.startup:
-            return
         print()
+    if set(args.only) == {"startup"}:
+        return
 
     from PySide6.QtWidgets import QApplication, QMessageBox
 
-    from ..core.grid import coarser
-    from ..core.pipeline import FrameKey
-    from .controller import PREVIEW_N
     from .window import MainWindow
 
     class Discard:
@@ -146,10 +150,28 @@ def main(argv: list[str] | None = None) -> None:
             time.sleep(0.0002)
 
     wait(w.is_current)
-    if args.movie_only:
+    view = w.plotter.interactor.size()
+    print(f"kviewer app latency, 3D view {view.width()} x {view.height()} px")
+    if "smooth" in args.only:
+        smooth_in_window(w, wait)
+    if "drag" in args.only:
+        drags(w, wait, args.edits)
+    if "large" in args.only:
+        large_net(w, wait, stall, args.large)
+    if "movie" in args.only:
         movie_cost(w, wait)
-        w.close()
-        return
+    w.close()
+
+
+def drags(w, wait, edits: int) -> None:
+    """Drag frames with the smooth overlay off and on, their ratio (goal 1.3), finished
+    edits at n = 256 and one render of the view."""
+    from ..core.grid import coarser
+    from ..core.pipeline import FrameKey
+    from .controller import PREVIEW_N
+
+    w.load_preset("generic")
+    wait(w.is_current)
     base = w.model.session.a0
     c = w.controller
 
@@ -161,7 +183,7 @@ def main(argv: list[str] | None = None) -> None:
 
     def measure(edit, n, smooth=False):
         lat, solve, smooth_ms = [], [], []
-        for k in range(args.edits):
+        for k in range(edits):
             t = time.perf_counter()
             edit(k)
             key = FrameKey.of(w.model.session, n)
@@ -185,14 +207,8 @@ def main(argv: list[str] | None = None) -> None:
         wait(w.is_current)
         return preview, res
 
-    if not args.drag:
-        smooth_in_window(w, wait)
     preview, (lat_p, solve_p, _) = drag(False, 0)
     _, (lat_s, solve_s, smooth_s) = drag(True, 500)
-    if args.drag:
-        _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s)
-        w.close()
-        return
     w.model.apply("n", n=256, show_smooth=False)
     wait(w.is_current)
     lat_f, solve_f, _ = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)
@@ -200,57 +216,12 @@ def main(argv: list[str] | None = None) -> None:
     for _ in range(10):
         w.plotter.render()
     render = (time.perf_counter() - t) / 10 * 1e3
-
-    # the large net, smooth overlay on: time to the net, to the smooth surface; stalls
-    w.model.apply("n", n=128, show_smooth=True)
-    wait(w.is_current)
-    stall[0] = 0.0
-    t = time.perf_counter()
-    w.model.apply("n", n=args.large)
-    key = FrameKey.of(w.model.session)
-    wait(lambda: c.net_frame is not None and c.net_frame.key == key)
-    t_net = time.perf_counter() - t
-    wait(w.is_current)
-    t_all = time.perf_counter() - t
-    big_stall = stall[0] * 1e3
-    t = time.perf_counter()
-    w.model.apply("n", n=128)
-    wait(w.is_current)
-    t_back = time.perf_counter() - t
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    from .. import discrete_surface
-
-    s = w.model.session
-    t = time.perf_counter()
-    discrete_surface(s.a0, s.b0, s.r, args.large, lam=s.lam, sampling=s.sampling, backlund=s.chain)
-    t_api = time.perf_counter() - t
-
-    _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, (lat_f, solve_f))
-    print(f"one render of the view: {render:.1f} ms")
-    print(
-        f"n = {args.large}: net shown after {t_net:.1f} s, smooth surface and full-n distance "
-        f"after {t_all:.1f} s; longest GUI-thread stall {big_stall:.0f} ms; back to n = 128 "
-        f"in {t_back:.2f} s; peak resident memory of the process {peak:.0f} MiB"
-    )
-    ratio = t_net / t_api
-    print(
-        f"n = {args.large}: net shown / the API's solve ({t_api:.1f} s): {ratio:.2f}  "
-        f"(goal 2.00){_over(ratio, 2.0)}"
-    )
-    movie_cost(w, wait)
-    w.close()
-
-
-def _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, finished=None):
-    view = w.plotter.interactor.size()
-    print(f"kviewer app latency, {args.edits} edits, 3D view {view.width()} x {view.height()} px")
-    print(f"{'':44} {'median':>8} {'p90':>8}   solve median")
-    rows = [
+    print(f"{edits} edits{'':33} {'median':>8} {'p90':>8}   solve median")
+    rows = (
         (f"drag, smooth off (n = {preview})", lat_p, solve_p),
         (f"drag, smooth preview on (n = {preview})", lat_s, solve_s),
-    ]
-    if finished is not None:
-        rows.append(("finished edit (n = 256), smooth off", *finished))
+        ("finished edit (n = 256), smooth off", lat_f, solve_f),
+    )
     for label, lat, sol in rows:
         print(
             f"{label:44} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
@@ -260,6 +231,53 @@ def _drag_rows(args, w, preview, lat_p, solve_p, lat_s, solve_s, smooth_s, finis
     print(f"smooth preview alone during the drag (in the net job): median {alone:.1f} ms")
     ratio = np.median(lat_s) / np.median(lat_p)
     print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
+    print(f"one render of the view: {render:.1f} ms")
+
+
+def large_net(w, wait, stall: list, large: int) -> None:
+    """n = ``large`` with the smooth overlay on: seconds to the net, to its smooth surface
+    and full-n distance, the longest GUI-thread stall, back to n = 128, peak memory;
+    against the bare API solve of the same net in the same process (goal 2x). Twice,
+    alternately: the first large arrays of a process cost more (fresh pages), whoever
+    allocates them, so the ratio of the goal is the second round's."""
+    from .. import discrete_surface
+    from ..core.pipeline import FrameKey
+
+    c = w.controller
+    w.load_preset("generic")
+    wait(w.is_current)
+    w.model.apply("n", n=128, show_smooth=True)
+    wait(w.is_current)
+    s = w.model.session
+    for round in ("first", "second"):
+        stall[0] = 0.0
+        t = time.perf_counter()
+        w.model.apply("n", n=large)
+        key = FrameKey.of(w.model.session)
+        wait(lambda: c.net_frame is not None and c.net_frame.key == key)
+        t_net = time.perf_counter() - t
+        wait(w.is_current)
+        t_all = time.perf_counter() - t
+        big_stall = stall[0] * 1e3
+        t = time.perf_counter()
+        w.model.apply("n", n=128)
+        wait(w.is_current)
+        t_back = time.perf_counter() - t
+        t = time.perf_counter()
+        discrete_surface(s.a0, s.b0, s.r, large, lam=s.lam, sampling=s.sampling, backlund=s.chain)
+        t_api = time.perf_counter() - t
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(
+            f"n = {large}, {round} round: net shown after {t_net:.1f} s, smooth surface and "
+            f"full-n distance after {t_all:.1f} s; longest GUI-thread stall {big_stall:.0f} ms;"
+            f" back to n = 128 in {t_back:.2f} s; peak resident memory so far {peak:.0f} MiB"
+        )
+        ratio = t_net / t_api
+        goal = "  (goal 2.00)" + _over(ratio, 2.0) if round == "second" else ""
+        print(
+            f"n = {large}, {round} round: net shown / the API's solve ({t_api:.2f} s): "
+            f"{ratio:.2f}{goal}"
+        )
 
 
 def smooth_in_window(w, wait, preset: str = "amsler", repeat: int = 3) -> None:

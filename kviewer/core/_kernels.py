@@ -219,3 +219,38 @@ def apply_many(P, Q, dP, dQ, psi, out):
         out[k, 0], out[k, 1], out[k, 2], out[k, 3] = _apply(
             P[k], Q[k], dP[k], dQ[k], psi[k, 0], psi[k, 1], psi[k, 2], psi[k, 3]
         )
+
+
+@njit(**_OPTS)
+def angle_sums(Z, start, j0, rows, scale):
+    """Sums of the angles of a unit field along its second axis, at some rows only:
+    ``out[i, r] = start[i] + sum of scale * angle(Z[i, l + 1] conj(Z[i, l]))`` over the
+    edges l from row j0 to row ``rows[r]`` (minus the sum below j0), float
+    (Z.shape[0], len(rows)). The same sums, in the same order, as ``net._outward`` of
+    those angles: without the full (n, n) arrays of angles and sums, for a net shown
+    with every k-th vertex. ``rows`` ascending."""
+    nI, nJ = Z.shape
+    out = np.empty((nI, rows.size))
+    for i in range(nI):
+        r = 0
+        while r < rows.size and rows[r] < j0:
+            r += 1
+        below = r  # rows[:below] lie below j0
+        acc = 0.0
+        j = j0
+        while r < rows.size:
+            while j < rows[r]:
+                z = Z[i, j + 1] * Z[i, j].conjugate()
+                acc += np.arctan2(z.imag, z.real) * scale
+                j += 1
+            out[i, r] = start[i] + acc
+            r += 1
+        acc = 0.0
+        j = j0
+        for r in range(below - 1, -1, -1):
+            while j > rows[r]:
+                z = Z[i, j] * Z[i, j - 1].conjugate()
+                acc += np.arctan2(z.imag, z.real) * scale
+                j -= 1
+            out[i, r] = start[i] - acc
+    return out

@@ -365,6 +365,24 @@ class KNet:
         self._phi[stage] = phi
         return phi
 
+    def phi_at(self, stage: int, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        """:meth:`phi` at the vertices ``np.ix_(ix, iy)`` only (``iy`` ascending; the same
+        sums in the same order, equal to rounding), without the full arrays: a net too
+        large to keep is shown with every k-th vertex, and phi of all of them took longer
+        than its solve (1.9 s against 0.3 s at n = 4096)."""
+        from . import _kernels as K
+
+        stage = self._stage(stage)
+        g, rows = self.grid, np.ascontiguousarray(iy, dtype=np.int64)
+        a = K.angle_sums(self.A, self.a_row, g.j0, rows, 2.0 / g.eps_x)
+        phi = _outward(_phi_axis(self.b_col, g)[rows], g.eps_x * a, g.i0, 0)
+        for step in range(1, stage + 1):
+            T = self.T[step - 1]
+            axis = T[:, g.j0]
+            row = _outward(self.chain[step - 1][1], np.angle(axis[1:] * axis[:-1].conj()), g.i0, 0)
+            phi = phi + 2 * K.angle_sums(T, row, g.j0, rows, 1.0)
+        return phi[np.asarray(ix)]
+
 
 def _stage_index(stage: int, steps: int) -> int:
     """Stage ``stage`` (negative: from the end) of a chain of ``steps`` steps, 0..steps."""

@@ -39,6 +39,7 @@ import time
 import weakref
 from collections import OrderedDict
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -416,19 +417,26 @@ class Pipeline:
             return self._streamed_frame(s, key, want, weights, every, (ix, iy), cancel, t)
         net = self.net(s, key.n)
         cancel()
-        F = net.surfaces(key.lam, want)
+        keep = (nx + 1) * (ny + 1) <= KEEP_NET_VERTICES
+        if keep:
+            F = net.surfaces(key.lam, want)
+            phi = phi_full = _mix([net.phi(k) for k in want], weights)  # for the inspector
+        else:  # phi only where it is shown, beside the surface (both kernels free the GIL)
+            with ThreadPoolExecutor(1) as beside:
+                shown_phi = beside.submit(lambda: [net.phi_at(k, ix, iy) for k in want])
+                F = net.surfaces(key.lam, want)
+                phi, phi_full = _mix(shown_phi.result(), weights), None
         F_now, F_prev = _mix(F, weights), (F[0] if len(want) == 2 else None)
-        phi = _mix([net.phi(k) for k in want], weights)
         del F
         cancel()
         check_finite(F_now, "the net")
-        phi_full = phi
         g = net.grid
         axes = (F_now[:, g.j0].copy(), F_now[g.i0, :].copy())
         whole = len(ix) * len(iy) == F_now.shape[0] * F_now.shape[1]
         if not whole:
             sub = np.ix_(ix, iy)
-            shown, prev, phi = F_now[sub], (None if F_prev is None else F_prev[sub]), phi[sub]
+            shown, prev = F_now[sub], (None if F_prev is None else F_prev[sub])
+            phi = phi[sub] if keep else phi
         else:
             shown, prev = F_now, F_prev
         F_stages = None
@@ -437,10 +445,9 @@ class Pipeline:
                 G if whole else G[np.ix_(ix, iy)] for G in net.surfaces(key.lam, every)
             )
         ms = (time.perf_counter() - t) * 1e3
-        keep = F_now.shape[0] * F_now.shape[1] <= KEEP_NET_VERTICES
         return NetFrame(
             key, shown, prev, phi, F_now, ms, s, F_stages,
-            net if keep else None, phi_full if keep else None, (ix, iy), axes,
+            net if keep else None, phi_full, (ix, iy), axes,
         )  # fmt: skip
 
     def _streamed_frame(self, s, key, want, weights, every, shown, cancel, t) -> NetFrame:

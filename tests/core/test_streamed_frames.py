@@ -76,3 +76,42 @@ def test_a_streamed_frame_costs_the_shown_arrays_not_the_net():
     streamed = pipeline.estimate_frame(s, 16384, most=64, full=False)
     assert held.memory > 20 * 2**30  # 268 million vertices held
     assert streamed.memory < 2**30
+
+
+@pytest.mark.parametrize(
+    "r,n,chain",
+    [
+        (BOX, (40, 36), CHAIN),  # rows on both sides of the origin's row
+        (2.0, 30, []),  # the square [0, 2]^2: every row above j0 = 0
+        (((-2.0, 0.0), (-2.0, 0.0)), 24, CHAIN[:1]),  # every row below j0 = ny
+    ],
+)
+def test_phi_at_some_vertices_is_phi_there(r, n, chain):
+    """KNet.phi_at (the sums up to the shown rows only) against KNet.phi (every vertex)."""
+    net = solve_net(A0, B0, r, n, backlund=chain)
+    rng = np.random.default_rng(5)
+    nx, ny = net.grid.nx, net.grid.ny
+    for ix, iy in (
+        (np.arange(nx + 1), np.arange(ny + 1)),
+        (np.arange(0, nx + 1, 7), np.arange(0, ny + 1, 5)),
+        (np.sort(rng.choice(nx + 1, 9, replace=False)), np.sort(rng.choice(ny + 1, 6, False))),
+        (np.array([net.grid.i0]), np.array([net.grid.j0])),
+    ):
+        for stage in range(len(chain) + 1):
+            at = net.phi_at(stage, ix, iy)
+            assert at.shape == (len(ix), len(iy))
+            assert np.abs(at - net.phi(stage)[np.ix_(ix, iy)]).max() < 1e-12
+
+
+def test_phi_of_a_twenty_step_chain_at_the_shown_vertices_of_a_large_net(monkeypatch):
+    """A frame of a net too large to keep computes phi at its shown vertices only (every
+    stage of a 20-step chain, a box around the origin): what the full arrays give there."""
+    chain = tuple((1.1 + 0.05 * k, 0.3 * (-1) ** k) for k in range(20))
+    s = Session.from_preset("generic").replace(r=BOX, n=(128, 96), chain=chain)
+    monkeypatch.setattr(pipeline, "KEEP_NET_VERTICES", 100)  # this net counts as large
+    frame = pipeline.Pipeline().net_frame(s, most=40)
+    assert frame.phi_full is None
+    net = solve_net(s.a0, s.b0, s.r, s.n, backlund=chain)
+    full = net.phi(20)[np.ix_(*frame.shown)]
+    assert np.abs(frame.phi - full).max() < 1e-11
+    assert np.ptp(full) > 1.0  # phi varies: the comparison means something
