@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test,web]'
+	$(BIN)/python -m kviewer.core.warm  # numba's kernels compiled now, not in the first window
 	touch $(STAMP)
 
 env: $(STAMP)

@@ -20,7 +20,9 @@ waiting loop: everything the window does between two looks at its event queue.
 
 First of all, the start-up (issue 17): the seconds from launching ``kviewer`` (a fresh
 process under the same X server) to the first surface shown in its window, warm and as
-after a fresh install (numba's cache empty), wall and CPU, against the goals.
+after a fresh install (``make env`` compiles numba's kernels: its cache filled by
+``python -m kviewer.core.warm``) and with numba's cache empty (a plain ``pip install``),
+wall and CPU, against the goals.
 """
 
 from __future__ import annotations
@@ -75,9 +77,18 @@ def first_surface(repeat: int = 3, before: str | None = None) -> None:
     runs = [launch_to_surface() for _ in range(repeat)]
     wall, cpu = min(w for w, _ in runs), min(c for _, c in runs)
     with tempfile.TemporaryDirectory() as cache:
-        fresh = launch_to_surface(env={"NUMBA_CACHE_DIR": cache})  # compiles every kernel
-    for label, (w, c) in ((f"warm, best of {repeat}", (wall, cpu)), ("fresh install", fresh)):
-        goal = FIRST_SURFACE_GOALS["warm" if label.startswith("warm") else label]
+        empty = launch_to_surface(env={"NUMBA_CACHE_DIR": cache})  # compiles its kernels
+    with tempfile.TemporaryDirectory() as cache:  # a fresh install through make env
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        subprocess.run([sys.executable, "-m", "kviewer.core.warm"], check=True, env=env)
+        fresh = launch_to_surface(env={"NUMBA_CACHE_DIR": cache})
+    rows = (
+        (f"warm, best of {repeat}", (wall, cpu), "warm"),
+        ("fresh install (make env)", fresh, "fresh install"),
+        ("numba's cache empty", empty, "fresh install"),
+    )
+    for label, (w, c), goal in rows:
+        goal = FIRST_SURFACE_GOALS[goal]
         over = "  (over the goal)" if w > goal else ""
         print(f"  {label:24} wall {w:6.2f} s  CPU {c:6.2f} s  goal {goal:.1f} s{over}")
     if before:

@@ -18,3 +18,25 @@ def test_the_kernels_cache_lies_beside_their_module_where_it_is_writable():
     assert kernels
     for f in kernels:
         assert f._cache._cache_path == folder
+
+
+def test_the_warm_up_compiles_every_kernel(tmp_path):
+    """``python -m kviewer.core.warm`` (run by ``make env``) leaves no kernel for the first
+    window to compile: in a process with an empty cache, every dispatcher is compiled."""
+    import subprocess
+    import sys
+
+    code = (
+        "from kviewer.core.warm import dispatchers, warm\n"
+        "warm()\n"
+        "print(' '.join(f.__name__ for f in dispatchers() if not f.signatures) or 'none')\n"
+        "print(len(dispatchers()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    missing, count = done.stdout.split("\n")[:2]
+    assert missing == "none", f"kernels the warm-up does not compile: {missing}"
+    assert int(count) >= 12
+    assert any(tmp_path.rglob("*.nbi"))  # written to the cache
