@@ -15,8 +15,9 @@ has rendered exactly that edit is taken:
   are, with the longest stall of the GUI thread meanwhile and the peak resident memory,
   against the bare API solve of the same net in the same process (goal: 2x).
 
-The GUI thread's longest stall is the longest single ``processEvents()`` call of the
-waiting loop: everything the window does between two looks at its event queue.
+The bench waits in the event loop, asleep between events as a person's window is; the
+GUI thread's longest stall is the longest delay of a 10 ms timer's tick: everything the
+window does between two looks at its event queue.
 
 First of all, the start-up (issue 17): the seconds from launching ``kviewer`` (a fresh
 process under the same X server) to the first surface shown in its window, warm and as
@@ -38,6 +39,7 @@ import time
 import numpy as np
 
 FIRST_SURFACE_GOALS = {"warm": 3.0, "fresh install": 5.0}
+TICK_MS = 10  # the ticker that wakes the bench's event loop and measures stalls
 """Seconds from launch to the window's first surface (issue 17)."""
 
 
@@ -131,6 +133,7 @@ def main(argv: list[str] | None = None) -> None:
     if set(args.only) == {"startup"}:
         return
 
+    from PySide6.QtCore import QEventLoop, Qt, QTimer
     from PySide6.QtWidgets import QApplication, QMessageBox
 
     from .window import MainWindow
@@ -148,17 +151,26 @@ def main(argv: list[str] | None = None) -> None:
     w = MainWindow(prompter=Discard())
     w.resize(*args.size)
     w.show()
-    stall = [0.0]
+    stall, last = [0.0], [time.perf_counter()]
+
+    def tick() -> None:
+        now = time.perf_counter()
+        stall[0] = max(stall[0], now - last[0] - TICK_MS / 1e3)
+        last[0] = now
+
+    ticker = QTimer(interval=TICK_MS, timerType=Qt.PreciseTimer)
+    ticker.timeout.connect(tick)
+    ticker.start()
 
     def wait(pred, timeout=300.0) -> None:
-        t = time.perf_counter()
+        """Run the event loop until ``pred()``: asleep between events, as a person's
+        window is (a polling loop took the GIL from the workers thousands of times a
+        second), woken at least by the ticker."""
+        t = last[0] = time.perf_counter()
         while not pred():
-            t0 = time.perf_counter()
-            app.processEvents()
-            stall[0] = max(stall[0], time.perf_counter() - t0)
-            if t0 - t > timeout:
+            app.processEvents(QEventLoop.WaitForMoreEvents)
+            if time.perf_counter() - t > timeout:
                 raise RuntimeError("the window did not show the frame in time")
-            time.sleep(0.0002)
 
     wait(w.is_current)
     view = w.plotter.interactor.size()
@@ -168,7 +180,7 @@ def main(argv: list[str] | None = None) -> None:
     if "drag" in args.only:
         drags(w, wait, args.edits)
     if "large" in args.only:
-        large_net(w, wait, stall, args.large)
+        large_net(w, wait, stall, last, args.large)
     if "movie" in args.only:
         movie_cost(w, wait)
     w.close()
@@ -245,7 +257,7 @@ def drags(w, wait, edits: int) -> None:
     print(f"one render of the view: {render:.1f} ms")
 
 
-def large_net(w, wait, stall: list, large: int) -> None:
+def large_net(w, wait, stall: list, last: list, large: int) -> None:
     """n = ``large`` with the smooth overlay on: seconds to the net, to its smooth surface
     and full-n distance, the longest GUI-thread stall, back to n = 128, peak memory;
     against the bare API solve of the same net in the same process (goal 2x). Twice,
@@ -261,7 +273,7 @@ def large_net(w, wait, stall: list, large: int) -> None:
     wait(w.is_current)
     s = w.model.session
     for round in ("first", "second"):
-        stall[0] = 0.0
+        stall[0], last[0] = 0.0, time.perf_counter()
         t = time.perf_counter()
         w.model.apply("n", n=large)
         key = FrameKey.of(w.model.session)

@@ -276,9 +276,12 @@ class FrameController(QObject):
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
         if not (self.dragging and self.needs_smooth()):
-            self.net_frame = frame
-            self.update()  # its smooth job starts before the window draws the net (the
-            self._ready()  # first frame of a preset is fitted and drawn in 0.1-0.5 s)
+            self.net_frame, shown = frame, self._shown
+            # its smooth job starts before the window draws the net (the first frame of a
+            # preset is fitted and drawn in 0.1-0.5 s); a smooth frame kept shows at once
+            self.update()
+            if self._shown == shown:
+                self._ready()
         elif isinstance(smooth, SmoothFrame):  # the drag's net with its preview
             self._held = None
             self.net_frame, self.smooth_frame = frame, smooth
