@@ -401,15 +401,16 @@ class MainWindow(QMainWindow):
         self._shown_once = False  # the camera is reset on the new surface's first frame
         return True
 
-    def event(self, e) -> bool:
+    def customEvent(self, e) -> None:  # noqa: N802 (Qt's name)
+        # not event(): an override of event() is called for every event of the window,
+        # and holds the GIL through the window's native painting (20-30 ms a repaint in
+        # software GL), which stalled the workers; Qt calls customEvent for user types only
         if e.type() == Notice.TYPE:  # a widget's message (see kviewer.app.feedback)
             if e.error:
                 self.show_error(e.text)
             else:
                 self.statusBar().showMessage(e.text, 10000)
             e.accept()
-            return True
-        return super().event(e)
 
     def show_error(self, message: str) -> None:
         refused(message)  # an input being submitted learns that it was refused, and why

@@ -107,6 +107,17 @@ def test_saying_it_is_busy_leaves_the_cpu_to_the_computation(window, qtbot):
     qtbot.waitUntil(lambda: not window.busy_clock.isVisible(), timeout=60000)
 
 
+def test_the_window_takes_its_notices_without_holding_every_event():
+    """A Python override of the main window's event() is called for every event and
+    holds the GIL through the window's native repaint (20-30 ms in software GL): the
+    drag's net job, 6 ms of CPU, took 23 ms of wall time beside it, 7-10 ms without.
+    The window takes its Notice events in customEvent, which Qt calls for user types."""
+    from kviewer.app.window import MainWindow
+
+    assert "event" not in vars(MainWindow)
+    assert "customEvent" in vars(MainWindow)
+
+
 def test_cancel_undoes_the_edit_that_asked_for_a_long_solve(window, qtbot):
     window.controls.n.setValue(4096)
     window.controls.n.editingFinished.emit()
