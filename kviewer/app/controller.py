@@ -252,7 +252,10 @@ class FrameController(QObject):
                 self._smooth_arrived(kept)
                 return
         slot = self._jobs["smooth"]
-        failed = self.failures.get("smooth", (None,))[0] == net.key
+        failed = net.key in (
+            self.failures.get("smooth", (None,))[0],
+            self.failures.get("preview", (None,))[0],  # its drag preview failed: no retry
+        )
         if slot.job is None and failed and self._held is net:
             self._held = None  # show the drag's net without its smooth surface
             self._show_net(net)

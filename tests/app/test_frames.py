@@ -206,8 +206,10 @@ def test_a_failed_drag_preview_shows_the_net_alone_and_why(window, qtbot, monkey
     monkeypatch.setattr(pipe, "smooth_frame", fails)
     graph = window.editor_a.graph
     at = graph.knot_pos(4).toPoint()
+    before = window.model.session.a0
     qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
     qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - 12))
+    qtbot.waitUntil(lambda: window.model.session.a0 != before)  # the drag's first edit
     key = window.controller.wanted()
     qtbot.waitUntil(lambda: window.net_frame is not None and window.net_frame.key == key)
     assert window.controller.smooth_state() == "failed: the smooth preview is not finite"
