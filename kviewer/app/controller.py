@@ -199,13 +199,9 @@ class FrameController(QObject):
             self.override.pop("morph")  # a blend of another chain means nothing
         shown = self._shown
         self.update()
-        if (
-            old.display != new.display
-            and self.net_frame is not None
-            and shown == self._shown
-            and not self.shown_is_stale()  # another surface's frame (a preset): its own soon
-        ):
-            self._ready()  # display options: show at once what is there (once)
+        if old.display != new.display and self.net_frame is not None and shown == self._shown:
+            self._ready()  # display options: show at once what is there (once; a preset's
+            # other surface is then drawn dimmed at once, see tests/app/test_stale_frames)
 
     def _ready(self) -> None:
         self._shown += 1
@@ -279,12 +275,7 @@ class FrameController(QObject):
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
         if not (self.dragging and self.needs_smooth()):
-            self.net_frame, shown = frame, self._shown
-            # its smooth job starts before the window draws the net (the first frame of a
-            # preset is fitted and drawn in 0.1-0.5 s); a smooth frame kept shows at once
-            self.update()
-            if self._shown == shown:
-                self._ready()
+            self._show_net(frame)
         elif isinstance(smooth, SmoothFrame):  # the drag's net with its preview
             self._held = None
             self.net_frame, self.smooth_frame = frame, smooth

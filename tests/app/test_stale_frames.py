@@ -64,10 +64,21 @@ def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbo
     assert not window.scene.dimmed and "previous" not in window.status_busy.text()
 
 
-def test_a_slow_edit_dims_the_surface_until_its_own_arrives(make_window, qtbot):
+def test_a_slow_edit_dims_the_surface_until_its_own_arrives(make_window, qtbot, monkeypatch):
+    import time
+
+    import kviewer.core.pipeline as pipeline
+
     window = make_window(Session.from_preset("amsler").replace(n=2048))
     old = window.net_frame
     net = window.scene.meshes["net"]
+    solve = pipeline.solve_net
+
+    def slow(*args, **kwargs):  # a slower machine, or a larger net: longer than STALE_MS
+        time.sleep(1.5)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_net", slow)
     window.controls.amsler.setFocus()
     qtbot.keyClick(window.controls.amsler, Qt.Key_Right)  # b0 = 1.21: 2049^2 vertices
     assert window.model.session.b0 == Constant(1.21)
