@@ -133,7 +133,8 @@ def test_pausing_the_chain_animation_shows_no_stale_smooth_surface(make_window, 
     G = (1 - t) * sol.surface(128, 1.0, k) + t * sol.surface(128, 1.0, k + 1)
     np.testing.assert_allclose(smooth_pts, G.transpose(1, 0, 2).reshape(-1, 3), atol=1e-8)
     assert "max |F^eps - F| = " in w.status_error_dist.text()
-    assert not w.controller.running_jobs(), [(j.name, j.key, j.state) for j in w.controller.running_jobs()]
+    running = w.controller.running_jobs()
+    assert not running, [(j.name, j.key, j.state) for j in running]
 
 
 def test_export_a_short_movie_from_the_menu(window, qtbot, tmp_path, answers):
