@@ -19,7 +19,7 @@ knowing it: a :class:`Notice` event goes up the widget's parents until one accep
 Qt's own status tips do.
 
 :class:`BusyClock` says that something is being computed, and for how long, repainting
-once a second (an animated progress bar repainted the window some 30 times a second, and
+once a second (an animated progress bar repainted the window some 40 times a second, and
 with software OpenGL every repaint composes the whole window: it took the CPU the
 computation needed).
 """

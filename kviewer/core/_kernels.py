@@ -226,9 +226,9 @@ def angle_sums(Z, start, j0, rows, scale):
     """Sums of the angles of a unit field along its second axis, at some rows only:
     ``out[i, r] = start[i] + sum of scale * angle(Z[i, l + 1] conj(Z[i, l]))`` over the
     edges l from row j0 to row ``rows[r]`` (minus the sum below j0), float
-    (Z.shape[0], len(rows)). The same sums, in the same order, as ``net._outward`` of
-    those angles: without the full (n, n) arrays of angles and sums, for a net shown
-    with every k-th vertex. ``rows`` ascending."""
+    (Z.shape[0], len(rows)). The sums ``net._outward`` makes of those angles, in the same
+    order (equal to rounding), without the full (n, n) arrays of angles and sums: for a
+    net shown with every k-th vertex. ``rows`` ascending."""
     nI, nJ = Z.shape
     out = np.empty((nI, rows.size))
     for i in range(nI):

@@ -2,9 +2,10 @@
 ``python -m kviewer.core.warm`` (``make env`` runs it after installing).
 
 A kernel is compiled on its first call and cached beside its module, so the first window
-after a fresh install spent some 4 s compiling before its first surface (the bench's
-"fresh install" row). This runs the real code paths once on small inputs, so every kernel
-is compiled for the argument types the app gives it; a later process only loads them.
+after a fresh install spent some 4 s compiling before its first surface (the start-up
+rows of ``python -m kviewer.app.bench``). This runs the real code paths once on small
+inputs, so every kernel is compiled for the argument types the app gives it; a later
+process only loads them.
 """
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ class Paints(QObject):
 
 
 def test_saying_it_is_busy_leaves_the_cpu_to_the_computation(window, qtbot):
-    """An animated busy bar repainted the status bar some 30 times a second while a job
+    """An animated busy bar repainted itself some 40 times a second while a job
     ran; with software OpenGL each repaint composed the whole window, and the smooth
     surface of the Amsler preset took 3-4 s in the window against 0.3 s in the API. The
     status bar now repaints once a second while busy (all of it, once), and says for how
