@@ -133,7 +133,7 @@ class _ExportDialog(QDialog):
 
 class PictureDialog(_ExportDialog):
     """Size (default 1920 x 1080), scale, background colour, transparency, format (PNG,
-    SVG, PDF) and file name, with a preview of the view cut to the aspect asked for.
+    SVG, PDF) and file name, with a preview of the view in the aspect asked for.
     ``view_image``: the 3D view as an RGB(A) uint8 array (H, W, 3|4), or None."""
 
     GROUP = "export/picture"
@@ -214,8 +214,9 @@ class PictureDialog(_ExportDialog):
         self.file_row.edit.setText(_with_ext(self.file_row.edit.text(), PICTURE_FORMATS[text]))
 
     def _update_preview(self) -> None:
-        """The view cut to the aspect asked for: the picture is written through the
-        window's camera, cut the same way (:func:`kviewer.scene.camera.cut_view`)."""
+        """The view in a frame of the aspect asked for, padded with its background: the
+        picture is written through the window's camera, widened the same way
+        (:func:`kviewer.scene.camera.widen_view`), so that nothing the view shows is cut."""
         w, h = self.width_box.value(), self.height_box.value()
         pw, ph = PREVIEW_WIDTH, max(1, round(PREVIEW_WIDTH * h / w))
         if ph > PREVIEW_WIDTH:
@@ -225,13 +226,15 @@ class PictureDialog(_ExportDialog):
             self.preview.setText(f"{w} x {h}")
             return
         H, W = img.shape[:2]
-        if W / H > w / h:  # the view is wider: cut its sides
-            cw, ch = round(H * w / h), H
-        else:
+        if W / H > w / h:  # the view is wider: more above and below it
             cw, ch = W, round(W * h / w)
-        x0, y0 = (W - cw) // 2, (H - ch) // 2
-        crop = np.ascontiguousarray(img[y0 : y0 + ch, x0 : x0 + cw, :3])
-        q = QImage(crop.data, crop.shape[1], crop.shape[0], 3 * crop.shape[1], QImage.Format_RGB888)
+        else:  # more at its sides
+            cw, ch = round(H * w / h), H
+        x0, y0 = (cw - W) // 2, (ch - H) // 2
+        frame = np.empty((ch, cw, 3), np.uint8)
+        frame[:] = img[0, 0, :3]  # the view's background
+        frame[y0 : y0 + H, x0 : x0 + W] = img[..., :3]
+        q = QImage(frame.data, cw, ch, 3 * cw, QImage.Format_RGB888)
         self.preview.setPixmap(
             QPixmap.fromImage(q.copy()).scaled(
                 pw, ph, Qt.IgnoreAspectRatio, Qt.SmoothTransformation

@@ -17,7 +17,7 @@ from PySide6.QtWidgets import QFileDialog, QProgressDialog
 from ..core.animation import AnimationSettings
 from ..core.budget import OverBudget, picture_estimate
 from ..core.files import check_output
-from ..scene.camera import cut_view
+from ..scene.camera import widen_view
 from ..scene.export import MESH_FORMATS, export_session_mesh
 from ..scene.movie import check_movie
 from ..scene.render import check_background, picture_format, render_frames, save_png
@@ -82,8 +82,9 @@ class Exports(QObject):
             self.window.show_error(f"Cannot write {os.path.basename(path)}: {exc}")
             return None
         opts = dict(size=tuple(size), scale=scale, transparent=transparent, tubes=tubes)
-        # the window's camera, cut to the picture's aspect: the picture the dialog previews
-        opts["view"] = cut_view(
+        # the window's camera, widened to the picture's aspect: all the view shows, as the
+        # dialog previews it
+        opts["view"] = widen_view(
             self.window.scene.view(), self.window.scene.aspect(), size[0] / size[1]
         )
         job = jobs.start(

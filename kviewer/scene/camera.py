@@ -32,7 +32,7 @@ __all__ = [
     "View",
     "apply_view",
     "best_direction",
-    "cut_view",
+    "widen_view",
     "fit_view",
     "fixed_views",
     "follow_views",
@@ -280,12 +280,13 @@ def projected_box(
     return float(sx.min()), float(sx.max()), float(sy.min()), float(sy.max())
 
 
-def cut_view(view: View, aspect: float, to_aspect: float) -> View:
-    """``view`` of a frame of ``aspect`` as a frame of ``to_aspect`` shows it when the
-    frame is cut to that aspect about its centre (as the picture dialog previews it):
-    a narrower frame keeps the vertical view angle (its sides are cut), a wider one
-    narrows it (its top and bottom are cut)."""
-    if to_aspect <= aspect:
+def widen_view(view: View, aspect: float, to_aspect: float) -> View:
+    """``view`` of a frame of ``aspect`` in a frame of ``to_aspect`` that shows all of it,
+    about its centre, with more around it (as the picture dialog previews it): a wider
+    frame keeps the vertical view angle (more at the sides), a narrower one widens it
+    (more above and below). Nothing the first frame shows is cut (a picture of a
+    portrait view cut to 16:9 lost the ends of a long surface)."""
+    if to_aspect >= aspect:
         return view
     t = math.tan(math.radians(view.view_angle) / 2.0) * aspect / to_aspect
     return View(view.focal, view.position, view.up, math.degrees(2.0 * math.atan(t)))

@@ -150,7 +150,7 @@ def render_frames(
     view: View | None = None,
 ) -> np.ndarray:
     """Render frames already solved (the window's) off-screen, at ``size`` times ``scale``
-    exactly, through ``view`` (the window's camera, :func:`~kviewer.scene.camera.cut_view`
+    exactly, through ``view`` (the window's camera, :func:`~kviewer.scene.camera.widen_view`
     to the picture's aspect) or else framed anew for that aspect, anti-aliased,
     translucency by depth peeling; ``tubes``: the asymptotic lines as shaded tubes;
     ``background``: a colour (name or #rrggbb) instead of the view's. Written atomically

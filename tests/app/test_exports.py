@@ -163,7 +163,8 @@ def test_escape_is_still_the_status_bars_cancel_outside_presentation_mode(window
 
 def test_the_picture_written_is_the_picture_previewed(window, qtbot, tmp_path):
     """The teacher turns the view, exports: the PNG shows that view, as the dialog's
-    preview does (the window's camera goes to the off-screen render, cut to the aspect)."""
+    preview does (the window's camera goes to the off-screen render, widened to the
+    aspect)."""
     from kviewer.app.export_dialogs import PictureDialog
 
     window.plotter.camera.Azimuth(50)
@@ -185,11 +186,42 @@ def test_the_picture_written_is_the_picture_previewed(window, qtbot, tmp_path):
     written = np.asarray(Image.open(out).convert("RGB"), dtype=float)
     assert written.shape == preview.shape
     bg = np.array([0xEE, 0xF0, 0xF2], dtype=float)
-    a = np.abs(preview - bg).sum(axis=2) > 40  # the surface's pixels in each
-    b = np.abs(written - bg).sum(axis=2) > 40
+    # the surface's pixels in each, above the legend (the picture's own, sized for it)
+    top = round(0.7 * ph)
+    a = np.abs(preview[:top] - bg).sum(axis=2) > 40
+    b = np.abs(written[:top] - bg).sum(axis=2) > 40
     overlap = np.count_nonzero(a & b) / np.count_nonzero(a | b)
     assert overlap > 0.8, overlap  # a view framed anew (as before) overlaps 0.25
-    assert np.abs(preview - written).mean() < 15
+    assert np.abs(preview[:top] - written[:top]).mean() < 15
+
+
+def test_a_picture_of_a_tall_view_keeps_all_the_view_shows(make_window, qtbot, tmp_path):
+    """A teacher paused the Amsler surface's family at lambda = 0.35 (a long, thin
+    surface) in a tall 3D view and exported the default 1920 x 1080 picture: the view
+    was cut to 16:9 about its centre, and the surface's ends were missing. The picture
+    now shows all the view does, with more room at the sides."""
+    window = make_window(Session.from_preset("amsler"))
+    window.resize(1100, 1000)
+    window.model.apply("lambda", lam=0.35)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    w, h = window.plotter.window_size
+    assert w / h < 1.2, (w, h)  # a view taller than the picture's 16:9
+    bg = np.array([0xEE, 0xF0, 0xF2], dtype=float)
+
+    def drawn_rows(img: np.ndarray) -> np.ndarray:
+        ink = np.abs(np.asarray(img[..., :3], dtype=float) - bg).sum(axis=2) > 40
+        return np.flatnonzero(ink.any(axis=1))
+
+    seen = drawn_rows(window.scene.screenshot(None))
+    assert seen[0] > 2  # the window shows the top end of the surface
+    out = tmp_path / "family.png"
+    _wait(qtbot, window.exports.picture(str(out)))
+    written = np.asarray(Image.open(out).convert("RGB"))
+    assert written.shape[:2] == (1080, 1920)
+    rows = drawn_rows(written)
+    assert rows[0] > 2, "the top end of the surface is cut off"
+    # the surface spans about the same fraction of the height as in the window
+    assert abs((rows[-1] - rows[0]) / 1080 - (seen[-1] - seen[0]) / h) < 0.2
 
 
 def test_a_picture_exported_after_a_long_session_is_not_black(make_window, qtbot, tmp_path):
