@@ -155,27 +155,31 @@ def refused(reason: str) -> bool:
 
 
 class BusyClock(QLabel):
-    """The seconds since the window became busy ("0 s", "1 s", ...), shown while it is
-    (:meth:`set_busy`), updated once a second."""
+    """The seconds since the window began what it is doing ("0 s", "1 s", ...), shown
+    while it is busy (:meth:`set_busy`), updated once a second; a new stage (solving the
+    net, then computing the smooth surface) counts from 0 again."""
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setToolTip("Seconds this computation has taken so far")
         self.setVisible(False)
         self._since = 0.0
+        self._doing = ""
         self._timer = QTimer(self, interval=1000)
         self._timer.timeout.connect(self._tick)
 
-    def set_busy(self, busy: bool) -> None:
-        if busy == self._timer.isActive():
+    def set_busy(self, doing: str) -> None:
+        """What is being done ("" when idle)."""
+        if doing == self._doing:
             return
-        if busy:
+        self._doing = doing
+        if doing:
             self._since = time.monotonic()
             self._timer.start()
             self._tick()
         else:
             self._timer.stop()
-        self.setVisible(busy)
+        self.setVisible(bool(doing))
 
     def _tick(self) -> None:
         self.setText(f"{time.monotonic() - self._since:.0f} s")

@@ -566,7 +566,7 @@ class MainWindow(QMainWindow):
         if self.scene.dimmed:
             text = "previous surface (dimmed)" + (f" while {text}" if text else "")
         self.status_busy.setText(text)
-        self.busy_clock.set_busy(bool(self._busy))
+        self.busy_clock.set_busy(self._busy)
         self.cancel_button.setVisible(bool(self._busy))
 
     def cancel_work(self) -> None:

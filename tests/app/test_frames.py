@@ -87,21 +87,35 @@ class Paints(QObject):
         return False
 
 
-def test_saying_it_is_busy_leaves_the_cpu_to_the_computation(window, qtbot):
+def test_saying_it_is_busy_leaves_the_cpu_to_the_computation(window, qtbot, monkeypatch):
     """An animated busy bar repainted itself some 40 times a second while a job
     ran; with software OpenGL each repaint composed the whole window, and the smooth
     surface of the Amsler preset took 3-4 s in the window against 0.3 s in the API. The
     status bar now repaints once a second while busy (all of it, once), and says for how
-    long."""
+    long each stage has taken."""
+    import kviewer.core.pipeline as pipeline
+
+    solve = pipeline.solve_net
+
+    def slow(*args, **kwargs):  # the net's stage lasts long enough to be watched
+        time.sleep(3.0)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_net", slow)
     window.controls.n.setValue(4096)
     window.controls.n.editingFinished.emit()
     qtbot.waitUntil(lambda: window.busy_clock.isVisible(), timeout=5000)
     qtbot.wait(400)  # the repaints of the edit itself are over
     paints = Paints(window.busy_clock)
     qtbot.wait(2000)
-    assert window.controller.running_jobs(), "the solve ended before it was watched"
+    assert window.status_busy.text() == "solving the net, n = 4096"
     assert paints.count <= 3, f"the busy indicator was painted {paints.count} times in 2 s"
     assert window.busy_clock.text() in ("2 s", "3 s")  # since the edit
+    # the next stage counts from 0 (it read as if the smooth surface took the net's time)
+    qtbot.waitUntil(
+        lambda: window.status_busy.text() == "computing the smooth surface", timeout=60000
+    )
+    assert window.busy_clock.text() in ("0 s", "1 s")
     window.model.apply("n", n=128)
     qtbot.waitUntil(window.is_current, timeout=60000)
     qtbot.waitUntil(lambda: not window.busy_clock.isVisible(), timeout=60000)
