@@ -85,7 +85,7 @@ def prepare_domain(
     g = s.grid
     ix, iy = display_indices(g.nx), display_indices(g.ny)
     if phi == "net":
-        values = pipe.net(s).phi(s.shown_stage)[np.ix_(ix, iy)]
+        values = pipe.net(s).phi_at(s.shown_stage, ix, iy)  # not all n^2 vertices
     else:
         sol = pipe.smooth(s, (s.lam, 1.0))
         values = sol.y.interpolate(
