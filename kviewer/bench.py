@@ -92,12 +92,13 @@ def budgets(repeat: int = 2) -> None:
     print(f"commands against a process that only solves, best of {repeat} (load {load:.1f})")
     print(f"{'':74} {'wall s':>7} {'base s':>7} {'ratio':>6} {'goal':>5} {'MiB':>6}")
     kviewer = [sys.executable, "-m", "kviewer"]
-    for label, argv, _what, code, goal in BUDGET_ROWS:
+    for label, argv, what, code, goal in BUDGET_ROWS:
         with tempfile.TemporaryDirectory() as folder:
             out = os.path.join(folder, "x.png" if argv[0] == "render" else "c.csv")
             cmd = kviewer + [a.format(out=out) for a in argv]
             base = [sys.executable, "-c", code]
-            run_child(cmd), run_child(base)
+            for warm_up in (cmd, base):  # numba's and the system's file caches filled
+                run_child(warm_up)
             runs = [(run_child(cmd), run_child(base)) for _ in range(repeat)]
         wall = min(c[0] for c, _ in runs)
         base_wall = min(b[0] for _, b in runs)
@@ -108,6 +109,7 @@ def budgets(repeat: int = 2) -> None:
             f"{label:74} {wall:7.2f} {base_wall:7.2f} {ratio:6.2f} {goal:5.1f} {peak:6.0f}"
             + ("  (over the goal)" if over else "")
         )
+        print(f"  base: a process that imports kviewer and does only this: {what}")
 
 
 def startup(repeat: int = 3, before: str | None = None) -> None:
