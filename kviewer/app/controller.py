@@ -19,7 +19,9 @@ Rules, all in :meth:`update`:
   no second one to wait for), and the two always appear together (a net solved without
   it, when the overlay was turned on mid-drag, is held back until a smooth job's preview
   arrives); outside drags the net is shown at once and the smooth surface is hidden until
-  its own frame is there.
+  its own frame is there. The smooth solution needs no net: outside drags and
+  animations it is solved beside the net (a *prepare* job), so the smooth frame after
+  the net only interpolates it and measures the distance.
 * a key whose job failed is not tried again until something changes; the failure is
   reported once, and the readouts say so instead of "computing".
 """
@@ -63,6 +65,10 @@ def _net_job(
     return net, smooth
 
 
+def _prepare_job(ctx, pipe: Pipeline, s: Session, key: FrameKey, morph) -> None:
+    pipe.prepare_smooth(s, key.n, key.lam, morph)
+
+
 def _chain_shown(s: Session) -> bool:
     """Whether the view shows every stage of the chain (so a net frame needs them all)."""
     return s.display.show_chain and bool(s.chain)
@@ -100,9 +106,11 @@ class FrameController(QObject):
         self.animating = False  # set by the animator while it plays
         # the drag's smooth previews have their own pipeline: the net job computes them
         # while a smooth job may still use the smooth one
-        self._pipes = {"net": Pipeline(), "smooth": Pipeline(), "preview": Pipeline()}
-        # one net and one smooth job at a time, the latest request winning
-        self._jobs = {name: jobs.LatestJob(self.update, self) for name in ("net", "smooth")}
+        self._pipes = {name: Pipeline() for name in ("net", "smooth", "preview", "prepare")}
+        # one job of each kind at a time, the latest request winning
+        self._jobs = {
+            name: jobs.LatestJob(self.update, self) for name in ("net", "smooth", "prepare")
+        }
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
@@ -199,9 +207,15 @@ class FrameController(QObject):
             self.override.pop("morph")  # a blend of another chain means nothing
         shown = self._shown
         self.update()
-        if old.display != new.display and self.net_frame is not None and shown == self._shown:
-            self._ready()  # display options: show at once what is there (once; a preset's
-            # other surface is then drawn dimmed at once, see tests/app/test_stale_frames)
+        if (
+            old.display != new.display
+            and self.net_frame is not None
+            and shown == self._shown
+            and not self.shown_is_stale()
+        ):
+            self._ready()  # display options: show at once what is there (once); another
+            # surface shown (a preset just chosen) is not drawn again: it is drawn with its
+            # own options, and the window dims it if its successor takes long (STALE_MS)
 
     def _ready(self) -> None:
         self._shown += 1
@@ -217,6 +231,8 @@ class FrameController(QObject):
             self.failures.pop("preview", None)  # nor why a preview failed
         if self._held is None and not _net_ok(self.net_frame, key, s):
             self._want_net(s, key)
+            if needs_smooth(s) and not (self.dragging or self.animating):
+                self._prepare_smooth(s, key)
         target = self._held
         if target is None and self.net_frame is not None and self.net_frame.key == key:
             target = self.net_frame
@@ -238,6 +254,19 @@ class FrameController(QObject):
         if job is not None:
             job.succeeded.connect(self._net_done)
             job.failed.connect(lambda m, k=key: self._failed("net", k, m))
+
+    def _prepare_smooth(self, s: Session, key: FrameKey) -> None:
+        """Solve the smooth surface of ``key`` beside its net (into the shared store,
+        where the smooth job finds it or waits for it); its failure is the smooth job's
+        to report."""
+        if self._pipes["smooth"].kept_smooth_frame(key, most=DISPLAY_MAX) is None:
+            morph = self.override.get("morph")
+            self._jobs["prepare"].want(
+                key,
+                lambda: jobs.start(
+                    _prepare_job, self._pipes["prepare"], s, key, morph, name="prepare", key=key
+                ),
+            )
 
     def _want_smooth(self, net: NetFrame) -> None:
         preview = self.dragging
@@ -292,8 +321,8 @@ class FrameController(QObject):
         self._ready()
 
     def _smooth_arrived(self, frame: SmoothFrame) -> None:
-        if self._closed:
-            return
+        if self._closed or (frame is self.smooth_frame and self._held is None):
+            return  # shown already (found kept before the end of its job was handled)
         self.failures.pop("smooth", None)
         if self._held is not None and frame.key == self._held.key:
             self.net_frame, self._held = self._held, None
@@ -329,12 +358,15 @@ class FrameController(QObject):
         return self._jobs["net"].job is not None or self._held is not None
 
     def running_jobs(self) -> list[jobs.Job]:
-        return [slot.job for slot in self._jobs.values() if slot.job is not None]
+        """The jobs computing frames to be shown (not a smooth solution prepared beside
+        the net, which shows nothing)."""
+        return [self._jobs[k].job for k in ("net", "smooth") if self._jobs[k].job is not None]
 
     def cancel(self) -> None:
         """Stop what is being computed."""
-        for job in self.running_jobs():
-            job.cancel()
+        for slot in self._jobs.values():
+            if slot.job is not None:
+                slot.job.cancel()
 
     def shutdown(self) -> None:
         """Cancel every job and stop starting new ones; returns at once (a job in a numba

@@ -82,6 +82,7 @@ PREVIEW_ORDER = {"midpoint": 2, "vertex": 1}
 # a low polynomial degree: 3e-7 (Amsler) to 3e-9 (generic) from the full-degree surface
 PREVIEW_EXTRAPOLATED = 512
 PREVIEW_DEGREE = 8
+SMOOTH_DEGREE = 20  # the exact smooth surface's (a frame that is not a preview)
 # a frame keeps its solved net (for the vertex inspector's residuals) up to this many
 # vertices: beyond, holding it beside the next solve would double the memory of a big net
 KEEP_NET_VERTICES = 1025**2
@@ -294,31 +295,63 @@ class SmoothFrame(_Keyed):
 class SmoothStore:
     """Smooth solutions and their surfaces at the nodes, shared by the pipelines of a
     process (:data:`SMOOTH_STORE`): a new window, a preset chosen again and the window's
-    two workers ask for the same arrays, and the frame march at a lambda takes about a
+    workers ask for the same arrays, and the frame march at a lambda takes about a
     second. Safe from any thread; the ``most`` solutions asked for last are kept, each
-    with its ``surfaces`` most recent surfaces (read-only arrays)."""
+    with its ``surfaces`` most recent surfaces (read-only arrays). What one thread is
+    computing, another thread asking for it waits for (the window solves the smooth
+    surface beside the net, and the smooth frame after the net asks for it again)."""
 
     def __init__(self, most: int = 4, surfaces: int = 8) -> None:
         self.most, self.surfaces = most, surfaces
         self._lock = threading.Lock()
         # (data, degree) -> (solution, the lambdas its elements are sized for, surfaces)
         self._items: OrderedDict[tuple, tuple[SmoothSolution, tuple, OrderedDict]] = OrderedDict()
+        self._computing: dict[tuple, threading.Event] = {}
+
+    def _once(self, key: tuple, lookup: Callable, compute: Callable):
+        """``lookup()`` (under the lock; None: not kept), else ``compute()``, by one
+        thread at a time for ``key``: the others wait for it and look again (and compute
+        it themselves if it failed there)."""
+        while True:
+            with self._lock:
+                have = lookup()
+                if have is not None:
+                    return have
+                busy = self._computing.get(key)
+                if busy is None:
+                    busy = self._computing[key] = threading.Event()
+                    break
+            busy.wait()
+        try:
+            return compute()
+        finally:
+            with self._lock:
+                del self._computing[key]
+            busy.set()
 
     def solution(self, s: Session, lam_range, degree: int) -> tuple[SmoothSolution, tuple]:
         """The solution of ``s`` at ``degree`` and the lambdas its elements are sized
         for (solved for ``lam_range`` if none is kept)."""
         key = (s.a0, s.b0, s.r, s.chain, degree)
-        with self._lock:
+
+        def lookup():
             have = self._items.get(key)
-            if have is not None:
-                self._items.move_to_end(key)
-                return have[0], have[1]
-        sol = solve_smooth(s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree)
-        with self._lock:
-            self._items[key] = (sol, tuple(lam_range), OrderedDict())
-            while len(self._items) > self.most:
-                self._items.popitem(last=False)
-        return sol, tuple(lam_range)
+            if have is None:
+                return None
+            self._items.move_to_end(key)
+            return have[0], have[1]
+
+        def compute():
+            sol = solve_smooth(
+                s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree
+            )
+            with self._lock:
+                self._items[key] = (sol, tuple(lam_range), OrderedDict())
+                while len(self._items) > self.most:
+                    self._items.popitem(last=False)
+            return sol, tuple(lam_range)
+
+        return self._once(("solution", *key), lookup, compute)
 
     def forget(self, sol: SmoothSolution | None = None) -> None:
         """Forget ``sol`` (every solution when None: the app bench times fresh solves)."""
@@ -329,20 +362,30 @@ class SmoothStore:
     def surfaces_nodes(self, sol: SmoothSolution, lam: float, stages: list[int]) -> list:
         """``sol.surfaces_nodes(lam, stages)``, kept with the solution."""
         key = (float(lam), tuple(stages))
-        with self._lock:
-            kept = next((v[2] for v in self._items.values() if v[0] is sol), None)
-            if kept is not None and key in kept:
-                kept.move_to_end(key)
-                return kept[key]
-        out = sol.surfaces_nodes(lam, stages)
-        for F in out:
-            F.setflags(write=False)  # shared: nobody may change it
-        if kept is not None:
+
+        def kept() -> OrderedDict | None:
+            return next((v[2] for v in self._items.values() if v[0] is sol), None)
+
+        def lookup():
+            have = kept()
+            if have is None or key not in have:
+                return None
+            have.move_to_end(key)
+            return have[key]
+
+        def compute():
+            out = sol.surfaces_nodes(lam, stages)
+            for F in out:
+                F.setflags(write=False)  # shared: nobody may change it
             with self._lock:
-                kept[key] = out
-                while len(kept) > self.surfaces:
-                    kept.popitem(last=False)
-        return out
+                have = kept()
+                if have is not None:
+                    have[key] = out
+                    while len(have) > self.surfaces:
+                        have.popitem(last=False)
+            return out
+
+        return self._once(("surfaces", id(sol), *key), lookup, compute)
 
 
 SMOOTH_STORE = SmoothStore()
@@ -492,7 +535,7 @@ class Pipeline:
             None, None, (ix, iy), axes,
         )  # fmt: skip
 
-    def smooth(self, s: Session, lam_range=(1.0,), degree: int = 20) -> SmoothSolution:
+    def smooth(self, s: Session, lam_range=(1.0,), degree: int = SMOOTH_DEGREE) -> SmoothSolution:
         """The smooth solution (kept in the store). Its elements are sized for
         ``lam_range``; a solution sized for other lambdas is kept while its frames
         converge."""
@@ -535,6 +578,16 @@ class Pipeline:
             sol = self.smooth(s, (lam, 1.0), degree)
             return sol, self._store.surfaces_nodes(sol, lam, stages)
 
+    def prepare_smooth(
+        self, s: Session, n: int | None = None, lam: float | None = None, morph=None
+    ) -> None:
+        """Solve what :meth:`smooth_frame` of this key (not a preview) needs before its
+        net is there: the smooth solution and its surfaces at the nodes, into the store.
+        The window starts it beside the net's solve; the smooth frame then only
+        interpolates them and measures the distance to the net."""
+        key = FrameKey.of(s, n, lam, morph)
+        self._smooth_nodes(s, key.lam, _shown_stages(s, key)[0], SMOOTH_DEGREE)
+
     def smooth_frame(
         self,
         s: Session,
@@ -571,7 +624,7 @@ class Pipeline:
             self._remember((key, preview, most), frame)
             return frame
         stages, weights = _shown_stages(s, key)
-        degree = PREVIEW_DEGREE if preview else 20
+        degree = PREVIEW_DEGREE if preview else SMOOTH_DEGREE
         sol, nodes = self._smooth_nodes(s, key.lam, stages, degree)
         cancel()
         values = _mix(nodes, weights)

@@ -268,3 +268,31 @@ def test_the_chain_together_from_the_panel(make_window, qtbot):
     assert w.net_frame.F_stages is not None and len(w.net_frame.F_stages) == 3
     ghosts = [name for name in w.scene.actors if name.startswith("ghost")]
     assert ghosts and any(w.scene.is_visible(g) for g in ghosts)
+
+
+def test_the_smooth_solution_is_solved_beside_the_net_once(window, qtbot, monkeypatch):
+    """Choosing a preset: the smooth solution needs no net, so it is solved on a worker
+    while the net is, not only after the net was drawn (in software GL the net's render
+    alone takes 100-150 ms); the smooth frame after the net finds it, and it is solved
+    once."""
+    import threading
+
+    import kviewer.core.pipeline as pipeline
+    from kviewer.core.session import Session
+
+    pipeline.SMOOTH_STORE.forget()
+    events = []
+    solve = pipeline.solve_smooth
+
+    def recorded(*args, **kwargs):
+        events.append(("smooth solve", threading.current_thread().name))
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_smooth", recorded)
+    window.controller.frameReady.connect(lambda: events.append(("frame", window.net_frame.key)))
+    window.load_preset("amsler")
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert window.model.session.a0 == Session.from_preset("amsler").a0
+    assert events[0][0] == "smooth solve", events  # before the first frame was drawn
+    assert [e[0] for e in events].count("smooth solve") == 1
+    assert window.smooth_frame.max_distance is not None

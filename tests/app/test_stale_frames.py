@@ -26,19 +26,38 @@ def preset_action(window, title: str) -> QAction:
     return next(a for a in menu.actions() if a.text() == title)
 
 
-def test_a_chosen_preset_dims_the_old_surface_and_draws_none_of_the_new_lines_on_it(window, qtbot):
+def test_a_chosen_preset_dims_the_old_surface_and_draws_none_of_the_new_lines_on_it(
+    window, qtbot, monkeypatch
+):
+    import time
+
+    import kviewer.core.pipeline as pipeline
+
+    solve = pipeline.solve_net
+
+    def slow(*args, **kwargs):  # a slower machine, or a larger net: longer than STALE_MS
+        time.sleep(1.5)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_net", slow)
     old = window.net_frame
     assert not window.scene.is_visible("highlight")
     clear = ink(window)
     preset_action(window, "Amsler surface").trigger()  # Presets > Amsler surface
-    # at once, while the Amsler net is solved: the generic net as it was, dimmed
+    # at once: the generic net as it was drawn (not drawn again, not yet dimmed)
     s = window.model.session
     assert s.preset == "amsler" and s.display.highlight_axes
     assert window.net_frame is old and not window.is_current()
     net = window.scene.meshes["net"]
     np.testing.assert_array_equal(np.asarray(net.points), grid_points(old.F))
-    assert not window.scene.is_visible("highlight")  # Amsler's axes: not over this net
-    assert window.scene.dimmed and ink(window) < 0.6 * clear
+    assert not window.scene.is_visible("highlight") and not window.scene.dimmed
+    # after STALE_MS, while the Amsler net is solved: the generic net as it was, dimmed;
+    # Amsler's axes are not drawn over it
+    qtbot.waitUntil(lambda: window.scene.dimmed, timeout=5000)
+    assert window.net_frame is old and not window.is_current()
+    np.testing.assert_array_equal(np.asarray(net.points), grid_points(old.F))
+    assert not window.scene.is_visible("highlight")
+    assert ink(window) < 0.6 * clear
     assert window.status_busy.text().startswith("previous surface (dimmed) while solving")
     # the Amsler net arrives: with its axes, not dimmed, and the busy state says nothing
     # of a previous surface
@@ -54,6 +73,32 @@ def test_a_chosen_preset_dims_the_old_surface_and_draws_none_of_the_new_lines_on
     np.testing.assert_array_equal(np.asarray(net.points), grid_points(frame.F))
     assert "previous" not in window.status_busy.text()
     assert ink(window) > 0.6 * clear
+
+
+def test_a_preset_solved_quickly_is_drawn_without_the_old_surface_drawn_again(
+    window, qtbot, monkeypatch
+):
+    """Choosing a preset drew the previous surface again at once, dimmed, before the new
+    net that came some 20 ms later (a render of 100-150 ms in software GL, spent before
+    the new surface could be drawn); and the smooth frame was drawn twice when the
+    controller found it kept before its job's end was handled (a second render of 250 ms)."""
+    import kviewer.app.window as window_module
+
+    drawn = []
+    show = window_module.show_frames
+
+    def counted(scene, s, net, smooth):
+        drawn.append((net, smooth))
+        return show(scene, s, net, smooth)
+
+    monkeypatch.setattr(window_module, "show_frames", counted)
+    window._stale_timer.setInterval(60000)  # however slow the machine: never dimmed here
+    preset_action(window, "Amsler surface").trigger()
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    new = FrameKey.of(window.model.session).data
+    assert [net.key.data for net, _ in drawn] == [new, new]  # the net, then with its smooth
+    assert drawn[0][1] is None and drawn[1][1] is window.smooth_frame
+    assert not window.scene.dimmed
 
 
 def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbot):

@@ -140,3 +140,67 @@ def test_pipelines_share_the_smooth_solution_and_its_surfaces():
     for r in (1.0, 2.0, 3.0, 5.0):  # four other data: the store keeps the last four
         Pipeline(store).smooth(s.replace(r=r))
     assert one.smooth(s) is not first
+
+
+def test_a_smooth_solution_asked_for_by_two_threads_at_once_is_solved_once(monkeypatch):
+    """The window solves the smooth surface beside the net (Pipeline.prepare_smooth on
+    one worker) while the smooth frame after the net asks for it on another: the second
+    waits for the first's solve and its frame march instead of doing them again, and its
+    frame equals that of a pipeline that did everything itself. A failed solve is not
+    waited for forever: the next caller solves (and fails) on its own."""
+    import threading
+    import time
+
+    import kviewer.core.pipeline as pipeline
+    from kviewer.core.pipeline import Pipeline, SmoothStore
+    from kviewer.core.session import Session
+    from kviewer.core.smooth import SmoothSolution
+
+    s = Session.from_preset("generic").replace(n=32)
+    solves, marches = [], []
+    solve, march = pipeline.solve_smooth, SmoothSolution.surfaces_nodes
+
+    def slow_solve(*args, **kwargs):
+        solves.append(threading.current_thread().name)
+        time.sleep(0.3)  # long enough for the second thread to ask meanwhile
+        return solve(*args, **kwargs)
+
+    def counted_march(self, *args, **kwargs):
+        marches.append(threading.current_thread().name)
+        return march(self, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_smooth", slow_solve)
+    monkeypatch.setattr(SmoothSolution, "surfaces_nodes", counted_march)
+    store = SmoothStore()
+    prepare = threading.Thread(target=Pipeline(store).prepare_smooth, args=(s,), name="prepare")
+    prepare.start()
+    time.sleep(0.05)
+    frame = Pipeline(store).smooth_frame(s)  # asks while the solve is running
+    prepare.join()
+    assert solves == ["prepare"] and marches == ["prepare"]
+    np.testing.assert_array_equal(frame.F, Pipeline(SmoothStore()).smooth_frame(s).F)
+
+    def failing(*args, **kwargs):
+        solves.append("failed")
+        time.sleep(0.2)
+        raise ValueError("the smooth solve failed")
+
+    monkeypatch.setattr(pipeline, "solve_smooth", failing)
+    solves.clear()
+    other = s.replace(r=2.0)
+    errors = []
+
+    def ask():
+        try:
+            Pipeline(store).smooth_frame(other)
+        except ValueError as exc:
+            errors.append(str(exc))
+
+    threads = [threading.Thread(target=ask) for _ in range(2)]
+    for t in threads:
+        t.start()
+        time.sleep(0.05)
+    for t in threads:
+        t.join(timeout=10)
+    assert not any(t.is_alive() for t in threads)
+    assert errors == ["the smooth solve failed"] * 2 and solves == ["failed"] * 2
