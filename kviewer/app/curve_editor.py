@@ -404,9 +404,11 @@ class CurveGraph(pg.PlotWidget):
         else:
             self.line.setData([], [])
         t = self.samples
+        dense = t.size > width / 6
+        if dense:  # at most a dot every 6 px: denser, they were a solid band over the curve
+            t = t[:: math.ceil(t.size / max(width / 6, 1))]
         y = self.curve(t) if t.size else t
         ok = np.isfinite(y)
-        dense = t.size > width / 6
         self.dots.setData(
             t[ok],
             y[ok],

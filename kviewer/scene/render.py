@@ -46,7 +46,7 @@ def show_frames(scene: KScene, s: Session, net: NetFrame, smooth: SmoothFrame | 
     scene.set_color_by(d.color_by)
     scene.set_visible("net", d.show_net)
     for name in ("x_lines", "y_lines"):
-        scene.set_visible(name, d.show_net and d.show_lines)
+        scene.set_visible(name, d.show_lines)  # on their own too: the net as a wireframe
     # a smooth surface of other data (stale during a drag) is hidden, not shown wrong
     show = d.show_smooth and smooth is not None and smooth.key.data == net.key.data
     if show:

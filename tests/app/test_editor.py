@@ -342,3 +342,23 @@ def test_a_zoomed_view_is_kept_over_edits_until_it_shows_nothing(editor):
     far = Spline(a0.x, tuple(y + 50 for y in a0.y))
     editor.set_curve(far, R, g.samples)
     assert g.auto_view and g.yrange[0] < min(far.y) and max(far.y) < g.yrange[1]
+
+
+def test_samples_denser_than_pixels_are_dotted_not_a_band(editor):
+    """At n = 4096 the 4097 sample dots covered the curve as a thick bright band (a
+    usability trial; at n = 128 a thin dark line with red dots): the editor shows at most
+    one dot every 6 pixels, every k-th sample, on the curve."""
+    g = editor.graph
+    a0 = get_preset("generic").a0
+    width = g.box.width()
+    for n in (32, 4096):
+        t = np.linspace(0, R, n + 1)
+        editor.set_curve(a0, R, t)
+        x, y = g.dots.getData()
+        np.testing.assert_allclose(y, a0(x))
+        if n == 32:  # sparse samples: every one
+            np.testing.assert_array_equal(x, t)
+        else:  # every k-th, a dot every 6 px or more
+            k = round((x[1] - x[0]) / (t[1] - t[0]))
+            assert 1 < k and len(x) <= width / 6 + 1
+            np.testing.assert_array_equal(x, t[::k])

@@ -110,6 +110,22 @@ def test_toggle_the_smooth_overlay(window, qtbot):
     assert window.scene.is_visible("smooth")
 
 
+def test_the_asymptotic_lines_without_the_net(window, qtbot):
+    """Unticking "net" drew nothing although "asymptotic lines" stayed ticked (a
+    usability trial): the lines are shown on their own, the Chebyshev net as a
+    wireframe, and hidden by their own box."""
+    window.controls.show_net.click()
+    assert not window.model.session.display.show_net
+    assert not window.scene.is_visible("net")
+    assert window.scene.is_visible("x_lines") and window.scene.is_visible("y_lines")
+    picture = np.asarray(window.scene.screenshot(None)[..., :3], dtype=int)
+    assert (np.abs(picture - picture[0, 0]).sum(axis=-1) > 60).mean() > 0.01  # lines drawn
+    window.controls.show_lines.click()
+    assert not window.scene.is_visible("x_lines") and not window.scene.is_visible("y_lines")
+    window.controls.show_net.click()
+    assert window.scene.is_visible("net") and not window.scene.is_visible("x_lines")
+
+
 def test_undo_and_redo(window, qtbot):
     s0 = window.model.session
     window.controls.n.setValue(96)
