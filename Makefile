@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test,web]'
 	$(BIN)/python -m kviewer.core.warm  # numba's kernels compiled now, not in the first window
+	$(BIN)/python -m compileall -q kviewer  # bytecode now: with PYTHONDONTWRITEBYTECODE set, each start compiled the sources (0.3 s)
 	touch $(STAMP)
 
 env: $(STAMP)
