@@ -83,3 +83,42 @@ def test_a_picture_loads_neither_pyqtgraph_nor_all_of_vtk_and_the_window_not_vtk
     assert picture.split() == ["0", "True", "False", "False"]  # rendered, without them
     assert out.stat().st_size > 0
     assert window.split() == ["False", "True"]
+
+
+def test_a_picture_runs_no_pyplot_and_pyplot_works_after_it(tmp_path):
+    """pyvista's plotting imports matplotlib.pyplot at its top; running it took 0.35-0.65
+    s of each start (kviewer.deferred). A picture from the command line leaves it
+    unrun; code that uses pyplot afterwards gets the real module, through a new import
+    and through the names bound to the stand-in alike."""
+    out = tmp_path / "dini.png"
+    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
+    code = (
+        "import sys\n"
+        "from kviewer.cli import main\n"
+        f"status = main({argv!r})\n"
+        "import pyvista.plotting.colors as colors\n"
+        "print(status, type(sys.modules['matplotlib.pyplot']).__name__)\n"
+        "import matplotlib\n"
+        "matplotlib.use('Agg')\n"
+        "import matplotlib.pyplot as plt\n"
+        "fig, ax = plt.subplots()\n"
+        "(line,) = ax.plot([0, 1], [1, 0])\n"
+        "real = sys.modules['matplotlib.pyplot']\n"
+        "print(type(real).__name__, matplotlib.pyplot is real, colors.plt.figure is real.figure,\n"
+        "      len(colors.plt.rcParams['axes.prop_cycle']) > 0, len(line.get_xdata()))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    picture, after = done.stdout.splitlines()[-2:]
+    assert picture.split() == ["0", "DeferredModule"] and out.stat().st_size > 0
+    assert after.split() == ["module", "True", "True", "True", "2"]
+
+
+def test_pyplot_imported_before_is_left_as_it_is():
+    code = (
+        "import sys\n"
+        "import matplotlib.pyplot as plt\n"
+        "from kviewer.deferred import defer_pyplot\n"
+        "print(defer_pyplot(), sys.modules['matplotlib.pyplot'] is plt)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["False", "True"]

@@ -27,7 +27,9 @@ SUBCOMMANDS = ("render", "movie", "export", "convergence", "web")
 def main(argv: list[str] | None = None) -> int:
     """Run ``kviewer ARGV``; returns the exit status."""
     from ..core.files import install_cleanup
+    from ..deferred import defer_pyplot
 
+    defer_pyplot()  # kviewer's processes run matplotlib.pyplot only where it is used
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = debug_enabled() or "--debug" in argv
     argv = [a for a in argv if a != "--debug"]
