@@ -112,6 +112,7 @@ class FrameController(QObject):
             name: jobs.LatestJob(self.update, self) for name in ("net", "smooth", "prepare")
         }
         self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
+        self._prepared: FrameKey | None = None  # the key of the last prepare job started
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
         self._shown = 0  # frameReady signals so far
@@ -259,14 +260,17 @@ class FrameController(QObject):
         """Solve the smooth surface of ``key`` beside its net (into the shared store,
         where the smooth job finds it or waits for it); its failure is the smooth job's
         to report."""
-        if self._pipes["smooth"].kept_smooth_frame(key, most=DISPLAY_MAX) is None:
-            morph = self.override.get("morph")
-            self._jobs["prepare"].want(
-                key,
-                lambda: jobs.start(
-                    _prepare_job, self._pipes["prepare"], s, key, morph, name="prepare", key=key
-                ),
-            )
+        if key == self._prepared or self._pipes["smooth"].kept_smooth_frame(key, most=DISPLAY_MAX):
+            return  # once a key: its end asks again while the net is still solved
+        morph = self.override.get("morph")
+        job = self._jobs["prepare"].want(
+            key,
+            lambda: jobs.start(
+                _prepare_job, self._pipes["prepare"], s, key, morph, name="prepare", key=key
+            ),
+        )
+        if job is not None:
+            self._prepared = key
 
     def _want_smooth(self, net: NetFrame) -> None:
         preview = self.dragging

@@ -296,3 +296,32 @@ def test_the_smooth_solution_is_solved_beside_the_net_once(window, qtbot, monkey
     assert events[0][0] == "smooth solve", events  # before the first frame was drawn
     assert [e[0] for e in events].count("smooth solve") == 1
     assert window.smooth_frame.max_distance is not None
+
+
+def test_the_smooth_solution_is_prepared_once_while_a_slow_net_is_solved(
+    window, qtbot, monkeypatch
+):
+    """The prepare job's end asks the controller again; while the net was still being
+    solved that started another prepare job at once, and another: hundreds a second,
+    each taking the CPU the net needed, for the whole of a large solve."""
+    import kviewer.app.jobs as jobs_module
+    import kviewer.core.pipeline as pipeline
+
+    solve = pipeline.solve_net
+
+    def slow(*args, **kwargs):
+        time.sleep(1.5)
+        return solve(*args, **kwargs)
+
+    started = []
+    start = jobs_module.start
+
+    def counted(fn, *args, name="", **kwargs):
+        started.append(name)
+        return start(fn, *args, name=name, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_net", slow)
+    monkeypatch.setattr(jobs_module, "start", counted)
+    window.model.apply("r", r=3.0)  # new data: a new net and a new smooth solution
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    assert started.count("net") == 1 and started.count("prepare") == 1, started
