@@ -434,6 +434,8 @@ class MainWindow(QMainWindow):
     def _on_session_change(self, old: Session, new: Session) -> None:
         self.status_message.clear()
         self._refresh_widgets(new)
+        if self.net_frame is not None:
+            self._update_status()  # a drag's end: its preview's readout is not the answer
         if not self.model.dragging:
             self._drag_frames.clear()
             if self.scene.dimmed and not self.controller.shown_is_stale():
@@ -607,7 +609,9 @@ class MainWindow(QMainWindow):
         )
         state = self.controller.smooth_state()
         d = self.max_distance()
-        if d is not None:
+        if d is not None and self.smooth_frame.preview:  # a drag's: say so, the exact one
+            text = f"max |F^eps - F| ≈ {d:.3e} (preview)"  # comes after the release
+        elif d is not None:
             text = f"max |F^eps - F| = {d:.3e}"
         elif state == "off":
             text = "smooth surface off"

@@ -325,3 +325,36 @@ def test_the_smooth_solution_is_prepared_once_while_a_slow_net_is_solved(
     window.model.apply("r", r=3.0)  # new data: a new net and a new smooth solution
     qtbot.waitUntil(window.is_current, timeout=60000)
     assert started.count("net") == 1 and started.count("prepare") == 1, started
+
+
+def test_the_distance_readout_says_preview_and_then_computing_until_the_exact_one(
+    window, qtbot, monkeypatch
+):
+    """After a drag the readout kept the preview's max |F^eps - F| while the exact smooth
+    surface was computed, and then showed the same digits: a stale number could not be
+    told from a fresh one (a usability trial). During the drag it says preview; after
+    the release it says computing until the exact surface's number comes."""
+    import kviewer.core.pipeline as pipeline
+
+    graph = window.editor_a.graph
+    at = graph.knot_pos(4).toPoint()
+    readout = window.status_error_dist
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
+    for dy in range(1, 25, 4):
+        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
+        qtbot.wait(60)
+    qtbot.waitUntil(lambda: window.smooth_frame is not None and window.smooth_frame.preview)
+    qtbot.waitUntil(lambda: "(preview)" in readout.text())
+    assert readout.text().startswith("max |F^eps - F| ≈ ")
+    solve = pipeline.solve_smooth
+
+    def slow(*args, **kwargs):  # the exact surface takes a while
+        time.sleep(1.0)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "solve_smooth", slow)
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 24))
+    assert readout.text() == "smooth surface: computing..."
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    d = window.smooth_frame.max_distance
+    assert readout.text() == f"max |F^eps - F| = {d:.3e}"
