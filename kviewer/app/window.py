@@ -288,6 +288,15 @@ class MainWindow(QMainWindow):
         ):
             sb.addPermanentWidget(w)
         sb.addWidget(self.status_message, 1)
+        # the readouts that change during a drag are as wide as their longest text, so that
+        # none moves the others (a label that appeared mid-drag was drawn cut, "solve 19.4 m")
+        fm = self.status_time.fontMetrics()
+        for label, longest in (
+            (self.status_time, "solve 99999.9 ms"),
+            (self.status_fps, "99 fps"),
+            (self.status_error_dist, "max |F^eps - F| ≈ 9.999e-03 (preview)"),
+        ):
+            label.setMinimumWidth(fm.horizontalAdvance(longest) + 4)
 
     # --- presentation mode ----------------------------------------------------------------
     PRESENTATION_FONT_SCALE = 1.8

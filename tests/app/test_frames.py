@@ -358,3 +358,32 @@ def test_the_distance_readout_says_preview_and_then_computing_until_the_exact_on
     qtbot.waitUntil(window.is_current, timeout=60000)
     d = window.smooth_frame.max_distance
     assert readout.text() == f"max |F^eps - F| = {d:.3e}"
+
+
+def test_the_readouts_keep_their_places_during_a_drag(window, qtbot):
+    """The frame rate appearing mid-drag and the readout's longer preview text moved the
+    status bar's labels, and one was drawn cut ("solve 19.4 m 5 fps", a usability
+    trial): each is as wide as its longest text, so none moves."""
+    labels = (window.status_time, window.status_fps, window.status_error_dist)
+    places, texts = [], []
+
+    def record():
+        places.append(tuple(label.geometry().getRect() for label in labels))
+        texts.append(tuple(label.text() for label in labels))
+
+    record()
+    graph = window.editor_a.graph
+    at = graph.knot_pos(4).toPoint()
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
+    for dy in range(1, 49, 4):
+        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
+        qtbot.wait(80)
+        record()
+    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 48))
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    qtbot.wait(50)
+    record()
+    assert any("fps" in t[1] for t in texts) and any("preview" in t[2] for t in texts)
+    assert len(set(places)) == 1, places
+    for label in labels:
+        assert label.width() >= label.fontMetrics().horizontalAdvance(label.text())
