@@ -63,7 +63,7 @@ __all__ = ["CurveEditor", "CurveGraph", "interval"]
 # SPLINE_METHODS, "formula" or "constant"; the shape-preserving splines last
 KINDS = (
     ("cubic", "Cubic spline", "Cubic spline through the knots (smoothest; may overshoot them)"),
-    ("formula", "Formula", "An expression in x, e.g. 0.5 + 0.3*sin(2*x)"),
+    ("formula", "Formula", "An expression in its argument (x or y), e.g. 0.5 + 0.3*sin(2*x)"),
     ("constant", "Constant", "One value everywhere"),
     (
         "pchip",
@@ -607,7 +607,7 @@ class CurveEditor(QWidget):
             self.kind.addItem(text, kind)
             self.kind.setItemData(k, tip, Qt.ToolTipRole)
         self.formula = FormulaField()
-        self.formula.setPlaceholderText("expression in x, e.g. 0.5 + 0.3*sin(2*x)")
+        self.formula.setPlaceholderText(f"expression in {var}, e.g. 0.5 + 0.3*sin(2*{var})")
         self.table = QTableWidget(0, 2)
         self.table.setHorizontalHeaderLabels([var, f"{name}({var})"])
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)

@@ -415,6 +415,7 @@ _FUNCTIONS.update(
     }
 )
 _CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
+_VARIABLES = ("x", "y")  # the argument: x for a0(x), y for b0(y), either for either
 _BINOPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.FloorDiv)
 _UNARYOPS = (ast.UAdd, ast.USub)
 _NAMESPACE = {
@@ -495,11 +496,11 @@ def _check_formula(expression: str) -> tuple[ast.Expression, dict[str, np.float6
                 raise ValueError(
                     f"formula {_short(expression)}: {node.id} must be called, {node.id}(x)"
                 )
-            if node.id == "x" or node.id in _CONSTANTS:
+            if node.id in _VARIABLES or node.id in _CONSTANTS:
                 continue
             raise ValueError(
                 f"formula {_short(expression)}: unknown name {node.id!r} "
-                f"(use x, {', '.join(sorted(_CONSTANTS))} and numpy functions)"
+                f"(use x or y, {', '.join(sorted(_CONSTANTS))} and numpy functions)"
             )
         raise ValueError(f"formula {_short(expression)}: {type(node).__name__} is not allowed")
 
@@ -519,14 +520,15 @@ def _check_formula(expression: str) -> tuple[ast.Expression, dict[str, np.float6
 
 @dataclass(frozen=True, eq=False)
 class Formula(Curve):
-    """A curve given by an expression in ``x``, e.g. ``"0.5 + 0.3*sin(2*x)"``.
+    """A curve given by an expression in ``x``, e.g. ``"0.5 + 0.3*sin(2*x)"``; ``y`` is
+    the same argument by another name (b0 is a function of y: ``"0.6 + 0.1*y"``).
 
-    Only arithmetic, numbers, ``x``, ``pi``, ``e``, ``tau`` and numpy functions such as
+    Only arithmetic, numbers, ``x`` or ``y``, ``pi``, ``e``, ``tau`` and numpy functions such as
     ``sin``, ``exp``, ``arctan``, ``sech`` are accepted, each function with its exact
     number of inputs; anything else raises ValueError. Evaluation is in float64
     (``(-8)**(1/3)`` is NaN, ``10**400`` is inf): values may be non-finite, and
     :func:`check_curve` refuses them on the interval where the curve is used. A formula
-    without ``x`` must be finite.
+    without its argument must be finite.
     """
 
     expression: str
@@ -545,7 +547,7 @@ class Formula(Curve):
         probe = self(np.linspace(0.0, 1.0, 3))
         if probe.shape != (3,):  # pragma: no cover - broadcast in __call__
             raise ValueError(f"formula {_short(self.expression)} does not give one value per x")
-        uses_x = any(isinstance(n, ast.Name) and n.id == "x" for n in ast.walk(tree))
+        uses_x = any(isinstance(n, ast.Name) and n.id in _VARIABLES for n in ast.walk(tree))
         if not uses_x and not np.all(np.isfinite(probe)):
             raise ValueError(
                 f"formula {_short(self.expression)} is not finite (its value is {probe[0]})"
@@ -555,7 +557,7 @@ class Formula(Curve):
         try:
             x = np.array(x, dtype=float)  # a copy: nothing can write into the caller's x
             with np.errstate(all="ignore"):
-                value = eval(self._code, {**self._namespace, "x": x})  # noqa: S307 - whitelisted
+                value = eval(self._code, {**self._namespace, "x": x, "y": x})  # noqa: S307
             value = np.asarray(value)
             if value.dtype.kind == "c":  # pragma: no cover - float64 operations stay real
                 raise ValueError("complex values")

@@ -30,6 +30,7 @@ The tests check each closed form against the solver on the preset's own domain
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import dataclass, field
 from math import sqrt
 
@@ -65,10 +66,15 @@ class Preset:
     display: dict = field(default_factory=dict)  # Display options the preset sets
 
 
+def in_y(expression: str) -> str:
+    """``expression`` with its argument written y: b0 is a function of y."""
+    return re.sub(r"\bx\b", "y", expression)
+
+
 def one_soliton_data(alpha: float, c: float) -> tuple[Formula, Formula]:
     """Goursat data of phi = 4 arctan exp(alpha x + y/alpha + c)."""
     a0 = Formula(f"{num(2 * alpha)}/cosh({linear(alpha, c)})")
-    b0 = Formula(f"4*arctan(exp({linear(1 / alpha, c)}))")
+    b0 = Formula(in_y(f"4*arctan(exp({linear(1 / alpha, c)}))"))
     return a0, b0
 
 
@@ -83,7 +89,7 @@ def two_soliton_data(a1: float, a2: float, c1: float, c2: float) -> tuple[Formul
     a0 = Formula(times(4 * K, f"({dG})") + f"/cosh({q})**2/(1 + ({G})**2)")  # 4 G_x/(1+G^2)
     py = linear((1 / a1 - 1 / a2) / 2, (c1 - c2) / 2)
     qy = linear((1 / a1 + 1 / a2) / 2, (c1 + c2) / 2)
-    b0 = Formula(f"4*arctan({times(K, f'sinh({py})')}/cosh({qy}))")
+    b0 = Formula(in_y(f"4*arctan({times(K, f'sinh({py})')}/cosh({qy}))"))
     return a0, b0
 
 
@@ -96,7 +102,7 @@ def breather_data(w: float, shift: float = 0.0) -> tuple[Formula, Formula]:
     G = times(k, f"sin({wx})") + f"/cosh({X})"  # phi = 4 arctan G on y = 0
     dG = times(w, f"cos({wx})") + f"*cosh({X})" + signed(-v) + f"*sin({wx})*sinh({X})"
     a0 = Formula(times(4 * k, f"({dG})") + f"/cosh({X})**2/(1 + ({G})**2)")  # 4 G_x/(1+G^2)
-    b0 = Formula(f"-4*arctan({G})")
+    b0 = Formula(in_y(f"-4*arctan({G})"))
     return a0, b0
 
 

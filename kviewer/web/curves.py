@@ -108,7 +108,7 @@ def with_text(curve: Curve, text: str, lo: float, hi: float) -> Curve:
     """The curve typed in the formula field (a formula, or a number for a constant),
     checked on all of [lo, hi]."""
     if not isinstance(text, str) or not text.strip():
-        raise ValueError("type a formula in x, e.g. 0.5 + 0.3*sin(2*x)")
+        raise ValueError("type a formula in x (or y), e.g. 0.5 + 0.3*sin(2*x)")
     text = text.strip()
     if isinstance(curve, Constant):
         try:

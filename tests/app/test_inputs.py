@@ -197,6 +197,23 @@ def test_a_good_formula_after_a_bad_one_clears_the_mark_and_the_message(window, 
     wait_current(qtbot, window)
 
 
+def test_b0_takes_a_formula_in_y(window, qtbot):
+    """b0's formula box said "expression in x" and refused y, the name of b0's argument
+    (a usability trial)."""
+    ed = window.editor_b
+    assert "in y" in ed.formula.placeholderText()
+    assert "in x" in window.editor_a.formula.placeholderText()
+    ed.kind.setCurrentIndex(1)
+    ed.kind.activated.emit(1)
+    ed.formula.setText("1.2 + 0.2*cos(y)")
+    qtbot.keyClick(ed.formula, Qt.Key_Return)
+    assert window.model.session.b0 == Formula("1.2 + 0.2*cos(y)")
+    assert not is_invalid(ed.formula) and window.status_message.text() == ""
+    wait_current(qtbot, window)
+    y, b = ed.graph.line.getData()  # the curve drawn in b0's editor
+    np.testing.assert_allclose(b, 1.2 + 0.2 * np.cos(y), atol=1e-12)
+
+
 # --- case 8: n and k ---------------------------------------------------------------------------
 def test_the_k_box_claims_a_k_only_when_n_is_r_2_to_the_k(window, qtbot):
     c = window.controls

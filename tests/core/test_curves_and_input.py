@@ -24,6 +24,16 @@ def test_formula_evaluates_numpy_expressions():
     assert Formula("2")(x).shape == (5,)
 
 
+def test_a_formula_may_name_its_argument_y():
+    """b0 is a function of y: its formula box said "expression in x" and refused y (a
+    usability trial). Either name is the argument."""
+    y = np.linspace(-2, 2, 7)
+    np.testing.assert_array_equal(Formula("0.6 + 0.1*y")(y), Formula("0.6 + 0.1*x")(y))
+    np.testing.assert_allclose(Formula("4*arctan(exp(y))")(y), 4 * np.arctan(np.exp(y)))
+    with pytest.raises(ValueError, match="use x or y"):
+        Formula("t + 1")
+
+
 @pytest.mark.parametrize(
     "bad",
     [
@@ -32,7 +42,7 @@ def test_formula_evaluates_numpy_expressions():
         "(lambda: 1)()",
         "open('f')",
         "[x for x in ()]",
-        "y + 1",
+        "z + 1",
         "sin(x",
         "",
         "sin(x=1)",
