@@ -858,3 +858,34 @@ def test_a_bad_settings_file_exits_2_with_the_reason(tmp_path, capsys, content, 
     assert main(argv[:3] + ["--animate", "family"] + argv[3:]) == 2  # both: which one?
     assert "not both" in capsys.readouterr().err
     assert not (tmp_path / "m.gif").exists()
+
+
+def test_a_long_job_says_what_it_costs_before_it_starts(capsys):
+    """A convergence study of two minutes, within the budget, started without a word
+    (a usability trial): a job estimated over 10 s says so first."""
+    from kviewer.cli.common import announce
+    from kviewer.core.budget import Estimate
+
+    for seconds, said in ((2.0, ""), (120.0, "kviewer: a study: about 2 min")):
+        announce(Estimate("a study", seconds, 2**20))
+        assert capsys.readouterr().err.startswith(said)
+    announce(Estimate("a study", 1e4, 2**20))
+    assert capsys.readouterr().err.startswith("kviewer: going ahead (--yes): a study")
+
+
+def test_progress_into_a_log_is_a_line_every_few_seconds(capsys, monkeypatch):
+    """Into a file or a pipe the progress line was rewritten with carriage returns five
+    times a second: hundreds of joined lines in a log. There it is a plain line every
+    5 s (and the last one), in a terminal the line that overwrites itself."""
+    import kviewer.cli.common as common
+
+    clock = [0.0]
+    monkeypatch.setattr(common.time, "perf_counter", lambda: clock[0])
+    bar = common.Progress("convergence r = 1")
+    for k in range(1, 101):  # 100 reports over 20 s
+        clock[0] = 0.2 * k
+        bar(k, 100)
+    err = capsys.readouterr().err
+    assert "\r" not in err
+    lines = err.splitlines()
+    assert 4 <= len(lines) <= 6 and lines[-1].startswith("convergence r = 1: 100.0%")

@@ -270,7 +270,9 @@ class ControlsPanel(QWidget):
         self.k.valueChanged.connect(self._k)
         self.k.editingFinished.connect(self._k)
         self.show_net.toggled.connect(lambda v: e("Show net", None, {"show_net": v}))
-        self.show_lines.toggled.connect(lambda v: e("Show lines", None, {"show_lines": v}))
+        self.show_lines.toggled.connect(
+            lambda v: e("Show asymptotic lines", None, {"show_lines": v})
+        )
         self.show_smooth.toggled.connect(
             lambda v: e("Show smooth surface", None, {"show_smooth": v})
         )

@@ -188,6 +188,19 @@ def yes_option(p: argparse.ArgumentParser) -> None:
     )
 
 
+LONG_JOB_S = 10.0  # a job estimated longer says so before it starts
+
+
+def announce(est) -> None:
+    """Say on stderr what a job costs before it starts, when it is over the budget (it
+    was confirmed with --yes) or longer than LONG_JOB_S: a study of two minutes started
+    without a word (a usability trial)."""
+    if est.over:
+        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+    elif est.seconds > LONG_JOB_S:
+        print(f"kviewer: {est}", file=sys.stderr)
+
+
 def load_session(args: argparse.Namespace) -> Session:
     """The session of --preset, SESSION.json or the default, with the overrides."""
     try:
@@ -243,16 +256,20 @@ _progress_open = False  # a Progress line is on stderr, not yet ended by a newli
 
 
 class Progress:
-    """One self-overwriting line on stderr; for a program that runs the command (the
-    window), the lines of :mod:`kviewer.core.progress` on stdout instead."""
+    """One self-overwriting line on stderr; where stderr is no terminal (a log, a pipe),
+    a plain line every 5 s instead (a long study wrote hundreds of carriage-return joined
+    lines into a log); for a program that runs the command (the window), the lines of
+    :mod:`kviewer.core.progress` on stdout instead."""
 
     def __init__(self, what: str) -> None:
         self.what, self.t0, self.last, self.finished = what, time.perf_counter(), 0.0, False
         self.protocol = os.environ.get(PROGRESS_ENV) == "1"
+        self.terminal = sys.stderr.isatty()
 
     def __call__(self, done: float, total: float = 1.0, note: str = "") -> None:
         now = time.perf_counter()
-        if self.finished or (now - self.last < 0.2 and done < total):
+        every = 0.2 if self.terminal or self.protocol else 5.0
+        if self.finished or (now - (self.last or self.t0 - every) < every and done < total):
             return
         self.last = now
         frac = done / total if total else 1.0
@@ -263,9 +280,13 @@ class Progress:
             self.finished = done >= total
             return
         global _progress_open
-        sys.stderr.write(
-            f"\r{self.what}: {100 * frac:5.1f}%  {now - self.t0:6.1f} s  {note[:60]:60}"
-        )
+        line = f"{self.what}: {100 * frac:5.1f}%  {now - self.t0:6.1f} s  {note[:60]:60}"
+        if not self.terminal:
+            self.finished = done >= total
+            sys.stderr.write(line.rstrip() + "\n")
+            sys.stderr.flush()
+            return
+        sys.stderr.write("\r" + line)
         sys.stderr.flush()
         _progress_open = True
         if done >= total:
@@ -276,7 +297,7 @@ class Progress:
     def end(self) -> None:
         """Leave the line (a failure mid-way must start its message on a new line)."""
         global _progress_open
-        if self.last and not self.finished:
+        if self.last and not self.finished and self.terminal:
             self.finished = True
             sys.stderr.write("\n")
             _progress_open = False

@@ -9,6 +9,7 @@ from .common import (
     Parser,
     Progress,
     UserError,
+    announce,
     domain_options,
     load_session,
     session_args,
@@ -23,10 +24,11 @@ def parser() -> argparse.ArgumentParser:
         prog="kviewer convergence",
         description="The paper's Fig. 3: max |F^eps - F| against eps = 2^-k, against the smooth "
         "surface and against the finest net; writes PREFIX.csv and PREFIX.png. The time and "
-        "memory are estimated first; a study over the budget needs --yes.",
+        "memory are estimated first (and said when over 10 s); a study over the budget needs "
+        "--yes.",
     )
     session_args(p)
-    p.add_argument("--out", required=True, metavar="PREFIX")
+    p.add_argument("--out", required=True, metavar="PREFIX", help="writes PREFIX.csv, PREFIX.png")
     p.add_argument(
         "--r",
         type=float,
@@ -34,9 +36,16 @@ def parser() -> argparse.ArgumentParser:
         help="one or more squares [0, R]^2 (default: the session's domain); the paper uses 1 and 4",
     )
     domain_options(p, n=False)  # --box X0 X1 Y0 Y1: every side a multiple of 2^-K1
-    p.add_argument("--k", nargs=2, type=int, default=(5, 9), metavar=("K1", "K2"))
-    p.add_argument("--sampling", choices=("midpoint", "vertex"))
-    p.add_argument("--lam", type=float)
+    p.add_argument(
+        "--k",
+        nargs=2,
+        type=int,
+        default=(5, 9),
+        metavar=("K1", "K2"),
+        help="the nets of eps = 2^-k for k = K1 ... K2 (default 5 9)",
+    )
+    p.add_argument("--sampling", choices=("midpoint", "vertex"), help="default: the session's")
+    p.add_argument("--lam", type=float, help="the spectral parameter (default: the session's)")
     yes_option(p)
     return p
 
@@ -81,8 +90,7 @@ def run(argv: list[str]) -> int:
             raise UserError(f"--k {k1} {k2}{where}: {exc}") from None
         est = convergence_estimate(r, ks).check(args.yes)
         convergence_grids(r, ks)  # ValueError: which k does not nest, and why
-        if est.over:
-            print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+        announce(est)
         prefix = args.out if len(domains) == 1 else f"{args.out}-r{r:g}"
         check_output(prefix + ".csv")
         check_output(prefix + ".png")

@@ -4,11 +4,11 @@ or the 3D view as a self-contained HTML page (``--out scene.html``)."""
 from __future__ import annotations
 
 import argparse
-import sys
 
 from .common import (
     Parser,
     UserError,
+    announce,
     headless,
     load_session,
     session_args,
@@ -71,8 +71,7 @@ def run(argv: list[str]) -> int:
 
     what = "smooth" if args.smooth else "lines" if args.lines else "net"
     est = check_mesh_export(s, args.out, what, yes=args.yes)  # before the solve
-    if est.over:
-        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+    announce(est)
     mesh = export_session_mesh(s, args.out, what, yes=args.yes)
     print(f"wrote {args.out} ({mesh.n_points} points)")
     return 0

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 from .common import (
     Parser,
     Progress,
     UserError,
+    announce,
     headless,
     load_session,
     one_line,
@@ -170,8 +170,7 @@ def run(argv: list[str]) -> int:
             )  # fmt: skip
     else:
         _, est = check_movie(s, settings, args.out, size, yes=args.yes)
-        if est.over:
-            print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+        announce(est)
 
         def write(progress):
             return write_movie(s, settings, args.out, size=size, progress=progress, yes=args.yes)

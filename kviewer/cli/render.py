@@ -4,11 +4,11 @@ session: ``kviewer render picture.png --out ...`` renders the scene it shows aga
 from __future__ import annotations
 
 import argparse
-import sys
 
 from .common import (
     Parser,
     UserError,
+    announce,
     headless,
     load_session,
     session_args,
@@ -76,8 +76,7 @@ def run(argv: list[str]) -> int:
         est = estimate_picture(session, tuple(args.size), args.scale, fmt)
     else:
         est = picture_estimate(tuple(args.size)) + estimate_frame(session)
-    if est.check(args.yes).over:
-        print(f"kviewer: going ahead (--yes): {est}", file=sys.stderr)
+    announce(est.check(args.yes))
     headless()
     if args.view != "surface":
         from ..scene.views import render_view
