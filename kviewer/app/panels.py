@@ -220,6 +220,16 @@ class ControlsPanel(QWidget):
         self.opacity.setRange(0, 100)
         self.color_by = QComboBox()
         self.color_by.addItems(COLOR_MODES)
+        self.show_net.setToolTip("the net's faces, coloured as 'colour by' says")
+        self.show_lines.setToolTip(
+            "the net's asymptotic lines (every k-th at large n); shown without the faces too"
+        )
+        self.show_smooth.setToolTip(
+            "the smooth K-surface of the same data, translucent, behind the net: it shows "
+            "where the net departs from it (a coarse n); at a fine n the two coincide to a "
+            "fraction of a pixel, and it is seen with 'net' unticked"
+        )
+        self.opacity.setToolTip("the smooth surface's opacity")
         self.show_axes = QCheckBox("axes")
         self.highlight_axes = QCheckBox("curves x = 0, y = 0")
         self.highlight_axes.setToolTip(

@@ -38,7 +38,7 @@ def draw_convergence(fig: Figure, result) -> Axes:
     "no slope against the finest net" where there is none, never "nan")."""
     ax = fig.add_subplot(111)
     eps = result.eps
-    anchor = None  # where the slope guides start: the first error there is
+    anchor = None  # where the slope guides start: half the first error there
     for err, reference, note, style in (
         (result.err_smooth, "smooth", "", "o-"),
         (result.err_finest, "finest", " (the paper's way)", "s--"),
@@ -50,6 +50,7 @@ def draw_convergence(fig: Figure, result) -> Axes:
         if anchor is None and ok.any():
             anchor = (eps[ok][0], err[ok][0])
     e0, y0 = anchor if anchor is not None else (eps[0], 1.0)
+    y0 /= 2  # half below the data: a guide through it hid under a study of that slope
     ax.loglog(eps, y0 * eps / e0, ":", color="gray", label="slope 1")
     ax.loglog(eps, y0 * (eps / e0) ** 2, "-.", color="gray", label="slope 2")
     ax.set_xlabel(r"mesh size $\varepsilon = 2^{-k}$")

@@ -89,3 +89,17 @@ def test_a_missing_slope_is_said_in_words_not_nan():
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "no slope against the finest net (the paper's way)" in legend
     assert not any("nan" in t for t in legend)
+
+
+def test_the_slope_guides_are_apart_from_a_study_of_that_slope():
+    """The slope-2 guide went through the first error, so under a study of order 2 it
+    hid exactly beneath the data (a usability trial). It runs parallel, a factor 2
+    below."""
+    result = study([3, 4, 5, 6, 7])
+    fig, ax = figure(result)
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    guide, data = lines["slope 2"], next(v for k, v in lines.items() if "smooth" in k)
+    ratio = np.asarray(guide.get_ydata()) / np.interp(
+        guide.get_xdata(), data.get_xdata()[::-1], data.get_ydata()[::-1]
+    )
+    np.testing.assert_allclose(ratio, 0.5)
