@@ -226,6 +226,13 @@ class TickAxis(pg.AxisItem):
         return rect.adjusted(-m, 0, m, 0)
 
 
+def _pixel_decimals(v: float, pixel: float) -> float:
+    """``v`` rounded to the decimals that resolve a tenth of ``pixel`` (data units)."""
+    if not (math.isfinite(pixel) and pixel > 0):
+        return v
+    return round(v, -math.floor(math.log10(pixel / 10)))
+
+
 class CurveGraph(pg.PlotWidget):
     """The plot of one curve: pyqtgraph's axes, ticks and grid, the curve on its interval,
     the samples the net uses, and the knots.
@@ -473,6 +480,10 @@ class CurveGraph(pg.PlotWidget):
     # --- interaction --------------------------------------------------------------
     def _moved(self, k: int, x: float, y: float) -> Spline:
         s = self.curve
+        # in round decimals, a tenth of a pixel or finer: a dragged knot read 0.528708 in
+        # its table beside the presets' 0.4821 (a usability trial)
+        px, py = self.box.viewPixelSize()
+        x, y = _pixel_decimals(x, px), _pixel_decimals(y, py)
         gap = 1e-3 * self.span
         lo = s.x[k - 1] + gap if k > 0 else self.lo
         hi = s.x[k + 1] - gap if k + 1 < len(s.x) else self.hi

@@ -362,3 +362,21 @@ def test_samples_denser_than_pixels_are_dotted_not_a_band(editor):
             k = round((x[1] - x[0]) / (t[1] - t[0]))
             assert 1 < k and len(x) <= width / 6 + 1
             np.testing.assert_array_equal(x, t[::k])
+
+
+def test_a_dragged_knot_lands_on_round_decimals_within_a_pixel(editor):
+    """A dragged knot read 0.528708 in its table beside the presets' 0.4821 (a
+    usability trial): it lands on the decimals that resolve a tenth of a pixel."""
+    g = editor.graph
+    got = recorder(editor)
+    start = g.knot_pos(3)
+    drag(g, start, [QPointF(3, -7), QPointF(7, -23)])
+    curve = got["edited"][-1][0]
+    px, py = g.box.viewPixelSize()
+    for v, pixel in ((curve.x[3], px), (curve.y[3], py)):
+        digits = len(repr(v).split(".")[1]) if "." in repr(v) else 0
+        assert 10.0**-digits >= pixel / 100, (v, pixel)  # no finer than a tenth of a pixel
+    editor.set_curve(curve, R, g.samples)
+    assert abs(g.knot_pos(3).y() - (start.y() - 23)) <= 1.0  # still under the cursor
+    assert abs(g.knot_pos(3).x() - (start.x() + 7)) <= 1.0
+    assert editor.table.item(3, 1).text() == repr(curve.y[3])
