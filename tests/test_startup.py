@@ -63,25 +63,29 @@ def test_the_presets_names_are_those_of_the_presets():
     assert all(PRESETS[name].name == name for name in PRESET_NAMES)
 
 
+def after_a_picture(tmp_path, then: str) -> list[str]:
+    """In a fresh interpreter: a small picture from the command line (``status``), then
+    the code ``then``; the lines it printed."""
+    out = tmp_path / "dini.png"
+    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
+    code = f"import sys\nfrom kviewer.cli import main\nstatus = main({argv!r})\n{then}"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stat().st_size > 0
+    return done.stdout.splitlines()
+
+
 def test_a_picture_loads_neither_pyqtgraph_nor_all_of_vtk_and_the_window_not_vtk(tmp_path):
     """A picture from the command line needs pyvista, not the window's plots (pyqtgraph);
     and ``import vtk`` loads every VTK module (1.1 s against 0.27 s for the classes
     kviewer uses): the window's modules imported it through the views panel, the
     inspector and two teaching views."""
-    out = tmp_path / "dini.png"
-    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
-    code = (
-        "import sys\n"
-        "from kviewer.cli import main\n"
-        f"status = main({argv!r})\n"
+    picture, window = after_a_picture(
+        tmp_path,
         "print(status, *(m in sys.modules for m in ('pyvista', 'pyqtgraph', 'vtk')))\n"
         "import kviewer.app.window, kviewer.scene.views\n"
-        "print('vtk' in sys.modules, 'vtkmodules' in sys.modules)\n"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    picture, window = done.stdout.splitlines()[-2:]
+        "print('vtk' in sys.modules, 'vtkmodules' in sys.modules)\n",
+    )[-2:]
     assert picture.split() == ["0", "True", "False", "False"]  # rendered, without them
-    assert out.stat().st_size > 0
     assert window.split() == ["False", "True"]
 
 
@@ -90,12 +94,8 @@ def test_a_picture_runs_no_pyplot_and_pyplot_works_after_it(tmp_path):
     s of each start (kviewer.deferred). A picture from the command line leaves it
     unrun; code that uses pyplot afterwards gets the real module, through a new import
     and through the names bound to the stand-in alike."""
-    out = tmp_path / "dini.png"
-    argv = ["render", "--preset", "dini", "--n", "16", "--size", "64", "64", "--out", str(out)]
-    code = (
-        "import sys\n"
-        "from kviewer.cli import main\n"
-        f"status = main({argv!r})\n"
+    picture, after = after_a_picture(
+        tmp_path,
         "import pyvista.plotting.colors as colors\n"
         "print(status, type(sys.modules['matplotlib.pyplot']).__name__)\n"
         "import matplotlib\n"
@@ -105,11 +105,9 @@ def test_a_picture_runs_no_pyplot_and_pyplot_works_after_it(tmp_path):
         "(line,) = ax.plot([0, 1], [1, 0])\n"
         "real = sys.modules['matplotlib.pyplot']\n"
         "print(type(real).__name__, matplotlib.pyplot is real, colors.plt.figure is real.figure,\n"
-        "      len(colors.plt.rcParams['axes.prop_cycle']) > 0, len(line.get_xdata()))\n"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    picture, after = done.stdout.splitlines()[-2:]
-    assert picture.split() == ["0", "DeferredModule"] and out.stat().st_size > 0
+        "      len(colors.plt.rcParams['axes.prop_cycle']) > 0, len(line.get_xdata()))\n",
+    )[-2:]
+    assert picture.split() == ["0", "DeferredModule"]
     assert after.split() == ["module", "True", "True", "True", "2"]
 
 

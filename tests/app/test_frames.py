@@ -34,6 +34,25 @@ class StallMeter:
         return self.longest
 
 
+def drag_up(qtbot, window, pixels: int, each=None, pause: int = 60) -> QPoint:
+    """Press a0's knot 4 and move it up ``pixels`` in steps of 4 px, ``pause`` ms apart
+    (``each()`` after each step), as a hand does; returns where the mouse is, to release
+    it there."""
+    graph = window.editor_a.graph
+    at = graph.knot_pos(4).toPoint()
+    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
+    for dy in range(1, pixels + 1, 4):
+        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
+        qtbot.wait(pause)
+        if each is not None:
+            each()
+    return QPoint(at.x(), at.y() - pixels)
+
+
+def release(qtbot, window, at: QPoint) -> None:
+    qtbot.mouseRelease(window.editor_a.graph.viewport(), Qt.LeftButton, pos=at)
+
+
 def test_a_large_net_is_shown_within_a_display_budget_with_its_full_distance(window, qtbot):
     window.model.apply("n", n=1024)
     qtbot.waitUntil(window.is_current, timeout=120000)
@@ -196,15 +215,10 @@ def test_a_drags_smooth_preview_comes_with_its_net_from_one_job(window, qtbot, m
         lambda fn, *a, name, **k: started.append(name) or start(fn, *a, name=name, **k),
     )
     window.controller.frameReady.connect(lambda: oit.append(window.plotter.renderer.GetUseOIT()))
-    graph = window.editor_a.graph
-    at = graph.knot_pos(4).toPoint()
-    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
-    for dy in range(1, 25, 4):
-        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
-        qtbot.wait(60)
+    end = drag_up(qtbot, window, 24)
     qtbot.waitUntil(lambda: window.smooth_frame is not None and window.smooth_frame.preview)
     assert "net" in started and "smooth" not in started, started
-    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 24))
+    release(qtbot, window, end)
     qtbot.waitUntil(window.is_current, timeout=60000)
     assert "smooth" in started  # the exact surface after the release, from its own job
     assert window.plotter.renderer.GetUseOIT()
@@ -336,13 +350,8 @@ def test_the_distance_readout_says_preview_and_then_computing_until_the_exact_on
     the release it says computing until the exact surface's number comes."""
     import kviewer.core.pipeline as pipeline
 
-    graph = window.editor_a.graph
-    at = graph.knot_pos(4).toPoint()
     readout = window.status_error_dist
-    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
-    for dy in range(1, 25, 4):
-        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
-        qtbot.wait(60)
+    end = drag_up(qtbot, window, 24)
     qtbot.waitUntil(lambda: window.smooth_frame is not None and window.smooth_frame.preview)
     qtbot.waitUntil(lambda: "(preview)" in readout.text())
     assert readout.text().startswith("max |F^eps - F| ≈ ")
@@ -353,7 +362,7 @@ def test_the_distance_readout_says_preview_and_then_computing_until_the_exact_on
         return solve(*args, **kwargs)
 
     monkeypatch.setattr(pipeline, "solve_smooth", slow)
-    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 24))
+    release(qtbot, window, end)
     assert readout.text() == "smooth surface: computing..."
     qtbot.waitUntil(window.is_current, timeout=60000)
     d = window.smooth_frame.max_distance
@@ -372,14 +381,7 @@ def test_the_readouts_keep_their_places_during_a_drag(window, qtbot):
         texts.append(tuple(label.text() for label in labels))
 
     record()
-    graph = window.editor_a.graph
-    at = graph.knot_pos(4).toPoint()
-    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=at)
-    for dy in range(1, 49, 4):
-        qtbot.mouseMove(graph.viewport(), QPoint(at.x(), at.y() - dy))
-        qtbot.wait(80)
-        record()
-    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(at.x(), at.y() - 48))
+    release(qtbot, window, drag_up(qtbot, window, 48, each=record, pause=80))
     qtbot.waitUntil(window.is_current, timeout=60000)
     qtbot.wait(50)
     record()
