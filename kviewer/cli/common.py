@@ -269,7 +269,7 @@ class Progress:
     def __call__(self, done: float, total: float = 1.0, note: str = "") -> None:
         now = time.perf_counter()
         every = 0.2 if self.terminal or self.protocol else 5.0
-        if self.finished or (now - (self.last or self.t0 - every) < every and done < total):
+        if self.finished or (self.last and now - self.last < every and done < total):
             return
         self.last = now
         frac = done / total if total else 1.0
