@@ -140,6 +140,10 @@ class WebScene:
                     prepend_icon="mdi-download",
                     variant="tonal",
                     href="kviewer.png",
+                    # a download, not a navigation: following the link closed the page's
+                    # websocket ("Connection closed" once the file had come)
+                    download="kviewer.png",
+                    __properties=["download"],
                     id="download",
                     classes="mr-2",
                 )

@@ -237,3 +237,25 @@ def test_beyond_the_cap_a_new_browser_is_refused_politely():
         assert info.value.code == 405  # nothing but the page and its websocket
     finally:
         stop_server(proc)
+
+
+def test_download_png_leaves_the_page_connected(server, tmp_path):
+    """Clicking Download PNG got the file and then the page showed "Connection closed"
+    (a usability trial): the page stays connected and answers the next edit."""
+    from selenium.webdriver.common.by import By
+
+    driver = new_browser()
+    try:
+        driver.execute_cdp_cmd(
+            "Page.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(tmp_path)}
+        )
+        open_page(driver, server)
+        driver.find_element(By.ID, "download").click()
+        wait_for(lambda: list(tmp_path.glob("*.png")), what="the downloaded picture")
+        time.sleep(2.0)
+        assert "Connection closed" not in driver.find_element(By.TAG_NAME, "body").text
+        before = lam_shown(driver)
+        drag_lambda(driver, 60)
+        wait_for(lambda: lam_shown(driver) != before, what="lambda after the download")
+    finally:
+        driver.quit()
