@@ -19,8 +19,11 @@ READY = "kviewer-child"
 
 
 def _orphan_watch() -> None:
-    """End the process when the front server's end of stdin closes."""
-    while sys.stdin.buffer.read(4096):
+    """End the process when the front server's end of stdin closes. It reads the file
+    descriptor, not sys.stdin: a thread blocked in sys.stdin's buffered reader holds its
+    lock, and an exit by a signal then printed "Fatal Python error: _enter_buffered_busy"
+    (the teacher's Ctrl+C)."""
+    while os.read(0, 4096):
         pass
     os._exit(0)
 

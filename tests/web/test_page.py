@@ -201,7 +201,11 @@ def _children(pid: int) -> list[int]:
         return [int(p) for p in fh.read().split()]
 
 
-def test_sigterm_stops_the_server_and_its_scenes_within_seconds():
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_or_ctrl_c_stops_the_server_and_its_scenes_within_seconds_quietly(sig):
+    """Ctrl+C ended everything, but each scene process printed a "Fatal Python error:
+    _enter_buffered_busy" block at its exit (a thread reading stdin), which alarms a
+    teacher (a usability trial)."""
     proc, url = start_server("--preset", "two-soliton")
     try:
         driver = new_browser()
@@ -210,12 +214,14 @@ def test_sigterm_stops_the_server_and_its_scenes_within_seconds():
             scenes = _children(proc.pid)
             assert len(scenes) >= 2  # the browser's scene and the one waiting for the next
             t0 = time.monotonic()
-            proc.send_signal(signal.SIGTERM)
+            proc.send_signal(sig)
             proc.wait(10)
             assert time.monotonic() - t0 < 5.0
             assert proc.returncode == 0
             time.sleep(0.5)
             assert not [p for p in scenes if os.path.exists(f"/proc/{p}")]
+            said = proc.stderr.read()
+            assert "Fatal Python error" not in said and "Traceback" not in said, said
         finally:
             driver.quit()
     finally:
