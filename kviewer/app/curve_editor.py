@@ -719,7 +719,7 @@ class CurveEditor(QWidget):
             curve = Constant(value)
         else:
             curve = Formula(text)
-        check_curve(curve, *self.graph.interval, "the curve")  # on all of [lo, hi], as the net does
+        check_curve(curve, *self.graph.interval, "the curve", var=self.var)  # as the net does
         return curve
 
     def _on_formula_entered(self) -> None:

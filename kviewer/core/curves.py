@@ -673,7 +673,12 @@ def curve_from_dict(data: Any) -> Curve:
 
 
 def check_curve(
-    curve: Curve, lo: float, hi: float, name: str = "the curve", bound: float = CURVE_BOUND
+    curve: Curve,
+    lo: float,
+    hi: float,
+    name: str = "the curve",
+    bound: float = CURVE_BOUND,
+    var: str = "x",
 ) -> float:
     """Judge ``curve`` on the whole interval [lo, hi]; return max |curve| there.
 
@@ -684,16 +689,16 @@ def check_curve(
     formulas, splines) are judged once per interval and remembered.
     """
     if isinstance(curve, (Constant, Formula, Spline)):
-        return _check_cached(curve, float(lo), float(hi), name, float(bound))
-    return _check(curve, float(lo), float(hi), name, float(bound))
+        return _check_cached(curve, float(lo), float(hi), name, float(bound), var)
+    return _check(curve, float(lo), float(hi), name, float(bound), var)
 
 
 @lru_cache(maxsize=64)
-def _check_cached(curve: Curve, lo: float, hi: float, name: str, bound: float) -> float:
-    return _check(curve, lo, hi, name, bound)
+def _check_cached(curve: Curve, lo: float, hi: float, name: str, bound: float, var: str) -> float:
+    return _check(curve, lo, hi, name, bound, var)
 
 
-def _check(curve: Curve, lo: float, hi: float, name: str, bound: float) -> float:
+def _check(curve: Curve, lo: float, hi: float, name: str, bound: float, var: str) -> float:
     if isinstance(curve, Constant):
         x, v = np.array([lo]), np.array([curve.value])
     else:
@@ -706,22 +711,22 @@ def _check(curve: Curve, lo: float, hi: float, name: str, bound: float) -> float
             x = np.union1d(x, bp)
         v = np.asarray(curve(x), dtype=float)
         if v.shape != x.shape:
-            raise ValueError(f"{name} must give one value per x")
+            raise ValueError(f"{name} must give one value per {var}")
     finite = np.isfinite(v)
     if not finite.all():
         bad = x[~finite][0]
-        raise ValueError(f"{name} is not finite at x = {bad:g}")
+        raise ValueError(f"{name} is not finite at {var} = {bad:g}")
     big = np.abs(v)
     k = int(np.argmax(big))
     if big[k] > bound:
         typical = float(np.median(big))
         if big[k] > 10 * max(typical, 1.0):
             raise ValueError(
-                f"{name} = {v[k]:.3g} near x = {x[k]:g}: a pole? "
+                f"{name} = {v[k]:.3g} near {var} = {x[k]:g}: a pole? "
                 f"(|{name}| must stay below {bound:g} on [{lo:g}, {hi:g}])"
             )
         raise ValueError(
-            f"|{name}| reaches {big[k]:.3g} at x = {x[k]:g}; it must stay below {bound:g} "
+            f"|{name}| reaches {big[k]:.3g} at {var} = {x[k]:g}; it must stay below {bound:g} "
             f"on [{lo:g}, {hi:g}]"
         )
     return float(big[k])

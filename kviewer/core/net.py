@@ -150,7 +150,7 @@ def check_goursat(a0: CurveLike, b0: CurveLike, r) -> tuple[Curve, Curve, float,
     box = r if isinstance(r, Box) else check_box(r)
     a0, b0 = as_curve(a0), as_curve(b0)
     amax = check_curve(a0, box.x0, box.x1, "a0")
-    bmax = check_curve(b0, box.y0, box.y1, "b0")
+    bmax = check_curve(b0, box.y0, box.y1, "b0", var="y")
     return a0, b0, amax, bmax
 
 

@@ -104,7 +104,7 @@ def with_kind(curve: Curve, kind: str, lo: float, hi: float) -> Curve:
     return Formula(format_number(at0, 12)) if kind == "formula" else Constant(at0)
 
 
-def with_text(curve: Curve, text: str, lo: float, hi: float) -> Curve:
+def with_text(curve: Curve, text: str, lo: float, hi: float, var: str = "x") -> Curve:
     """The curve typed in the formula field (a formula, or a number for a constant),
     checked on all of [lo, hi]."""
     if not isinstance(text, str) or not text.strip():
@@ -119,7 +119,7 @@ def with_text(curve: Curve, text: str, lo: float, hi: float) -> Curve:
         raise ValueError("a spline is edited in its knot table; choose Formula to type one")
     else:
         new = Formula(text)
-    check_curve(new, lo, hi, "the curve")
+    check_curve(new, lo, hi, "the curve", var=var)
     return new
 
 

@@ -520,7 +520,8 @@ class WebScene:
         self._curve_edit(name, lambda c, lo, hi: with_kind(c, str(kind), lo, hi))
 
     def _curve_text(self, name=None, text=None) -> None:
-        self._curve_edit(name, lambda c, lo, hi: with_text(c, text, lo, hi))
+        var = "y" if name == "b0" else "x"
+        self._curve_edit(name, lambda c, lo, hi: with_text(c, text, lo, hi, var))
 
     def _knot(self, name=None, k=None, coord=None, text=None) -> None:
         self._curve_edit(name, lambda c, lo, hi: with_knot(c, k, coord, text))

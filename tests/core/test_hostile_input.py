@@ -144,8 +144,11 @@ def test_a_pole_is_named_with_where_it_is():
         check_curve(Formula("1/(x-2.0003)"), 0.0, 4.0, "a0")
     with pytest.raises(ValueError, match="a0 is not finite at x = 2"):
         check_curve(Formula("1/(x-2)"), 0.0, 4.0, "a0")
-    with pytest.raises(ValueError, match="b0 is not finite at x = 0"):
-        discrete_surface(0.0, "sqrt(-1-x)", 4.0, 16)
+    # b0 is a function of y: its message said "at x = 0" (a usability trial)
+    with pytest.raises(ValueError, match="b0 is not finite at y = 0"):
+        discrete_surface(0.0, "sqrt(-1-y)", 4.0, 16)
+    with pytest.raises(ValueError, match=r"the curve = -3.3\de\+03 near y = 2: a pole\?"):
+        check_curve(Formula("1/(y-2.0003)"), 0.0, 4.0, var="y")
 
 
 def test_values_beyond_the_bound_are_refused_and_below_it_accepted():
