@@ -281,8 +281,10 @@ class WebScene:
             self._curve_editor(v, html, name, var)
 
     def _curve_editor(self, v, html, name: str, var: str) -> None:
-        title = "a0(x) = φ_x(x, 0)" if name == "a0" else "b0(y) = φ(0, y)"
-        html.Div(title, classes="text-overline mt-2")
+        # as the README and the tables write them: the overline style's capitals read
+        # "A0(X) = Φ_X(X, 0)" (a usability trial)
+        title = "a0(x) = φ<sub>x</sub>(x, 0)" if name == "a0" else "b0(y) = φ(0, y)"
+        html.Div(title, classes="text-body-2 font-weight-medium mt-3")
         with html.Div(classes="d-flex align-center"):
             v.VSelect(
                 id=f"{name}_kind",

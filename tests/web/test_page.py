@@ -265,3 +265,21 @@ def test_download_png_leaves_the_page_connected(server, tmp_path):
         wait_for(lambda: lam_shown(driver) != before, what="lambda after the download")
     finally:
         driver.quit()
+
+
+def test_the_curve_headings_are_written_as_in_the_tables(server, browser):
+    """The overline style's capitals made them "A0(X) = Φ_X(X, 0)" and "B0(Y) = Φ(0, Y)"
+    (a usability trial); they read as the tables and the README write them."""
+    from selenium.webdriver.common.by import By
+
+    open_page(browser, server)
+    for text in ("a0(x) = φ", "b0(y) = φ(0, y)"):
+        (heading,) = browser.find_elements(
+            By.XPATH, f"//div[starts-with(normalize-space(.), '{text}')][not(div)]"
+        )
+        shown = browser.execute_script(
+            "const e = arguments[0]; e.scrollIntoView(); return e.innerText;", heading
+        )
+        assert shown.strip().replace("\n", "") in ("a0(x) = φx(x, 0)", "b0(y) = φ(0, y)"), shown
+    sub = browser.find_element(By.XPATH, "//div[starts-with(normalize-space(.), 'a0(x)')]/sub")
+    assert sub.get_attribute("textContent") == "x"
