@@ -175,22 +175,17 @@ def test_closing_with_a_solve_running_returns_at_once(make_window, qtbot):
 
 
 def test_the_smooth_overlay_follows_a_drag_and_is_exact_after_it(window, qtbot):
-    graph = window.editor_a.graph
-    start = graph.knot_pos(4).toPoint()
     shown = []
     window.controller.frameReady.connect(
         lambda: shown.append((window.net_frame, window.smooth_frame))
     )
-    qtbot.mousePress(graph.viewport(), Qt.LeftButton, pos=start)
-    for dy in range(1, 41, 4):
-        qtbot.mouseMove(graph.viewport(), QPoint(start.x(), start.y() - dy))
-        qtbot.wait(60)
+    end = drag_up(qtbot, window, 40)
     during = [(n, s) for n, s in shown if s is not None and s.preview]
     assert during, "no smooth frame was shown during the drag"
     # during the drag, every picture pairs a net with the smooth frame of the same data
     assert all(n.key == s.key for n, s in during)
     assert window.scene.is_visible("smooth")
-    qtbot.mouseRelease(graph.viewport(), Qt.LeftButton, pos=QPoint(start.x(), start.y() - 40))
+    release(qtbot, window, end)
     qtbot.waitUntil(window.is_current, timeout=60000)
     assert not window.smooth_frame.preview
     # the preview was within 1e-4 of the full-degree smooth surface at the vertices
