@@ -21,6 +21,7 @@ What a page can trigger is listed here and nothing else: the controls' state key
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import math
 import os
 import tempfile
@@ -53,6 +54,7 @@ __all__ = ["LAM_RANGE", "VIEW_MOST", "WebScene"]
 
 LAM_RANGE = (0.1, 10.0)  # the window's log slider
 VIEW_MOST = 128  # cells a side the browser is sent (every k-th vertex beyond): bandwidth
+SHOWN_WAIT_S = 2.0  # the longest the family waits for the page to show a frame
 PICTURE_SIZE = (1920, 1080)  # the download, as the window's picture export
 DISPLAY_KEYS = (
     "show_net",
@@ -96,7 +98,7 @@ class WebScene:
         self._anim: asyncio.Task | None = None
         self.last_frame_ms = 0.0
         self._helper = None
-        self._scene_key = "scene_kview"  # the state key VtkLocalView(ref="kview") reads
+        self._shown = asyncio.Event()  # the page has shown the last scene sent
         self._build_layout()
         self._connect()
         self._sync_widgets()
@@ -120,6 +122,7 @@ class WebScene:
         state.caption = ""
         state.note = ""
         state.playing = False
+        state.scene_shown = 0
         state.upload = None
         state.busy_text = ""
 
@@ -156,6 +159,7 @@ class WebScene:
                     self.view = vtkw.VtkLocalView(
                         self.plotter.ren_win,
                         ref="kview",
+                        after_scene_loaded="scene_shown = scene_shown + 1",
                         style="position: absolute; inset: 0;",
                     )
                     self._helper = vtk_module.get_helper(self.server)
@@ -197,7 +201,7 @@ class WebScene:
                 id="play",
                 size="small",
                 variant="tonal",
-                click="playing = !playing",
+                click="trigger('play')",
                 title="Play / pause the associated family (lambda from 1/3 to 3)",
                 classes="mr-3",
             )
@@ -400,8 +404,8 @@ class WebScene:
         st.change("preset")(self._on_preset_change)
         st.change("lam_t")(self._on_lam_change)
         st.change("stage")(self._on_stage_change)
-        st.change("playing")(self._on_playing_change)
         st.change("upload")(self._on_upload_change)
+        st.change("scene_shown")(lambda **_: self._shown.set())
         st.change("view_size")(self._on_view_size_change)
         for key in DISPLAY_KEYS:
             st.change(key)(lambda key=key, **kw: self._on_display_change(key, kw.get(key)))
@@ -492,15 +496,17 @@ class WebScene:
             return self.refuse(f"{name}: {exc}")
         self._open(s)
 
-    def _on_playing_change(self, playing=None, **_) -> None:
-        if self._is_mine("playing", playing):
-            return
-        if playing and self._anim is None:
+    def _play(self) -> None:
+        """Play or pause the family. A trigger, not a state change: trame's page sends its
+        state only after 50 ms with no call in flight, and while frames came its pause
+        waited for ever (a usability trial); a trigger is sent at once."""
+        if self._anim is None:
             self._anim = asyncio.get_running_loop().create_task(self._animate())
-        elif not playing and self._anim is not None:
+        else:
             self._anim.cancel()
             self._anim = None
             self._caption()  # the paused frame stays, and says so
+        self._set(playing=self._anim is not None)
 
     # --- curve edits -------------------------------------------------------------------
     def _curve_edit(self, name, make) -> None:
@@ -700,19 +706,28 @@ class WebScene:
         self._set(caption="   ·   ".join(parts), note=note)
 
     async def _animate(self) -> None:
-        """The associated family, lambda = exp(t) over [1/L, L] (ping-pong), at the
-        settings' frame rate, frames solved latest-wins (a busy machine skips frames).
-        The session is not changed; pausing keeps the frame."""
+        """The associated family, lambda = exp(t) over [1/L, L] (ping-pong), at most at the
+        settings' frame rate and at the page's pace: the next frame is solved once the
+        page has shown the last one (its ``scene_shown``, which trame's page sends only
+        after 50 ms with no call in flight, with the page's own edits). Frames sent
+        faster than the page fetched them kept it busy, so a pause or a preset never
+        reached the server, and vtk.js applied the arrays of a frame it had cached
+        before those of an earlier one still on the way: the net and the smooth surface
+        stood at other lambdas than the caption (a usability trial). The session is not
+        changed; pausing keeps the frame."""
         a = self.family
         lams = family_lambdas(a.L, a.count, a.sweep_mode)
         loop = asyncio.get_running_loop()
         t0 = loop.time()
         try:
             while True:
-                k = int((loop.time() - t0) * a.fps) % len(lams)
-                self._anim_lam = float(lams[k])
+                t = loop.time()
+                self._anim_lam = float(lams[int((t - t0) * a.fps) % len(lams)])
+                self._shown.clear()
                 self._request()
-                await asyncio.sleep(1.0 / a.fps)
+                with contextlib.suppress(TimeoutError):  # a page gone, or hidden
+                    await asyncio.wait_for(self._shown.wait(), SHOWN_WAIT_S)
+                await asyncio.sleep(max(0.0, 1.0 / a.fps - (loop.time() - t)))
         except asyncio.CancelledError:
             pass
 

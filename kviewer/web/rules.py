@@ -15,7 +15,7 @@ from ..core.session import Session
 
 __all__ = ["MAX_NET_BYTES", "MAX_NET_SECONDS", "MAX_UPLOAD_BYTES", "TRIGGERS", "check_size"]
 
-TRIGGERS = ("curve_kind", "curve_text", "knot", "knot_add", "knot_remove", "reset_camera")
+TRIGGERS = ("play", "curve_kind", "curve_text", "knot", "knot_add", "knot_remove", "reset_camera")
 MAX_UPLOAD_BYTES = 2**20
 """Largest file taken from a browser (1 MiB): a session has a few kilobytes, a kviewer
 PNG of the default size a few hundred."""

@@ -283,3 +283,39 @@ def test_the_curve_headings_are_written_as_in_the_tables(server, browser):
         assert shown.strip().replace("\n", "") in ("a0(x) = φx(x, 0)", "b0(y) = φ(0, y)"), shown
     sub = browser.find_element(By.XPATH, "//div[starts-with(normalize-space(.), 'a0(x)')]/sub")
     assert sub.get_attribute("textContent") == "x"
+
+
+def play_for(driver, seconds: float) -> None:
+    play = driver.find_element(_by().ID, "play")
+    play.click()
+    wait_for(lambda: "mdi-pause" in play.get_attribute("innerHTML"), what="playing")
+    time.sleep(seconds)
+
+
+@pytest.mark.parametrize("attempt", range(2))  # the old failure came 2 times in 3
+def test_a_paused_family_shows_the_frame_a_fresh_page_shows(server, browser, attempt):
+    """While the family played, the page's pause waited for ever (trame's page sends
+    its state only when no call is in flight, and the frames kept it fetching), and
+    what it showed once paused was not one frame: vtk.js applied the arrays of a frame
+    it had cached (the family ping-pongs) before those of an earlier one still on the
+    way (a usability trial). Paused, the page shows what a fresh load of it shows."""
+    open_page(browser, server)
+    play_for(browser, 4.0)
+    browser.find_element(_by().ID, "play").click()
+    wait_for(lambda: "paused" in browser.find_element(_by().TAG_NAME, "body").text, what="pause")
+    shown = settled(browser)
+    browser.refresh()
+    open_page(browser, server)
+    assert picture_change(shown, settled(browser)) < 0.01
+
+
+def test_a_preset_chosen_while_the_family_plays_is_shown(server, browser):
+    open_page(browser, server)
+    play_for(browser, 2.0)
+    choose(browser, "preset", "Amsler surface")
+    wait_for(
+        lambda: "Amsler" in browser.find_element(_by().ID, "scene_title").text,
+        timeout=20,
+        what="the preset's title while playing",
+    )
+    browser.find_element(_by().ID, "play").click()  # the next test's page starts still
