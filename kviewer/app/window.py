@@ -32,6 +32,7 @@ from ..core.pipeline import FrameKey, estimate_net
 from ..core.presets import PRESETS
 from ..core.provenance import SESSION_KEY, is_picture
 from ..core.session import Session
+from ..core.warm import warm_in_background
 from ..scene.camera import needs_refit
 from ..scene.render import show_frames
 from ..scene.scene import KScene
@@ -509,6 +510,7 @@ class MainWindow(QMainWindow):
         self._update_status()
         if self.is_current():
             self.surfaceShown.emit()
+        warm_in_background()  # numba's kernels for the drags, once a surface is up
 
     # --- the vertex inspector ---------------------------------------------------------
     def _picked_vertex(self, k: int, m: int) -> None:

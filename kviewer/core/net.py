@@ -278,8 +278,7 @@ class KNet:
         float array of shape (S, nx + 1, ny + 1, 3); F[s, i, j] is the point at vertex
         (i, j) of stage ``stages[s]`` (0 = seed, k = after k Baecklund steps).
         """
-        from . import _kernels as K  # numba: only once a net is solved
-
+        K = _kernels(self.grid)
         lam = check_lam(lam)
         st = list(range(self.stages)) if stages is None else [self._stage(s) for s in stages]
         order = np.argsort(st, kind="stable")
@@ -370,8 +369,7 @@ class KNet:
         sums in the same order, equal to rounding), without the full arrays: a net too
         large to keep is shown with every k-th vertex, and phi of all of them took longer
         than its solve (1.9 s against 0.3 s at n = 4096)."""
-        from . import _kernels as K
-
+        K = _kernels(self.grid)
         stage = self._stage(stage)
         g, rows = self.grid, np.ascontiguousarray(iy, dtype=np.int64)
         a = K.angle_sums(self.A, self.a_row, g.j0, rows, 2.0 / g.eps_x)
@@ -430,11 +428,18 @@ def _x_halves(i0: int):
         yield -1, slice(i0 - 1, None, -1), slice(i0, None, -1)
 
 
+def _kernels(grid: Grid):
+    """The inner loops for a net on ``grid``: numpy's for a small one while numba is not
+    loaded (a first picture, a window's first surface), numba's otherwise."""
+    from ._kernels_np import pick
+
+    return pick((grid.nx + 1) * (grid.ny + 1))
+
+
 def _start(a_row: np.ndarray, b_col: np.ndarray, grid: Grid, chain):
     """The x-axis row: edge fields A, the y-axis edges B, and the angles T of every step
     along the row from theta(0, 0) (dBTx, backward by its inverse for x < 0)."""
-    from . import _kernels as K  # numba: only once a net is solved
-
+    K = _kernels(grid)
     A_row = np.exp(0.5j * grid.eps_x * a_row)
     B_col = np.exp(1j * b_col)
     T_rows = np.empty((len(chain), grid.nx + 1), dtype=np.complex128)
@@ -453,8 +458,7 @@ def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> 
     one row, into the outward-ordered arrays (views) A (nx, m + 1), B (nx + 1, m),
     T (R, nx + 1, m + 1); column 0 of A and T is the row given, B_edges (m,) the edges
     on the y-axis (column i0)."""
-    from . import _kernels as K  # numba: only once a net is solved
-
+    K = _kernels(grid)
     q = grid.eps_x * grid.eps_y / 4
     for sx, edges, verts in _x_halves(grid.i0):
         B_half = B[verts]
@@ -469,8 +473,7 @@ def _solve_rows(A_row, B_edges, T_rows, grid: Grid, chain, sy: int, A, B, T) -> 
 
 def _axis_frame(A_row: np.ndarray, grid: Grid, lam: float) -> np.ndarray:
     """Frame along the x-axis row from Psi(0, 0) = 1: U to the right, U^-1 to the left."""
-    from . import _kernels as K  # numba: only once a net is solved
-
+    K = _kernels(grid)
     psi = np.empty((grid.nx + 1, 4), dtype=np.complex128)
     for sx, edges, verts in _x_halves(grid.i0):
         A_half = A_row[edges] if sx > 0 else A_row[edges].conj()
@@ -655,8 +658,7 @@ def _bands(A_row, edges, T_rows, psi, grid, chain, lam, sy, band, stages):
     with F the ascending ``stages`` and A (nx, m + 1), T (R, nx + 1, m + 1) the band's
     fields, outward ordered; column 0 the band's first row, ``start`` rows from the first
     band's row 0."""
-    from . import _kernels as K  # numba: only once a net is solved
-
+    K = _kernels(grid)
     alpha = np.array([s[0] for s in chain], dtype=float)
     stage = np.array(stages, dtype=np.int64)
     nx = grid.nx

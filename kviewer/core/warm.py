@@ -11,6 +11,7 @@ process only loads them.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 __all__ = ["dispatchers", "warm"]
@@ -33,14 +34,36 @@ def dispatchers() -> list:
 
 
 def warm() -> float:
-    """Run each path that calls a kernel once, on a few cells; returns the seconds."""
+    """Run each path that calls a kernel once, on a few cells, with numba's kernels
+    (compiled, or loaded from numba's cache); from then on every net of the process
+    uses them (:mod:`kviewer.core._kernels_np`). Returns the seconds."""
+    from ._kernels_np import numba_here, numba_loaded
+
+    t = time.perf_counter()
+    with numba_here():
+        _paths()
+    numba_loaded()
+    return time.perf_counter() - t
+
+
+_started = threading.Lock()
+
+
+def warm_in_background() -> None:
+    """:func:`warm` once in this process, on a daemon thread (the window after its
+    first surface, solved without numba: its import and kernel loads were 0.7 s of a
+    3.5 s start-up; the surfaces solved meanwhile use numpy's kernels)."""
+    if _started.acquire(blocking=False):
+        threading.Thread(target=warm, name="kviewer-numba", daemon=True).start()
+
+
+def _paths() -> None:
     import numpy as np
 
     from .convergence import convergence_study
     from .net import iter_net_rows, solve_net
     from .smooth import solve_smooth
 
-    t = time.perf_counter()
     a0, b0 = "0.8 + 0.2*sin(x)", "0.6 + 0.1*x"
     box, chain = ((-1.0, 1.0), (-1.0, 1.0)), [(1.3, 0.2), (0.8, -0.4)]
     for sampling in ("midpoint", "vertex"):
@@ -51,7 +74,6 @@ def warm() -> float:
         pass
     solve_smooth(a0, b0, 1.0, backlund=chain, degree=8).surface(4)
     convergence_study(a0, b0, 1.0, [2, 3, 4])
-    return time.perf_counter() - t
 
 
 def main() -> int:

@@ -438,7 +438,14 @@ class KScene:
         self.line_width = max(1.0, h / 600) if export else 1.0
         self._tubes = bool(export and tubes)
         if export:
-            self.plotter.enable_depth_peeling(number_of_peels=6, occlusion_ratio=0.0)
+            # VTK's depth peeling itself: pyvista's enable_depth_peeling first probes
+            # support with a render window of its own (0.15 s of a 3 s picture; every
+            # OpenGL 3.2 context VTK 9 runs on has it, and VTK falls back to blending)
+            r = self.plotter.renderer
+            r.SetUseDepthPeeling(True)
+            r.SetMaximumNumberOfPeels(6)
+            r.SetOcclusionRatio(0.0)
+            self.plotter.render_window.AlphaBitPlanesOn()
             self.plotter.enable_anti_aliasing("ssaa")
         for name in ("x_lines", "y_lines", "highlight"):
             if name in self.actors:

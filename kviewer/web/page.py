@@ -743,8 +743,11 @@ class WebScene:
 
     # --- start ---------------------------------------------------------------------------
     def warm_up(self) -> None:
-        """Solve the first frame (and one at another lambda, which compiles the numba
-        kernels of the family) before the first browser comes."""
+        """Load numba's kernels (a class's frames cost less CPU with them) and solve the
+        first frame, and one at another lambda, before the first browser comes."""
+        from ..core.warm import warm
+
+        warm()
         net, smooth = self.compute(self.session)
         self.compute(self.session, lam=self.session.lam * 1.01)
         net, smooth = self.compute(self.session)
