@@ -488,7 +488,7 @@ class CurveGraph(pg.PlotWidget):
         lo = s.x[k - 1] + gap if k > 0 else self.lo
         hi = s.x[k + 1] - gap if k + 1 < len(s.x) else self.hi
         x = min(max(x, lo), hi) if lo <= hi else s.x[k]
-        return s.with_knot(k, float(x), float(y))
+        return s.with_knot(k, float(x), float(y), var=self.var)
 
     def _on_knot_grabbed(self, k: int) -> None:
         self._drag = k
@@ -772,7 +772,7 @@ class CurveEditor(QWidget):
         else:
             x, y = before.x[k], before.y[k]
             try:  # core's checks: finite, between the neighbours, a finite spline
-                new = before.with_knot(k, *((v, y) if c == 0 else (x, v)))
+                new = before.with_knot(k, *((v, y) if c == 0 else (x, v)), var=self.var)
             except ValueError as exc:
                 reason = f"{self.name}: {exc}"  # "a0: knot 3: ..."
             else:

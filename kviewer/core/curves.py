@@ -233,8 +233,9 @@ class Spline(Curve):
     def breakpoints(self) -> np.ndarray:
         return np.asarray(self.x)
 
-    def with_knot(self, k: int, x: float, y: float) -> Spline:
-        """A copy with knot ``k`` (counted from 0) moved to ``(x, y)``.
+    def with_knot(self, k: int, x: float, y: float, var: str = "x") -> Spline:
+        """A copy with knot ``k`` (counted from 0) moved to ``(x, y)``; ``var``: what the
+        reasons call the abscissa (b0's is y).
 
         Raises ValueError starting "knot {k + 1}: " (knots counted from 1, as a table
         shows them) if ``x`` or ``y`` is not finite, if ``x`` leaves the interval between
@@ -242,14 +243,14 @@ class Spline(Curve):
         names the interval), or if the spline through the new knots is not finite.
         """
         try:
-            x, y = real_number(x, "x"), real_number(y, "y")
+            x, y = real_number(x, var), real_number(y, "the value")
             if not (math.isfinite(x) and math.isfinite(y)):
                 raise ValueError("spline knots must be finite")
             left = self.x[k - 1] if k > 0 else -math.inf
             right = self.x[k + 1] if k + 1 < len(self.x) else math.inf
             if not left < x < right:
                 raise ValueError(
-                    f"knot abscissae must be strictly increasing (x of knot {k + 1} must "
+                    f"knot abscissae must be strictly increasing ({var} of knot {k + 1} must "
                     f"lie between {left:g} and {right:g})"
                 )
             xs, ys = list(self.x), list(self.y)

@@ -123,8 +123,9 @@ def with_text(curve: Curve, text: str, lo: float, hi: float, var: str = "x") -> 
     return new
 
 
-def with_knot(curve: Curve, k: int, coord: str, text: str) -> Spline:
-    """The spline with knot ``k``'s ``coord`` ("x" or "y") set to the number ``text``."""
+def with_knot(curve: Curve, k: int, coord: str, text: str, var: str = "x") -> Spline:
+    """The spline with knot ``k``'s ``coord`` ("x" or "y": the table's columns) set to
+    the number ``text``; ``var`` names the abscissa in the reasons (b0's is y)."""
     if not isinstance(curve, Spline):
         raise ValueError("only a spline has knots")
     if not isinstance(k, int) or isinstance(k, bool) or not 0 <= k < len(curve.x):
@@ -134,11 +135,10 @@ def with_knot(curve: Curve, k: int, coord: str, text: str) -> Spline:
     try:
         v = float(str(text).strip())
     except ValueError:
-        raise ValueError(
-            f"knot {k + 1}: {coord} must be a number, got {str(text)[:40]!r}"
-        ) from None
+        what = var if coord == "x" else "the value"
+        raise ValueError(f"knot {k + 1}: {what} must be a number, got {str(text)[:40]!r}") from None
     x, y = curve.x[k], curve.y[k]
-    return curve.with_knot(k, *((v, y) if coord == "x" else (x, v)))  # core's checks
+    return curve.with_knot(k, *((v, y) if coord == "x" else (x, v)), var=var)  # core's checks
 
 
 def add_knot(curve: Curve) -> Spline:

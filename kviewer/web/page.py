@@ -68,6 +68,7 @@ DISPLAY_KEYS = (
     "show_singular",
 )
 CURVES = ("a0", "b0")
+_VAR = {"a0": "x", "b0": "y"}  # each curve's argument, as the reasons name it
 
 
 def _side(s: Session, name: str) -> tuple[float, float]:
@@ -528,11 +529,12 @@ class WebScene:
         self._curve_edit(name, lambda c, lo, hi: with_kind(c, str(kind), lo, hi))
 
     def _curve_text(self, name=None, text=None) -> None:
-        var = "y" if name == "b0" else "x"
+        var = _VAR.get(name, "x")
         self._curve_edit(name, lambda c, lo, hi: with_text(c, text, lo, hi, var))
 
     def _knot(self, name=None, k=None, coord=None, text=None) -> None:
-        self._curve_edit(name, lambda c, lo, hi: with_knot(c, k, coord, text))
+        var = _VAR.get(name, "x")
+        self._curve_edit(name, lambda c, lo, hi: with_knot(c, k, coord, text, var))
 
     def _knot_add(self, name=None) -> None:
         self._curve_edit(name, lambda c, lo, hi: add_knot(c))

@@ -83,6 +83,11 @@ def test_curve_edits_are_the_editors_and_refuse_with_reasons():
         with_knot(a0, 1, "x", "-3")
     with pytest.raises(ValueError, match="must be a number"):
         with_knot(a0, 1, "y", "two")
+    # b0's knots lie in y, and its reasons say so (they said "x of knot 2": a trial)
+    with pytest.raises(ValueError, match=r"knot 2: .*\(y of knot 2 must lie between"):
+        with_knot(a0, 1, "x", "-3", "y")
+    with pytest.raises(ValueError, match="knot 2: y must be a number"):
+        with_knot(a0, 1, "x", "two", "y")
     assert len(add_knot(a0).x) == len(a0.x) + 1
     assert len(remove_knot(a0, 0).x) == len(a0.x) - 1
     f = with_kind(a0, "formula", 0.0, 4.0)
