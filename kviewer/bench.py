@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from .core import get_preset, solve_net, solve_smooth
+from .core.warm import warm
 
 STARTUP_GOALS = {"render": 2.5, "help": None, "render --help": None}
 """Seconds of wall time each start-up row must stay under (issue 17); None: no figure,
@@ -181,7 +182,7 @@ def main(argv: list[str] | None = None) -> None:
     print()
     p = get_preset("generic")
     a0, b0, r = p.a0, p.b0, p.r
-    solve_net(a0, b0, r, 8, backlund=[(1.2, 0.5)]).surface()  # compile / load the kernels
+    warm()  # numba's kernels, as in a long session (a new process solves small nets in numpy)
     print(f"kviewer core benchmark: generic preset, r = {r:g}; best of {args.repeat} (ms)")
     head = ("n", "discrete_surface", "ns/vertex", "F_lambda only", "+1 Baecklund", "smooth ref")
     print("{:>6} {:>17} {:>10} {:>14} {:>13} {:>11}".format(*head))

@@ -10,6 +10,8 @@ drops it. The smooth overlay follows as its worker delivers.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import (
     QComboBox,
@@ -25,9 +27,11 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.animation import ANIMATIONS, AnimationSettings, FrameSpec
-from ..core.convergence import ConvergenceResult, convergence_study
 from ..core.session import Session
 from . import jobs
+
+if TYPE_CHECKING:  # the study's module loads numba: at the study, not at the window's start
+    from ..core.convergence import ConvergenceResult
 
 __all__ = ["TITLES", "AnimationPanel", "Animator", "ConvergenceDialog"]
 
@@ -191,6 +195,8 @@ class Animator(QObject):
 
 
 def _study(ctx, s: Session, ks) -> ConvergenceResult:
+    from ..core.convergence import convergence_study
+
     return convergence_study(
         s.a0, s.b0, s.r, ks, sampling=s.sampling, lam=s.lam, backlund=s.chain, progress=ctx.progress
     )

@@ -488,7 +488,7 @@ class CurveGraph(pg.PlotWidget):
         lo = s.x[k - 1] + gap if k > 0 else self.lo
         hi = s.x[k + 1] - gap if k + 1 < len(s.x) else self.hi
         x = min(max(x, lo), hi) if lo <= hi else s.x[k]
-        return s.with_knot(k, float(x), float(y), var=self.var)
+        return s.with_knot(k, float(x), float(y))
 
     def _on_knot_grabbed(self, k: int) -> None:
         self._drag = k

@@ -510,7 +510,7 @@ class MainWindow(QMainWindow):
         self._update_status()
         if self.is_current():
             self.surfaceShown.emit()
-        warm_in_background()  # numba's kernels for the drags, once a surface is up
+            warm_in_background()  # numba's kernels for the drags, once a surface is up
 
     # --- the vertex inspector ---------------------------------------------------------
     def _picked_vertex(self, k: int, m: int) -> None:

@@ -7,30 +7,38 @@ Why a second implementation: numba costs some 0.7 s in a new process before its 
 kernel runs (its import, then its typing registries the first time a cached kernel is
 loaded), more than a whole solve of a net of 128 x 128 cells in numpy. The first picture
 of ``kviewer render`` and the window's first surface are solved here, without importing
-numba (:func:`pick`); a large net uses numba, and every net once
+numba (:func:`pick`). A large net uses numba; so does every net once
 :func:`kviewer.core.warm.warm` has loaded its kernels (the window does it on a thread
-after its first surface: numba solves a net of 128 x 128 cells in 1.4 ms, this in 13).
+after its first surface), or once these have taken :data:`RENT_S` in all: numba solves a
+net of 128 x 128 cells in 1.4 ms, this in 13, so a process that solves many (a notebook's
+loop) pays numba's load once it has paid a third of it in numpy (the ski-rental rule:
+never more than 1.4x the cost of the better choice known in advance).
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import sys
 import threading
+import time
 
 import numpy as np
 
 SMALL = 160 * 160  # vertices: numpy solves a net this size in a few tens of milliseconds
+RENT_S = 0.25  # seconds in these kernels after which numba's are used (its load: 0.7 s)
 _numba = False  # numba's kernels are loaded: every net uses them
 _here = threading.local()  # .numba: this thread's nets use them (the warm-up's)
+_spent = 0.0  # seconds spent in these kernels so far
 
 
 def pick(vertices: int | None = None):
     """The kernels for a net of ``vertices`` vertices (None: the elementwise kernels,
     ``sym_many`` and ``apply_many``, which numpy runs within a few milliseconds at any
-    size): numpy's up to :data:`SMALL` until numba's are loaded, numba's otherwise."""
+    size): numpy's up to :data:`SMALL` until numba's are loaded or these have taken
+    :data:`RENT_S`, numba's otherwise."""
     small = vertices is None or vertices <= SMALL
-    if small and not (_numba or getattr(_here, "numba", False)):
+    if small and _spent < RENT_S and not (_numba or getattr(_here, "numba", False)):
         return sys.modules[__name__]
     from . import _kernels
 
@@ -186,3 +194,29 @@ def angle_sums(Z, start, j0, rows, scale):
         else:
             out[:, r] = start
     return out
+
+
+def _timed(kernel):
+    @functools.wraps(kernel)
+    def timed(*args):
+        global _spent
+        t = time.perf_counter()
+        try:
+            return kernel(*args)
+        finally:
+            _spent += time.perf_counter() - t
+
+    return timed
+
+
+for _name in (
+    "hirota_band",
+    "backlund_row0",
+    "backlund_band",
+    "frame_row0",
+    "frame_band",
+    "sym_many",
+    "apply_many",
+    "angle_sums",
+):
+    globals()[_name] = _timed(globals()[_name])

@@ -250,7 +250,7 @@ class WebScene:
                 ("show_net", "Net"),
                 ("show_lines", "Asymptotic lines"),
                 ("show_smooth", "Smooth surface"),
-                ("highlight_axes", "Axis curves x = 0, y = 0"),
+                ("highlight_axes", "Axis curves x\u00a0=\u00a00, y\u00a0=\u00a00"),
                 ("show_singular", "Singular curves"),
             ):
                 v.VCheckbox(
@@ -587,7 +587,7 @@ class WebScene:
         lo, hi = LAM_RANGE
         values = {
             "preset": s.preset if s.preset in PRESETS else "",
-            "scene_title": PRESETS[s.preset].title if s.preset in PRESETS else "(own scene)",
+            "scene_title": _title(s),
             "lam_t": round(math.log10(min(max(s.lam, lo), hi)), 6),
             "stage": s.shown_stage,
             "stage_items": [
@@ -754,6 +754,16 @@ class WebScene:
         self.compute(self.session, lam=self.session.lam * 1.01)
         net, smooth = self.compute(self.session)
         self.draw(self.session, net, smooth)
+
+
+def _title(s: Session) -> str:
+    """The preset's title, "(edited)" once the surface's data differ from it (the page
+    kept saying "Generic K-surface" over curves of the student's own: a trial)."""
+    if s.preset not in PRESETS:
+        return "(own scene)"
+    p = Session.from_preset(s.preset)
+    same = all(getattr(s, k) == getattr(p, k) for k in ("a0", "b0", "r", "n", "sampling", "chain"))
+    return PRESETS[s.preset].title + ("" if same else " (edited)")
 
 
 def _refits(changes: dict) -> bool:

@@ -125,6 +125,7 @@ def test_a_net_of_1024_cells_a_side_solves_the_same_either_way(kernels):
 
 def test_pick_takes_numba_for_a_large_net_and_for_every_net_once_loaded(monkeypatch):
     monkeypatch.setattr(NP, "_numba", False)
+    monkeypatch.setattr(NP, "_spent", 0.0)
     assert NP.pick(NP.SMALL + 1) is NB
     assert NP.pick(NP.SMALL) is NP and NP.pick() is NP
     with NP.numba_here():
@@ -132,6 +133,18 @@ def test_pick_takes_numba_for_a_large_net_and_for_every_net_once_loaded(monkeypa
     assert NP.pick(100) is NP
     NP.numba_loaded()
     assert NP.pick(100) is NB and NP.pick() is NB
+
+
+def test_a_process_solving_many_small_nets_moves_to_numba(monkeypatch):
+    """The ski-rental rule: numpy's kernels until they have taken RENT_S (a notebook's
+    loop of small nets then runs at numba's speed; the bench's n = 128 row had become
+    10x slower)."""
+    monkeypatch.setattr(NP, "_numba", False)
+    monkeypatch.setattr(NP, "_spent", 0.0)
+    while NP.pick(129 * 129) is NP:
+        solve_net("0.8", "0.5 + 0.2*y", 1.0, 128).surfaces()
+    assert NP.RENT_S <= NP._spent < NP.RENT_S + 0.2
+    assert NP.pick() is NB
 
 
 def test_the_first_picture_of_a_process_never_imports_numba(tmp_path):

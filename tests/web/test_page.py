@@ -156,6 +156,19 @@ def test_a_refused_knot_and_a_refused_file_say_why(server, browser, tmp_path):
     assert "notes.json" in browser.find_element(_by().ID, "error").text
 
 
+def test_an_edited_curve_marks_the_title_edited(server, browser):
+    """The title kept naming the preset over the student's own curves (a trial)."""
+    from selenium.webdriver.common.keys import Keys
+
+    open_page(browser, server)
+    title = browser.find_element(_by().ID, "scene_title")
+    assert "edited" not in title.text
+    cell = browser.find_element(_by().ID, "a0_y_1")  # the second knot's value
+    cell.send_keys(Keys.CONTROL, "a")
+    cell.send_keys("1.1", Keys.TAB)
+    wait_for(lambda: title.text.endswith("(edited)"), what="the edited title")
+
+
 def test_a_session_file_opens_and_the_download_carries_the_session(server, browser, tmp_path):
     open_page(browser, server)
     s = Session.from_preset("vacuum").replace(lam=1.5)
