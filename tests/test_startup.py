@@ -120,3 +120,16 @@ def test_pyplot_imported_before_is_left_as_it_is():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["False", "True"]
+
+
+def test_the_window_and_a_picture_of_a_preset_load_no_numba_before_their_first_surface():
+    """numba's import and first kernel load were 0.7 s of the window's 3.5 s start; the
+    first surface is solved with numpy's kernels (kviewer.core._kernels_np), and the
+    window's modules imported numba through the convergence study's kernels."""
+    code = (
+        "import sys\n"
+        "import kviewer.app.window, kviewer.cli.render, kviewer.web.page\n"
+        "print('numba' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["False"]
