@@ -11,8 +11,9 @@ numba (:func:`pick`). A large net uses numba; so does every net once
 :func:`kviewer.core.warm.warm` has loaded its kernels (the window does it on a thread
 after its first surface), or once these have taken :data:`RENT_S` in all: numba solves a
 net of 128 x 128 cells in 1.4 ms, this in 13, so a process that solves many (a notebook's
-loop) pays numba's load once it has paid a third of it in numpy (the ski-rental rule:
-never more than 1.4x the cost of the better choice known in advance).
+loop) pays numba's load once it has paid a third of it in numpy. A ski-rental rule: it
+costs at most RENT_S more than numba from the start, and at most numba's load more than
+numpy throughout.
 """
 
 from __future__ import annotations
