@@ -279,6 +279,7 @@ class WebScene:
                 min=0,
                 max=1,
                 step=0.05,
+                thumb_label=True,  # the value, while it is moved
                 hide_details=True,
                 density="compact",
             )
@@ -297,7 +298,8 @@ class WebScene:
                 items=("kind_items",),
                 density="compact",
                 hide_details=True,
-                style="max-width: 11em;",
+                # a fixed width: a refused formula's message beside it squeezed it to "Form…"
+                style="flex: 0 0 11em; max-width: 11em;",
                 update_modelValue=f"(k) => trigger('curve_kind', ['{name}', k])",
             )
             v.VTextField(
@@ -473,8 +475,8 @@ class WebScene:
             self.edit(**{key: value})
 
     def _on_view_size_change(self, view_size=None, **_) -> None:
-        try:
-            w, h = (int(v) for v in view_size["size"])
+        try:  # the SizeObserver's {"size": {"width", "height", "x", "y"}, ...}
+            w, h = int(view_size["size"]["width"]), int(view_size["size"]["height"])
         except (TypeError, KeyError, ValueError):
             return
         w, h = min(max(w, 100), 4096), min(max(h, 100), 4096)

@@ -12,6 +12,7 @@ import time
 import urllib.error
 import urllib.request
 
+import numpy as np
 import pytest
 
 from kviewer.core.session import Session
@@ -154,6 +155,23 @@ def test_a_refused_knot_and_a_refused_file_say_why(server, browser, tmp_path):
     browser.find_element(_by().ID, "upload").send_keys(str(bad))
     wait_for(lambda: "not valid JSON" in browser.find_element(_by().ID, "error").text)
     assert "notes.json" in browser.find_element(_by().ID, "error").text
+
+
+def test_a_narrow_window_frames_the_surface_for_its_own_view():
+    """In an 800 px window the 3D view is taller than wide, and the surface ran off both
+    sides, also after Reset view: the page's view size never reached the camera (its
+    width and height were read from the wrong keys; a usability trial)."""
+    proc, url = start_server("--preset", "generic")
+    driver = new_browser(size=(800, 700))
+    try:
+        open_page(driver, url)
+        drawn = np.abs(settled(driver).astype(int) - [0xEE, 0xF0, 0xF2]).sum(axis=-1) > 24
+        assert drawn.mean() > 0.05
+        side = drawn[10:]  # below the app bar's shadow
+        assert not side[:, :8].any() and not side[:, -8:].any()  # inside, left and right
+    finally:
+        driver.quit()
+        stop_server(proc)
 
 
 def test_an_edited_curve_marks_the_title_edited(server, browser):
