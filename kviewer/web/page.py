@@ -706,7 +706,8 @@ class WebScene:
             parts.append("(paused animation)")
         note = ""
         if s.chain and s.display.show_chain and s.shown_stage > 0:
-            note = f"ghosted: F0 … F{s.shown_stage - 1}, solid: F{s.shown_stage}"
+            k = s.shown_stage  # "F0 … F0" for one ghost read as a typo (a trial)
+            note = f"ghosted: {'F0' if k == 1 else f'F0 … F{k - 1}'}, solid: F{k}"
         self._set(caption="   ·   ".join(parts), note=note)
 
     async def _animate(self) -> None:

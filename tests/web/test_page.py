@@ -71,7 +71,7 @@ def choose(driver, field_id: str, title: str) -> None:
         ),
         what=f"the item {title!r}",
     )
-    item.click()
+    wait_for(lambda: item.click() or True, what=f"a click on {title!r}")  # menu still opening
 
 
 def settled(driver):
@@ -172,6 +172,16 @@ def test_a_narrow_window_frames_the_surface_for_its_own_view():
     finally:
         driver.quit()
         stop_server(proc)
+
+
+def test_all_stages_together_names_its_one_ghost_plainly(server, browser):
+    """The vacuum preset's chain has one step: its note read "ghosted: F0 … F0" (a trial)."""
+    open_page(browser, server)
+    choose(browser, "preset", "Vacuum and its Baecklund transform")
+    wait_for(lambda: "Vacuum" in browser.find_element(_by().ID, "scene_title").text)
+    browser.find_element(_by().ID, "chain").click()
+    note = browser.find_element(_by().ID, "note")
+    wait_for(lambda: note.text == "ghosted: F0, solid: F1", timeout=30, what="the note")
 
 
 def test_an_edited_curve_marks_the_title_edited(server, browser):
