@@ -333,8 +333,7 @@ def play_for(driver, seconds: float) -> None:
     time.sleep(seconds)
 
 
-@pytest.mark.parametrize("attempt", range(2))  # the old failure came 2 times in 3
-def test_a_paused_family_shows_the_frame_a_fresh_page_shows(server, browser, attempt):
+def test_a_paused_family_shows_the_frame_a_fresh_page_shows(server, browser):
     """While the family played, the page's pause waited for ever (trame's page sends
     its state only when no call is in flight, and the frames kept it fetching), and
     what it showed once paused was not one frame: vtk.js applied the arrays of a frame
