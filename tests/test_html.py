@@ -216,3 +216,21 @@ def test_a_session_opened_from_a_page_is_untitled(tmp_path):
     json_path = tmp_path / "s.json"
     Session.from_preset("vacuum").save(json_path)
     assert not is_picture(json_path)
+
+
+@pytest.mark.parametrize("width", [800, 1280])
+def test_the_mouse_hint_keeps_clear_of_the_legend(tmp_path, width):
+    """The hint at the bottom left ran under the legend below 1375 px (a trial)."""
+    from selenium.webdriver.common.by import By
+
+    path = tmp_path / "scene.html"
+    export_html(Session.from_preset("generic").replace(n=16), path)
+    driver = new_browser((width, 700))
+    try:
+        assert open_page(driver, path) == "drawn"
+        hint = driver.find_element(By.ID, "kviewer-help").rect
+        bar = driver.find_element(By.ID, "kviewer-legend").rect
+        assert hint["width"] > 0
+        assert hint["x"] + hint["width"] <= bar["x"] or hint["y"] + hint["height"] <= bar["y"]
+    finally:
+        driver.quit()

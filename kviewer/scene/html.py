@@ -291,8 +291,8 @@ header p { margin: 0; font-size: 0.9em; color: #555; }
   white-space: nowrap; }
 #kviewer-legend .ticks span::before { content: ""; position: absolute; left: 50%;
   top: -0.45em; height: 0.35em; border-left: 1px solid #555; }
-#kviewer-help { position: absolute; left: 1em; bottom: 0.8em; font-size: 0.8em;
-  color: #777; pointer-events: none; }
+#kviewer-help { position: absolute; left: 1em; bottom: 0.8em; max-width: 28%;
+  font-size: 0.8em; color: #777; pointer-events: none; }
 #kviewer-error { position: absolute; top: 40%; left: 10%; right: 10%; text-align: center;
   font-size: 1.1em; color: #9b2226; }
 .kviewer-label { position: absolute; transform: translate(-50%, -120%); font-weight: bold;
