@@ -106,12 +106,13 @@ def backlund_band(T_row, B, s, T_out):
 
 
 def _apply(P, Q, dP, dQ, p, q, dp, dq):
-    Pc, Qc = np.conjugate(P), np.conjugate(Q)
+    """The numba kernels' product rule, on arrays or on Python complex numbers."""
+    Pc, Qc = P.conjugate(), Q.conjugate()
     return (
         P * p - Qc * q,
         Q * p + Pc * q,
-        dP * p - np.conjugate(dQ) * q + P * dp - Qc * dq,
-        dQ * p + np.conjugate(dP) * q + Q * dp + Pc * dq,
+        dP * p - dQ.conjugate() * q + P * dp - Qc * dq,
+        dQ * p + dP.conjugate() * q + Q * dp + Pc * dq,
     )
 
 
@@ -131,15 +132,8 @@ def frame_row0(A_row, eps, lam, psi):
     dQ = -0.5j * eps * (c + lam * dc)
     p, q, dp, dq = 1.0 + 0.0j, 0.0j, 0.0j, 0.0j
     rows = [(p, q, dp, dq)]
-    for A in A_row.tolist():
-        P, dP = c * A, dc * A
-        Pc, Qc = P.conjugate(), Q.conjugate()
-        p, q, dp, dq = (
-            P * p - Qc * q,
-            Q * p + Pc * q,
-            dP * p - dQ.conjugate() * q + P * dp - Qc * dq,
-            dQ * p + dP.conjugate() * q + Q * dp + Pc * dq,
-        )
+    for A in A_row.tolist():  # sequential: Python complex numbers, one vertex a step
+        p, q, dp, dq = _apply(c * A, Q, dc * A, dQ, p, q, dp, dq)
         rows.append((p, q, dp, dq))
     psi[...] = rows
 

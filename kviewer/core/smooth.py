@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
-from ._kernels_np import pick
+from . import _kernels_np
 from .curves import Curve, CurveLike, real_number
 from .grid import (
     NET_MEMORY_FRACTION,
@@ -273,7 +273,7 @@ def _su2_apply(P, Q, dP, dQ, psi: np.ndarray) -> np.ndarray:
         for v in (P, Q, dP, dQ)
     ]
     out = np.empty_like(flat)
-    pick().apply_many(*args, flat, out)
+    _kernels_np.pick().apply_many(*args, flat, out)
     return out.reshape(shape)
 
 
@@ -281,7 +281,7 @@ def _sym(psi: np.ndarray, lam: float) -> np.ndarray:
     """Sym formula for frames psi (..., 4): float (..., 3), through the kernels' _sym."""
     flat = np.ascontiguousarray(psi.reshape(-1, 4))
     out = np.empty((flat.shape[0], 3))
-    pick().sym_many(flat, lam, out)
+    _kernels_np.pick().sym_many(flat, lam, out)
     return out.reshape(psi.shape[:-1] + (3,))
 
 

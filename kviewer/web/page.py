@@ -283,7 +283,7 @@ class WebScene:
                 hide_details=True,
                 density="compact",
             )
-        for name, var in (("a0", "x"), ("b0", "y")):
+        for name, var in _VAR.items():
             self._curve_editor(v, html, name, var)
 
     def _curve_editor(self, v, html, name: str, var: str) -> None:

@@ -82,12 +82,9 @@ def test_the_elementwise_kernels_agree():
 @pytest.fixture
 def kernels(monkeypatch):
     """Force one implementation on every solve: kernels(NP) or kernels(NB)."""
-    import kviewer.core._kernels_np as knp
-    import kviewer.core.smooth as smooth
 
     def force(K):
-        monkeypatch.setattr(knp, "pick", lambda vertices: K)
-        monkeypatch.setattr(smooth, "pick", lambda vertices=None: K)
+        monkeypatch.setattr(NP, "pick", lambda vertices=None: K)
 
     return force
 
