@@ -48,8 +48,9 @@ def stop_server(proc: subprocess.Popen) -> None:
 
 @pytest.fixture(scope="module")
 def server():
-    # every test's browser gets a scene of its own; a closed one ends after 20 s
-    proc, url = start_server("--preset", "generic", "--max-sessions", "6", "--idle", "20")
+    # every test's browser gets a scene of its own and a closed one ends after 20 s: the
+    # cap leaves room for the scenes of the tests of the last 20 s (6 was reached on CI)
+    proc, url = start_server("--preset", "generic", "--max-sessions", "12", "--idle", "20")
     yield url
     stop_server(proc)
 
