@@ -18,10 +18,14 @@ Rules, all in :meth:`update`:
   dragged, the net job computes the smooth preview of its net right after it (one job,
   no second one to wait for), and the two always appear together (a net solved without
   it, when the overlay was turned on mid-drag, is held back until a smooth job's preview
-  arrives); outside drags the net is shown at once and the smooth surface is hidden until
-  its own frame is there. The smooth solution needs no net: outside drags and
-  animations it is solved beside the net (a *prepare* job), so the smooth frame after
-  the net only interpolates it and measures the distance.
+  arrives); outside drags the net of another surface (a preset, a file, an edit) waits
+  up to :data:`HOLD_MS` for its smooth surface, so that the two appear together in one
+  picture (a picture of the net alone drawn meanwhile took the cores from the smooth
+  solve: it halved the time to the whole picture of the Amsler preset); after that the
+  net is shown alone and the smooth surface is hidden until its own frame is there. The
+  smooth solution needs no net: outside drags and animations it is solved beside the net
+  (a *prepare* job), so the smooth frame after the net only interpolates it and
+  measures the distance.
 * a key whose job failed is not tried again until something changes; the failure is
   reported once, and the readouts say so instead of "computing".
 """
@@ -30,7 +34,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from PySide6.QtCore import QObject, Signal
+from PySide6.QtCore import QObject, QTimer, Signal
 
 from ..core.grid import check_grid, coarser
 from ..core.pipeline import DISPLAY_MAX, FrameKey, NetFrame, Pipeline, SmoothFrame, needs_smooth
@@ -38,9 +42,10 @@ from ..core.session import Session
 from . import jobs
 from .model import SessionModel
 
-__all__ = ["PREVIEW_N", "FrameController"]
+__all__ = ["HOLD_MS", "PREVIEW_N", "FrameController"]
 
 PREVIEW_N = 128  # cells a side while dragging (the full n when it is smaller)
+HOLD_MS = 500  # a new surface's net waits this long at most for its smooth surface
 
 
 def _net_job(
@@ -111,7 +116,9 @@ class FrameController(QObject):
         self._jobs = {
             name: jobs.LatestJob(self.update, self) for name in ("net", "smooth", "prepare")
         }
-        self._held: NetFrame | None = None  # a drag's net frame waiting for its smooth one
+        self._held: NetFrame | None = None  # a net frame waiting for its smooth one
+        self._hold = QTimer(self, singleShot=True, interval=HOLD_MS)  # outside drags
+        self._hold.timeout.connect(self._release)
         self._prepared: FrameKey | None = None  # the key of the last prepare job started
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
@@ -227,8 +234,12 @@ class FrameController(QObject):
         if self._closed:
             return
         key, s = self.wanted(), self.model.session
+        held = self._held
+        if not (self._hold.isActive() and not self.dragging and held and held.key == key):
+            self._hold.stop()  # a net held for a surface not wanted any more
+            if not self.dragging:
+                self._held = None  # or the drag ended: its held preview is not wanted
         if not self.dragging:
-            self._held = None  # the drag ended: its held preview is not wanted any more
             self.failures.pop("preview", None)  # nor why a preview failed
         if self._held is None and not _net_ok(self.net_frame, key, s):
             self._want_net(s, key)
@@ -286,7 +297,8 @@ class FrameController(QObject):
             self.failures.get("preview", (None,))[0],  # its drag preview failed: no retry
         )
         if slot.job is None and failed and self._held is net:
-            self._held = None  # show the drag's net without its smooth surface
+            self._held = None  # show the held net without its smooth surface
+            self._hold.stop()
             self._show_net(net)
             return
         morph = None if isinstance(net.key.stage, int) else net.key.stage
@@ -307,7 +319,10 @@ class FrameController(QObject):
         if frame.key != self.wanted() and not self.dragging:
             return  # overtaken by an edit: never shown
         self.failures.pop("net", None)
-        if not (self.dragging and self.needs_smooth()):
+        if not self.dragging and self._holds(frame):
+            self._held = frame  # shown with its smooth frame, or alone after HOLD_MS
+            self._hold.start()
+        elif not (self.dragging and self.needs_smooth()):
             self._show_net(frame)
         elif isinstance(smooth, SmoothFrame):  # the drag's net with its preview
             self._held = None
@@ -320,6 +335,26 @@ class FrameController(QObject):
         else:
             self._held = frame  # shown together with its smooth frame, from a smooth job
 
+    def _holds(self, frame: NetFrame) -> bool:
+        """Whether the net ``frame`` (the one wanted, outside drags) waits for its smooth
+        surface: it is another surface than the one shown (or the first), outside
+        animations, with the smooth surface on (so not a finer net of the surface
+        shown: a large net is shown as soon as it is solved)."""
+        shown = self.net_frame
+        return (
+            not self.animating
+            and self.needs_smooth()
+            and (shown is None or replace(shown.key, n=frame.key.n) != frame.key)
+        )
+
+    def _release(self) -> None:
+        """HOLD_MS passed: show the held net alone (its smooth surface still to come)."""
+        frame = self._held
+        if frame is not None and not self.dragging and frame.key == self.wanted():
+            self._held = None
+            self._show_net(frame)
+        self.update()
+
     def _show_net(self, frame: NetFrame) -> None:
         self.net_frame = frame
         self._ready()
@@ -330,6 +365,7 @@ class FrameController(QObject):
         self.failures.pop("smooth", None)
         if self._held is not None and frame.key == self._held.key:
             self.net_frame, self._held = self._held, None
+            self._hold.stop()
         elif self.net_frame is None or frame.key != self.net_frame.key:
             return
         self.smooth_frame = frame
@@ -358,6 +394,11 @@ class FrameController(QObject):
             self.busyChanged.emit(busy)
 
     @property
+    def holding(self) -> bool:
+        """A new surface's net is solved and waits (up to HOLD_MS) for its smooth one."""
+        return self._hold.isActive()
+
+    @property
     def net_busy(self) -> bool:
         return self._jobs["net"].job is not None or self._held is not None
 
@@ -378,6 +419,7 @@ class FrameController(QObject):
         self._closed = True
         self.cancel()
         self._held = None
+        self._hold.stop()
 
     # --- for exports of what is on screen ---------------------------------------------
     def shown_session(self) -> Session:

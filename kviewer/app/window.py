@@ -456,8 +456,8 @@ class MainWindow(QMainWindow):
         """Dim the surface shown once it has been the previous one for STALE_MS, or show
         it plainly again when it is the one wanted."""
         stale = self.controller.shown_is_stale()
-        if self.net_frame is None or self.scene.dimmed == stale:
-            return
+        if self.net_frame is None or self.scene.dimmed == stale or self.controller.holding:
+            return  # (a new net waiting for its smooth surface is shown soon, with it)
         if self._drawn is None or self._drawn[0] is not self.net_frame:
             self._show()
             return

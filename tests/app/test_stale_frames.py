@@ -2,6 +2,8 @@
 drawn as it was (its lines, its legend, its display options) and dimmed, never the new
 session's lines over the old net; the busy state says so."""
 
+import time
+
 import numpy as np
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction
@@ -75,13 +77,7 @@ def test_a_chosen_preset_dims_the_old_surface_and_draws_none_of_the_new_lines_on
     assert ink(window) > 0.6 * clear
 
 
-def test_a_preset_solved_quickly_is_drawn_without_the_old_surface_drawn_again(
-    window, qtbot, monkeypatch
-):
-    """Choosing a preset drew the previous surface again at once, dimmed, before the new
-    net that came some 20 ms later (a render of 100-150 ms in software GL, spent before
-    the new surface could be drawn); and the smooth frame was drawn twice when the
-    controller found it kept before its job's end was handled (a second render of 250 ms)."""
+def _count_drawn(monkeypatch) -> list:
     import kviewer.app.window as window_module
 
     drawn = []
@@ -92,11 +88,52 @@ def test_a_preset_solved_quickly_is_drawn_without_the_old_surface_drawn_again(
         return show(scene, s, net, smooth)
 
     monkeypatch.setattr(window_module, "show_frames", counted)
+    return drawn
+
+
+def test_a_preset_solved_quickly_is_drawn_once_with_its_smooth_surface(
+    window, qtbot, monkeypatch
+):
+    """Choosing a preset drew the previous surface again at once, dimmed, before the new
+    net that came some 20 ms later (a render of 100-150 ms in software GL, spent before
+    the new surface could be drawn); the smooth frame was drawn twice when the
+    controller found it kept before its job's end was handled (a second render of 250 ms);
+    and the new net was drawn alone before its smooth surface came, a render that took
+    the cores from the smooth solve (the whole picture of the Amsler preset came 25 %
+    later). Now the new net waits for its smooth surface (at most HOLD_MS) and the
+    two are drawn in one picture."""
+    drawn = _count_drawn(monkeypatch)
     window._stale_timer.setInterval(60000)  # however slow the machine: never dimmed here
+    window.controller._hold.setInterval(60000)  # nor shown alone
     preset_action(window, "Amsler surface").trigger()
     qtbot.waitUntil(window.is_current, timeout=60000)
     new = FrameKey.of(window.model.session).data
-    assert [net.key.data for net, _ in drawn] == [new, new]  # the net, then with its smooth
+    assert [net.key.data for net, _ in drawn] == [new]
+    assert drawn[0][1] is window.smooth_frame
+    assert not window.scene.dimmed
+
+
+def test_a_new_net_whose_smooth_surface_is_slow_is_shown_alone_after_the_hold(
+    window, qtbot, monkeypatch
+):
+    """The hold has an end: a net whose smooth surface takes longer than HOLD_MS is
+    drawn alone (not dimmed: it is the surface asked for), then with its smooth surface."""
+    import kviewer.app.controller as controller_module
+
+    drawn = _count_drawn(monkeypatch)
+    window._stale_timer.setInterval(60000)
+    window.controller._hold.setInterval(50)
+    job = controller_module._smooth_job
+
+    def slow(*args):
+        time.sleep(1.0)  # the smooth frame comes well after the hold's end
+        return job(*args)
+
+    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    preset_action(window, "Amsler surface").trigger()
+    qtbot.waitUntil(window.is_current, timeout=60000)
+    new = FrameKey.of(window.model.session).data
+    assert [net.key.data for net, _ in drawn] == [new, new]
     assert drawn[0][1] is None and drawn[1][1] is window.smooth_frame
     assert not window.scene.dimmed
 
