@@ -110,7 +110,7 @@ PARTS = ("startup", "smooth", "drag", "large", "movie")
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m kviewer.app.bench", description=__doc__)
-    ap.add_argument("--edits", type=int, default=40)
+    ap.add_argument("--edits", type=int, default=120)
     ap.add_argument("--size", nargs=2, type=int, default=(1600, 1000))
     ap.add_argument("--large", type=int, default=4096, help="n of the large-net run")
     ap.add_argument(
@@ -204,9 +204,9 @@ def drags(w, wait, edits: int) -> None:
             return False
         return not smooth or (c.smooth_frame is not None and c.smooth_frame.key == key)
 
-    def measure(edit, n, smooth=False):
+    def measure(edit, n, smooth=False, count=edits):
         lat, solve, smooth_ms = [], [], []
-        for k in range(edits):
+        for k in range(count):
             t = time.perf_counter()
             edit(k)
             key = FrameKey.of(w.model.session, n)
@@ -220,18 +220,29 @@ def drags(w, wait, edits: int) -> None:
     def knot(k):
         return base.with_knot(4, base.x[4], float(base.y[4] + 0.2 * np.sin(0.3 * k)))
 
-    def drag(smooth_on: bool, offset: int):
+    def drag(smooth_on: bool, offset: int, count: int):
         w.model.apply("bench", show_smooth=smooth_on)
         wait(w.is_current)
         w.model.begin_drag()
         preview = coarser(w.model.session.grid, PREVIEW_N)  # the controller's
-        res = measure(lambda k: w.model.preview(a0=knot(k + offset)), preview, smooth_on)
+        res = measure(lambda k: w.model.preview(a0=knot(k + offset)), preview, smooth_on, count)
         w.model.end_drag("bench")
         wait(w.is_current)
         return preview, res
 
-    preview, (lat_p, solve_p, _) = drag(False, 0)
-    _, (lat_s, solve_s, smooth_s) = drag(True, 500)
+    # off and on alternately, in rounds: the machine's speed drifts (1.5x within an hour
+    # here), and one block of each drifted the ratio by 20 % between runs
+    lat_p, solve_p, lat_s, solve_s, smooth_s = [], [], [], [], []
+    rounds = 4
+    for r in range(rounds):
+        edits_r = max(1, edits // rounds)
+        preview, (lat, sol, _) = drag(False, r * edits_r, edits_r)
+        lat_p += lat
+        solve_p += sol
+        _, (lat, sol, sm) = drag(True, 500 + r * edits_r, edits_r)
+        lat_s += lat
+        solve_s += sol
+        smooth_s += sm
     w.model.apply("n", n=256, show_smooth=False)
     wait(w.is_current)
     lat_f, solve_f, _ = measure(lambda k: w.model.apply("bench", a0=knot(k + 1000)), 256)

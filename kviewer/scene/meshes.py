@@ -9,7 +9,15 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 
-__all__ = ["grid_mesh", "grid_points", "line_points", "polylines", "segments", "stride_for"]
+__all__ = [
+    "grid_mesh",
+    "grid_normals",
+    "grid_points",
+    "line_points",
+    "polylines",
+    "segments",
+    "stride_for",
+]
 
 
 def grid_points(F: np.ndarray) -> np.ndarray:
@@ -26,6 +34,24 @@ def grid_mesh(F: np.ndarray, **point_data: np.ndarray) -> pv.StructuredGrid:
     for name, v in point_data.items():
         mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
     return mesh
+
+
+def grid_normals(F: np.ndarray) -> np.ndarray:
+    """Unit normals of the surface F[i, j] (float (nx + 1, ny + 1, 3)) at its vertices,
+    F_x x F_y from central differences (one-sided at the border), for phong shading;
+    (0, 0, 1) where the two are parallel. VTK's normal filter behind pyvista's
+    ``smooth_shading`` gives the same picture but cost 5 ms a frame of a drag at
+    129^2 vertices (a surface extracted and copied in Python at every change).
+
+    >>> x, y = np.meshgrid(np.linspace(0, 1, 3), np.linspace(0, 2, 4), indexing="ij")
+    >>> grid_normals(np.stack([x, y, 0 * x], axis=-1))[1, 2]
+    array([0., 0., 1.])
+    """
+    N = np.cross(np.gradient(F, axis=0), np.gradient(F, axis=1))
+    length = np.linalg.norm(N, axis=-1, keepdims=True)
+    N = np.divide(N, length, out=np.zeros_like(N), where=length > 0)
+    N[length[..., 0] == 0] = (0.0, 0.0, 1.0)
+    return N
 
 
 def stride_for(n: int, most: int = 32) -> int:

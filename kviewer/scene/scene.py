@@ -15,6 +15,7 @@ from .camera import BOX, View, apply_view, best_direction, fit_view, off_frame
 from .legend import ColorLegend, sci, text_property
 from .meshes import (
     grid_mesh,
+    grid_normals,
     grid_points,
     line_points,
     polylines,
@@ -263,17 +264,18 @@ class KScene:
         return self._legend.top_fraction(self.plotter.window_size[1])
 
     # --- the smooth surface, segments, highlights ----------------------------------
+    def _put_smooth(self, name: str, F: np.ndarray, **style) -> None:
+        """A smoothly shaded surface on a grid (phong, with the normals of
+        :func:`~kviewer.scene.meshes.grid_normals`)."""
+        mesh = self._put(
+            name, lambda: grid_mesh(F), grid_points(F), F.shape[:2], interpolation="phong", **style
+        )
+        mesh.point_data["Normals"] = grid_points(grid_normals(F))
+        mesh.point_data.active_normals_name = "Normals"
+
     def update_smooth(self, F: np.ndarray, opacity: float) -> None:
-        self._put(
-            "smooth",
-            lambda: grid_mesh(F),
-            grid_points(F),
-            F.shape[:2],
-            color=COLORS["smooth"],
-            opacity=opacity,
-            smooth_shading=True,  # point normals through the pipeline: phong-smooth
-            specular=0.3,
-            specular_power=20.0,
+        self._put_smooth(
+            "smooth", F, color=COLORS["smooth"], opacity=opacity, specular=0.3, specular_power=20.0
         )
         # where the two surfaces nearly coincide the net (and its lines) is in front
         push_back(self.actors["smooth"].mapper, 3.0)
@@ -374,16 +376,8 @@ class KScene:
         stages = stages or []
         for k, F in enumerate(stages):
             name = f"ghost{k}"
-            self._put(
-                name,
-                lambda F=F: grid_mesh(F),
-                grid_points(F),
-                F.shape[:2],
-                color=COLORS["ghost"],
-                opacity=0.28,
-                smooth_shading=True,
-                specular=0.0,
-                ambient=0.3,
+            self._put_smooth(
+                name, F, color=COLORS["ghost"], opacity=0.28, specular=0.0, ambient=0.3
             )
             self.set_visible(name, True)
         for k in range(len(stages), self._ghosts):

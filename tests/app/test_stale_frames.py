@@ -91,9 +91,7 @@ def _count_drawn(monkeypatch) -> list:
     return drawn
 
 
-def test_a_preset_solved_quickly_is_drawn_once_with_its_smooth_surface(
-    window, qtbot, monkeypatch
-):
+def test_a_preset_solved_quickly_is_drawn_once_with_its_smooth_surface(window, qtbot, monkeypatch):
     """Choosing a preset drew the previous surface again at once, dimmed, before the new
     net that came some 20 ms later (a render of 100-150 ms in software GL, spent before
     the new surface could be drawn); the smooth frame was drawn twice when the

@@ -4,6 +4,7 @@ or gives the right answer; none hangs, blows up, or returns a wrong or NaN resul
 
 import json
 import os
+import signal
 import time
 
 import numpy as np
@@ -16,7 +17,7 @@ from kviewer.core.net import MAX_CHAIN
 from kviewer.core.session import MAX_SESSION_BYTES, Session
 from kviewer.core.smooth import estimate_smooth
 
-from .limits import bounded
+from .limits import MEMORY_LIMIT, Worker, bounded
 
 
 def refused(fn, *args, match=None, seconds=10.0):
@@ -390,3 +391,37 @@ def test_valid_input_is_unchanged_by_the_checks():
     assert F.shape == G.shape == (65, 65, 3) and np.abs(F - G).max() < 5e-3
     s = Spline((0.0, 2.0, 4.0), (0.1, 0.4, 0.2))
     assert np.isfinite(discrete_surface(s, "1.2 + 0.2*cos(x)", 4.0, 32)).all()
+
+
+# --- the bounds themselves: a test that cannot fail checks nothing ----------------------
+
+
+def _sleep(seconds: float) -> None:
+    time.sleep(seconds)
+
+
+def _allocate(nbytes: int) -> int:
+    return len(bytearray(nbytes))
+
+
+def _crash() -> None:
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+@pytest.mark.parametrize("run", ["bounded", "worker"])
+def test_the_bounds_fail_a_hang_a_blow_up_and_a_crash_and_the_next_call_runs(run):
+    worker = Worker()
+    call = bounded if run == "bounded" else worker
+    try:
+        t = time.perf_counter()
+        with pytest.raises(AssertionError, match="ran past 0.5 s"):
+            call(_sleep, 30, seconds=0.5)
+        assert time.perf_counter() - t < 5
+        with pytest.raises(AssertionError, match="raised MemoryError"):
+            call(_allocate, 2 * MEMORY_LIMIT, seconds=10)
+        with pytest.raises(AssertionError, match="crashed"):
+            call(_crash, seconds=10)
+        assert call(_allocate, 1000, seconds=10).value == 1000
+        assert call(int, "x", seconds=10).refused
+    finally:
+        worker.close()

@@ -12,6 +12,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -22,7 +23,7 @@ from kviewer.core.net import solve_net
 from kviewer.core.session import Session
 from kviewer.core.smooth import estimate_smooth
 
-from .limits import bounded
+from .limits import Worker, bounded
 
 SETTINGS = dict(
     deadline=None,  # time is bounded by the tests themselves, generously for a busy CI
@@ -90,12 +91,19 @@ def _judge_formula(text: str) -> str:
     return "formula accepted"
 
 
+@pytest.fixture(scope="module")
+def worker():
+    w = Worker()
+    yield w
+    w.close()
+
+
 @settings(max_examples=800, **SETTINGS)
-@given(st.one_of(FORMULAS, NOISE))
-def test_random_formulas_give_a_curve_or_a_value_error(text):
-    out = bounded(_judge_formula, text, seconds=5)  # a hang or a blow-up fails here
+@given(text=st.one_of(FORMULAS, NOISE))
+def test_random_formulas_give_a_curve_or_a_value_error(worker, text):
+    out = worker(_judge_formula, text, seconds=5)  # a hang or a blow-up fails here
     event(out.value)
-    assert out.seconds < 1  # measured: a few ms, most of it the fork
+    assert out.seconds < 1  # measured: under a millisecond
 
 
 # --- mutated session files -----------------------------------------------------------------
@@ -187,9 +195,9 @@ def _load_and_use(text: str):
 
 
 @settings(max_examples=200, **SETTINGS)
-@given(mutated_sessions())
-def test_mutated_sessions_give_a_session_or_a_one_line_value_error(text):
-    out = bounded(_load_and_use, text, seconds=20)
+@given(text=mutated_sessions())
+def test_mutated_sessions_give_a_session_or_a_one_line_value_error(worker, text):
+    out = worker(_load_and_use, text, seconds=20)
     event(f"session {out.kind}")
     if out.refused:
         assert "\n" not in out.value and len(out.value) < 600, out.value
@@ -246,8 +254,10 @@ def _result(fn, *args, **kwargs):
 
 @settings(max_examples=150, **SETTINGS)
 @given(CURVES, CURVES, REALS, SIZES, LAMS, CHAINS, st.sampled_from(["midpoint", "vertex", "x"]))
-def test_discrete_surface_gives_a_finite_net_or_a_value_error(a0, b0, r, n, lam, chain, sampling):
-    out = bounded(
+def test_discrete_surface_gives_a_finite_net_or_a_value_error(
+    worker, a0, b0, r, n, lam, chain, sampling
+):
+    out = worker(
         _result, discrete_surface, a0, b0, r, n, lam=lam, backlund=chain, sampling=sampling
     )
     event(f"net {out.kind}")

@@ -62,11 +62,13 @@ def test_associated_family_edge_speeds():
 
 
 def test_pipeline_resizes_the_smooth_elements_for_far_lambdas():
-    from kviewer.core.pipeline import Pipeline
+    from kviewer.core.pipeline import Pipeline, SmoothStore
     from kviewer.core.session import Session
 
     s = Session.from_preset("generic").replace(n=32)
-    pipe = Pipeline()
+    # a store of its own: the process's would keep the generic solution sized for the
+    # far lambda (4x the elements), and every later test's frame march of it took longer
+    pipe = Pipeline(SmoothStore())
     pipe.smooth_frame(s)  # elements sized for lambda = 1
     far = pipe.smooth_frame(s, lam=0.02)  # Picard on those elements would not converge
     direct = solve_smooth(s.a0, s.b0, s.r, lam_range=(0.02,)).surface(32, 0.02)
