@@ -327,10 +327,13 @@ class WebScene:
                     html.Th()
                 with html.Tr(v_for=f"(row, k) in {name}_knots", key="k"):
                     for coord in ("x", "y"):
+                        bad = f"{name}_bad === k + ':{coord}'"  # the cell refused last
                         with html.Td():
                             html.Input(
                                 id=(f"'{name}_{coord}_' + k",),
                                 value=(f"row.{coord}",),
+                                classes=(f"{bad} ? 'kv-bad' : ''",),
+                                title=(f"{bad} ? {name}_bad_reason : ''",),
                                 change=(
                                     f"trigger('knot', ['{name}', k, '{coord}', "
                                     "$event.target.value])"
@@ -354,6 +357,8 @@ class WebScene:
             )
         self.state[f"{name}_knots"] = []
         self.state[f"{name}_error"] = ""
+        self.state[f"{name}_bad"] = ""  # "k:x" or "k:y": a refused cell, marked
+        self.state[f"{name}_bad_reason"] = ""
 
     def _overlays(self, v, html) -> None:
         from trame.widgets import client
@@ -364,6 +369,7 @@ class WebScene:
             ".kv-knots input { width: 100%; border: 1px solid #ccc; border-radius: 3px;"
             " padding: 1px 4px; }"
             ".kv-knots th { text-align: left; font-weight: 500; }"
+            ".kv-knots input.kv-bad { border-color: #b00020; background: #fdecee; }"
             ".kv-legend { position: absolute; left: 50%; bottom: 14px; width: 44%;"
             " transform: translateX(-50%); pointer-events: none; font-size: 18px;"
             " color: #333; text-align: center; }"
@@ -512,7 +518,10 @@ class WebScene:
         self._set(playing=self._anim is not None)
 
     # --- curve edits -------------------------------------------------------------------
-    def _curve_edit(self, name, make) -> None:
+    def _curve_edit(self, name, make, cell: str = "") -> None:
+        """Apply ``make(curve, lo, hi)`` to curve ``name``; ``cell``: the knot table's
+        cell typed in ("k:x"), which a refusal marks with its reason (the value goes
+        back to the curve's, as in the window's table)."""
         if name not in CURVES:
             return self.refuse(f"no curve {str(name)[:20]!r}")
         s = self.session
@@ -521,7 +530,10 @@ class WebScene:
             new = make(curve, *_side(s, name))
         except ValueError as exc:
             self._set(**{f"{name}_error": str(exc)})
-            return self.refuse(f"{name}: {exc}", keep=(f"{name}_text",))
+            self.refuse(f"{name}: {exc}", keep=(f"{name}_text",))
+            if cell:
+                self._set(**{f"{name}_bad": cell, f"{name}_bad_reason": f"{name}: {exc}"})
+            return
         except (ArithmeticError, RecursionError, TypeError, MemoryError) as exc:
             return self.refuse(f"{name}: refused ({type(exc).__name__})")
         if self.edit(**{name: new}, prefix=f"{name}: ", keep=(f"{name}_text",)):
@@ -536,7 +548,9 @@ class WebScene:
 
     def _knot(self, name=None, k=None, coord=None, text=None) -> None:
         var = _VAR.get(name, "x")
-        self._curve_edit(name, lambda c, lo, hi: with_knot(c, k, coord, text, var))
+        self._curve_edit(
+            name, lambda c, lo, hi: with_knot(c, k, coord, text, var), cell=f"{k}:{coord}"
+        )
 
     def _knot_add(self, name=None) -> None:
         self._curve_edit(name, lambda c, lo, hi: add_knot(c))
@@ -608,6 +622,7 @@ class WebScene:
                 else []
             )
             values[f"{name}_svg"] = _svg(curve_plot(curve, *_side(s, name)))
+            values[f"{name}_bad"] = ""  # the cells show the curve's values: none refused
         for key in keep:
             values.pop(key, None)
         # a value equal to the state's is not sent again and would never come back: the

@@ -150,6 +150,14 @@ def test_a_refused_knot_and_a_refused_file_say_why(server, browser, tmp_path):
     cell.send_keys("-3", Keys.TAB)
     assert "strictly increasing" in error_text(browser)
     wait_for(lambda: cell.get_attribute("value") == "0.5", what="the knot's value back")
+    # the cell says it was refused, and why (as the window's table; it went back unmarked)
+    wait_for(lambda: "kv-bad" in cell.get_attribute("class"), what="the cell marked")
+    assert "strictly increasing" in cell.get_attribute("title")
+    other = browser.find_element(_by().ID, "a0_y_1")
+    assert "kv-bad" not in (other.get_attribute("class") or "")
+    other.send_keys(Keys.CONTROL, "a")
+    other.send_keys("0.7", Keys.TAB)  # a good edit of the curve: no cell is marked
+    wait_for(lambda: "kv-bad" not in cell.get_attribute("class"), what="the mark gone")
     bad = tmp_path / "notes.json"
     bad.write_text("this is not a session")
     browser.find_element(_by().ID, "upload").send_keys(str(bad))
