@@ -207,6 +207,21 @@ def test_the_page_draws_the_surface_from_file_and_turns_with_the_mouse(browser, 
     assert (back != drawn).mean() < 0.005  # and Reset view brings the first view back
 
 
+@pytest.mark.slow
+def test_the_smooth_surface_over_its_net_shows_no_speckled_highlight(browser, tmp_path):
+    """The generic preset's page showed white specks where the headlight's highlight
+    falls: the translucent smooth surface bulges a hair in front of the net's flat quads
+    (by about 1e-4 of the surface's size, a fraction of a pixel), and there its highlight
+    won the depth test cell by cell (a trial). Pixels of that bluish white: 250 before."""
+    path = tmp_path / "scene.html"
+    export_html(Session.from_preset("generic"), path)  # n = 128, the smooth surface on
+    assert open_page(browser, path) == "drawn"
+    img = canvas_pixels(browser)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    speck = (b > 235) & (b - r > 20) & (g > 190)  # the background is a neutral grey
+    assert surface_mask(img).mean() > 0.1 and speck.sum() < 20, speck.sum()
+
+
 def test_a_session_opened_from_a_page_is_untitled(tmp_path):
     from kviewer.core.provenance import is_picture
 

@@ -314,7 +314,11 @@
       gl.disableVertexAttribArray(p.aColor);
       gl.vertexAttrib3f(p.aColor, ...m.color);
     }
-    gl.polygonOffset(m.push, 4 * m.push);
+    // a translucent surface (the smooth one) goes 16x further back in depth units: it
+    // bulges a hair in front of its net's flat quads (about 1e-4 of the surface's size,
+    // under a pixel), and there the headlight's highlight won the depth test cell by cell
+    // (white specks); where it is really in front (a coarse net) it still shows
+    gl.polygonOffset(m.push, (m.opacity < 1 ? 64 : 4) * m.push);
     gl.drawElements(gl.TRIANGLES, s.count, gl.UNSIGNED_INT, 0);
   }
 
