@@ -21,7 +21,7 @@ Rules, all in :meth:`update`:
   arrives); outside drags the net of another surface (a preset, a file, an edit) waits
   up to :data:`HOLD_MS` for its smooth surface, so that the two appear together in one
   picture (a picture of the net alone drawn meanwhile took the cores from the smooth
-  solve: it halved the time to the whole picture of the Amsler preset); after that the
+  solve: the Amsler preset's whole picture came a fifth later); after that the
   net is shown alone and the smooth surface is hidden until its own frame is there. The
   smooth solution needs no net: outside drags and animations it is solved beside the net
   (a *prepare* job), so the smooth frame after the net only interpolates it and
@@ -235,11 +235,12 @@ class FrameController(QObject):
             return
         key, s = self.wanted(), self.model.session
         held = self._held
-        if not (self._hold.isActive() and not self.dragging and held and held.key == key):
-            self._hold.stop()  # a net held for a surface not wanted any more
-            if not self.dragging:
-                self._held = None  # or the drag ended: its held preview is not wanted
+        if self._hold.isActive() and (self.dragging or held is None or held.key != key):
+            self._hold.stop()  # a net held for a surface not wanted any more, or a drag
+            self._held = None  # began: its frames come at the preview's n
         if not self.dragging:
+            if not self._hold.isActive():
+                self._held = None  # the drag ended: its held preview is not wanted
             self.failures.pop("preview", None)  # nor why a preview failed
         if self._held is None and not _net_ok(self.net_frame, key, s):
             self._want_net(s, key)
@@ -349,9 +350,8 @@ class FrameController(QObject):
 
     def _release(self) -> None:
         """HOLD_MS passed: show the held net alone (its smooth surface still to come)."""
-        frame = self._held
+        frame, self._held = self._held, None
         if frame is not None and not self.dragging and frame.key == self.wanted():
-            self._held = None
             self._show_net(frame)
         self.update()
 

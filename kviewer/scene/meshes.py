@@ -40,7 +40,7 @@ def grid_normals(F: np.ndarray) -> np.ndarray:
     """Unit normals of the surface F[i, j] (float (nx + 1, ny + 1, 3)) at its vertices,
     F_x x F_y from central differences (one-sided at the border), for phong shading;
     (0, 0, 1) where the two are parallel. VTK's normal filter behind pyvista's
-    ``smooth_shading`` gives the same picture but cost 5 ms a frame of a drag at
+    ``smooth_shading`` gives the same picture but cost 7-8 ms a frame of a drag at
     129^2 vertices (a surface extracted and copied in Python at every change).
 
     >>> x, y = np.meshgrid(np.linspace(0, 1, 3), np.linspace(0, 2, 4), indexing="ij")

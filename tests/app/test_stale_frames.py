@@ -136,6 +136,39 @@ def test_a_new_net_whose_smooth_surface_is_slow_is_shown_alone_after_the_hold(
     assert not window.scene.dimmed
 
 
+def test_a_drag_begun_while_a_new_net_waits_shows_the_drags_frames_not_the_held_one(
+    window, qtbot, monkeypatch
+):
+    """A knot grabbed while the new surface's net waited for its smooth surface: the held
+    net (at the full n) outlived the hold into the drag, kept the drag's nets from being
+    solved until its smooth surface came, and was then drawn, stale, among them."""
+    import kviewer.app.controller as controller_module
+
+    drawn = _count_drawn(monkeypatch)
+    window._stale_timer.setInterval(60000)
+    window.controller._hold.setInterval(60000)
+    job = controller_module._smooth_job
+
+    def slow(*args):
+        time.sleep(1.0)
+        return job(*args)
+
+    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    preset_action(window, "Amsler surface").trigger()
+    qtbot.waitUntil(lambda: window.controller.holding, timeout=60000)
+    full = FrameKey.of(window.model.session)
+    window.model.begin_drag()
+    window.model.preview(a0=Constant(0.05))
+    c = window.controller
+    qtbot.waitUntil(
+        lambda: c.net_frame is not None and c.net_frame.key == c.wanted(), timeout=60000
+    )
+    assert c.wanted().n < full.n  # the drag's preview resolution
+    assert all(net.key != full for net, _ in drawn)  # the held net never drawn
+    window.model.end_drag("Drag")
+    qtbot.waitUntil(window.is_current, timeout=60000)
+
+
 def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbot):
     window.model.apply("lambda", lam=2.0)
     window.model.undo_stack.undo()  # back to the frame shown before it was replaced
