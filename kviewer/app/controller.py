@@ -238,6 +238,10 @@ class FrameController(QObject):
         if self._hold.isActive() and (self.dragging or held is None or held.key != key):
             self._hold.stop()  # a net held for a surface not wanted any more, or a drag
             self._held = None  # began: its frames come at the preview's n
+        elif self._hold.isActive() and not needs_smooth(s):
+            self._hold.stop()  # the smooth surface turned off: nothing to wait for
+            self._held = None
+            self._show_net(held)
         if not self.dragging:
             if not self._hold.isActive():
                 self._held = None  # the drag ended: its held preview is not wanted

@@ -169,6 +169,25 @@ def test_a_drag_begun_while_a_new_net_waits_shows_the_drags_frames_not_the_held_
     qtbot.waitUntil(window.is_current, timeout=60000)
 
 
+def test_the_smooth_surface_turned_off_while_a_new_net_waits_shows_the_net_at_once(
+    window, qtbot, monkeypatch
+):
+    import kviewer.app.controller as controller_module
+
+    window.controller._hold.setInterval(60000)
+    job = controller_module._smooth_job
+
+    def slow(*args):
+        time.sleep(1.0)
+        return job(*args)
+
+    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    preset_action(window, "Amsler surface").trigger()
+    qtbot.waitUntil(lambda: window.controller.holding, timeout=60000)
+    window.model.apply("Smooth surface", show_smooth=False)
+    assert not window.controller.holding and window.is_current()  # no wait for the hold
+
+
 def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbot):
     window.model.apply("lambda", lam=2.0)
     window.model.undo_stack.undo()  # back to the frame shown before it was replaced
