@@ -21,11 +21,11 @@ Rules, all in :meth:`update`:
   arrives); outside drags the net of another surface (a preset, a file, an edit) waits
   up to :data:`HOLD_MS` for its smooth surface, so that the two appear together in one
   picture (a picture of the net alone drawn meanwhile took the cores from the smooth
-  solve: the Amsler preset's whole picture came a fifth later); after that the
-  net is shown alone and the smooth surface is hidden until its own frame is there. The
-  smooth solution needs no net: outside drags and animations it is solved beside the net
-  (a *prepare* job), so the smooth frame after the net only interpolates it and
-  measures the distance.
+  solve: the Amsler preset's whole picture came a fifth later); after that, and in a
+  stream of edits (a slider moved), the net is shown alone and the smooth surface is
+  hidden until its own frame is there. The smooth solution needs no net: outside drags
+  and animations it is solved beside the net (a *prepare* job), so the smooth frame
+  after the net only interpolates it and measures the distance.
 * a key whose job failed is not tried again until something changes; the failure is
   reported once, and the readouts say so instead of "computing".
 """
@@ -119,6 +119,10 @@ class FrameController(QObject):
         self._held: NetFrame | None = None  # a net frame waiting for its smooth one
         self._hold = QTimer(self, singleShot=True, interval=HOLD_MS)  # outside drags
         self._hold.timeout.connect(self._release)
+        # edits in a stream (lambda's or the Amsler angle's slider moved): no net is held,
+        # each is shown as it comes (held, none would be shown until the stream ended),
+        # until a smooth surface completes the picture
+        self._stream = False
         self._prepared: FrameKey | None = None  # the key of the last prepare job started
         self.failures: dict[str, tuple[FrameKey, str]] = {}
         self._busy = ""
@@ -238,6 +242,7 @@ class FrameController(QObject):
         if self._hold.isActive() and (self.dragging or held is None or held.key != key):
             self._hold.stop()  # a net held for a surface not wanted any more, or a drag
             self._held = None  # began: its frames come at the preview's n
+            self._stream = True  # edits come faster than smooth surfaces: hold no more
         elif self._hold.isActive() and not needs_smooth(s):
             self._hold.stop()  # the smooth surface turned off: nothing to wait for
             self._held = None
@@ -348,6 +353,7 @@ class FrameController(QObject):
         shown = self.net_frame
         return (
             not self.animating
+            and not self._stream
             and self.needs_smooth()
             and (shown is None or replace(shown.key, n=frame.key.n) != frame.key)
         )
@@ -355,6 +361,7 @@ class FrameController(QObject):
     def _release(self) -> None:
         """HOLD_MS passed: show the held net alone (its smooth surface still to come)."""
         frame, self._held = self._held, None
+        self._stream = False
         if frame is not None and not self.dragging and frame.key == self.wanted():
             self._show_net(frame)
         self.update()
@@ -367,6 +374,7 @@ class FrameController(QObject):
         if self._closed or (frame is self.smooth_frame and self._held is None):
             return  # shown already (found kept before the end of its job was handled)
         self.failures.pop("smooth", None)
+        self._stream = False  # a whole picture: the next new surface may wait for its own
         if self._held is not None and frame.key == self._held.key:
             self.net_frame, self._held = self._held, None
             self._hold.stop()

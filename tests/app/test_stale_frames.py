@@ -188,6 +188,35 @@ def test_the_smooth_surface_turned_off_while_a_new_net_waits_shows_the_net_at_on
     assert not window.controller.holding and window.is_current()  # no wait for the hold
 
 
+def test_lambdas_slider_moved_on_shows_its_nets_before_their_smooth_surfaces(
+    window, qtbot, monkeypatch
+):
+    """Edits in a stream (lambda's slider moved on while the smooth surfaces take longer
+    than the steps): each net waited for its smooth surface, the next edit dropped it,
+    and no net was shown until the slider stopped."""
+    import kviewer.app.controller as controller_module
+
+    window.controller._hold.setInterval(60000)
+    job = controller_module._smooth_job
+
+    def slow(*args):
+        time.sleep(1.0)
+        return job(*args)
+
+    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    c = window.controller
+    for k in range(4):
+        window.model.apply("Lambda", lam=1.1 + 0.1 * k)
+        qtbot.waitUntil(
+            lambda: c.holding or (c.net_frame is not None and c.net_frame.key == c.wanted()),
+            timeout=60000,
+        )
+    # the last net is shown while its smooth surface is still being computed
+    qtbot.waitUntil(lambda: c.net_frame.key == c.wanted(), timeout=3000)
+    assert not c.smooth_ok(c.net_frame)
+    qtbot.waitUntil(window.is_current, timeout=60000)
+
+
 def test_an_edit_that_is_quickly_undone_leaves_the_surface_undimmed(window, qtbot):
     window.model.apply("lambda", lam=2.0)
     window.model.undo_stack.undo()  # back to the frame shown before it was replaced
