@@ -62,7 +62,9 @@ def browser():
     driver.quit()
 
 
-def wait_for(predicate, timeout: float = 90.0, what: str = "the page"):
+def wait_for(predicate, timeout: float = 90.0, what: str = "the page", driver=None):
+    """``predicate()`` once true; a failure past ``timeout`` seconds, with the text the
+    page shows if ``driver`` is given (a refusal, a scene that did not start)."""
     t0 = time.monotonic()
     while True:
         try:
@@ -72,7 +74,14 @@ def wait_for(predicate, timeout: float = 90.0, what: str = "the page"):
         if value:
             return value
         if time.monotonic() - t0 > timeout:
-            pytest.fail(f"timed out waiting for {what}")
+            shown = ""
+            if driver is not None:
+                try:
+                    shown = driver.execute_script("return document.body.innerText")[:600]
+                except Exception as exc:  # noqa: BLE001 - the page may be gone
+                    shown = f"(unreadable: {exc!r})"
+                shown = f"; the page at {driver.current_url} shows: {shown!r}"
+            pytest.fail(f"timed out waiting for {what}{shown}")
         time.sleep(0.25)
 
 
@@ -81,8 +90,14 @@ def open_page(driver, url: str) -> None:
     from selenium.webdriver.common.by import By
 
     driver.get(url)
-    wait_for(lambda: driver.find_element(By.ID, "lam_value").text.startswith("λ ="), what="λ")
-    wait_for(lambda: drawn_fraction(canvas_pixels(driver)) > 0.05, what="the surface")
+    wait_for(
+        lambda: driver.find_element(By.ID, "lam_value").text.startswith("λ ="),
+        what="λ",
+        driver=driver,
+    )
+    wait_for(
+        lambda: drawn_fraction(canvas_pixels(driver)) > 0.05, what="the surface", driver=driver
+    )
 
 
 def canvas_pixels(driver) -> np.ndarray:
