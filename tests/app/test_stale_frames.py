@@ -91,6 +91,19 @@ def _count_drawn(monkeypatch) -> list:
     return drawn
 
 
+def _slow_smooth_frames(monkeypatch, seconds: float = 1.0) -> None:
+    """Every smooth frame of the window's controller comes ``seconds`` late."""
+    import kviewer.app.controller as controller_module
+
+    job = controller_module._smooth_job
+
+    def slow(*args):
+        time.sleep(seconds)
+        return job(*args)
+
+    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+
+
 def test_a_preset_solved_quickly_is_drawn_once_with_its_smooth_surface(window, qtbot, monkeypatch):
     """Choosing a preset drew the previous surface again at once, dimmed, before the new
     net that came some 20 ms later (a render of 100-150 ms in software GL, spent before
@@ -116,18 +129,10 @@ def test_a_new_net_whose_smooth_surface_is_slow_is_shown_alone_after_the_hold(
 ):
     """The hold has an end: a net whose smooth surface takes longer than HOLD_MS is
     drawn alone (not dimmed: it is the surface asked for), then with its smooth surface."""
-    import kviewer.app.controller as controller_module
-
     drawn = _count_drawn(monkeypatch)
     window._stale_timer.setInterval(60000)
     window.controller._hold.setInterval(50)
-    job = controller_module._smooth_job
-
-    def slow(*args):
-        time.sleep(1.0)  # the smooth frame comes well after the hold's end
-        return job(*args)
-
-    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    _slow_smooth_frames(monkeypatch)
     preset_action(window, "Amsler surface").trigger()
     qtbot.waitUntil(window.is_current, timeout=60000)
     new = FrameKey.of(window.model.session).data
@@ -142,18 +147,10 @@ def test_a_drag_begun_while_a_new_net_waits_shows_the_drags_frames_not_the_held_
     """A knot grabbed while the new surface's net waited for its smooth surface: the held
     net (at the full n) outlived the hold into the drag, kept the drag's nets from being
     solved until its smooth surface came, and was then drawn, stale, among them."""
-    import kviewer.app.controller as controller_module
-
     drawn = _count_drawn(monkeypatch)
     window._stale_timer.setInterval(60000)
     window.controller._hold.setInterval(60000)
-    job = controller_module._smooth_job
-
-    def slow(*args):
-        time.sleep(1.0)
-        return job(*args)
-
-    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    _slow_smooth_frames(monkeypatch)
     preset_action(window, "Amsler surface").trigger()
     qtbot.waitUntil(lambda: window.controller.holding, timeout=60000)
     full = FrameKey.of(window.model.session)
@@ -172,16 +169,8 @@ def test_a_drag_begun_while_a_new_net_waits_shows_the_drags_frames_not_the_held_
 def test_the_smooth_surface_turned_off_while_a_new_net_waits_shows_the_net_at_once(
     window, qtbot, monkeypatch
 ):
-    import kviewer.app.controller as controller_module
-
     window.controller._hold.setInterval(60000)
-    job = controller_module._smooth_job
-
-    def slow(*args):
-        time.sleep(1.0)
-        return job(*args)
-
-    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    _slow_smooth_frames(monkeypatch)
     preset_action(window, "Amsler surface").trigger()
     qtbot.waitUntil(lambda: window.controller.holding, timeout=60000)
     window.model.apply("Smooth surface", show_smooth=False)
@@ -194,16 +183,8 @@ def test_lambdas_slider_moved_on_shows_its_nets_before_their_smooth_surfaces(
     """Edits in a stream (lambda's slider moved on while the smooth surfaces take longer
     than the steps): each net waited for its smooth surface, the next edit dropped it,
     and no net was shown until the slider stopped."""
-    import kviewer.app.controller as controller_module
-
     window.controller._hold.setInterval(60000)
-    job = controller_module._smooth_job
-
-    def slow(*args):
-        time.sleep(1.0)
-        return job(*args)
-
-    monkeypatch.setattr(controller_module, "_smooth_job", slow)
+    _slow_smooth_frames(monkeypatch)
     c = window.controller
     for k in range(4):
         window.model.apply("Lambda", lam=1.1 + 0.1 * k)
