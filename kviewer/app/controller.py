@@ -361,7 +361,6 @@ class FrameController(QObject):
     def _release(self) -> None:
         """HOLD_MS passed: show the held net alone (its smooth surface still to come)."""
         frame, self._held = self._held, None
-        self._stream = False
         if frame is not None and not self.dragging and frame.key == self.wanted():
             self._show_net(frame)
         self.update()
@@ -374,12 +373,12 @@ class FrameController(QObject):
         if self._closed or (frame is self.smooth_frame and self._held is None):
             return  # shown already (found kept before the end of its job was handled)
         self.failures.pop("smooth", None)
-        self._stream = False  # a whole picture: the next new surface may wait for its own
         if self._held is not None and frame.key == self._held.key:
             self.net_frame, self._held = self._held, None
             self._hold.stop()
         elif self.net_frame is None or frame.key != self.net_frame.key:
             return
+        self._stream = False  # a whole picture: the next new surface may wait for its own
         self.smooth_frame = frame
         self._ready()
 

@@ -333,7 +333,7 @@ class WebScene:
                                 id=(f"'{name}_{coord}_' + k",),
                                 value=(f"row.{coord}",),
                                 classes=(f"{bad} ? 'kv-bad' : ''",),
-                                title=(f"{bad} ? {name}_bad_reason : ''",),
+                                title=(f"{bad} ? {name}_error : ''",),
                                 change=(
                                     f"trigger('knot', ['{name}', k, '{coord}', "
                                     "$event.target.value])"
@@ -357,8 +357,8 @@ class WebScene:
             )
         self.state[f"{name}_knots"] = []
         self.state[f"{name}_error"] = ""
-        self.state[f"{name}_bad"] = ""  # "k:x" or "k:y": a refused cell, marked
-        self.state[f"{name}_bad_reason"] = ""
+        self.state[f"{name}_bad"] = ""  # "k:x" or "k:y": a refused cell, marked with the
+        # curve's reason ({name}_error)
 
     def _overlays(self, v, html) -> None:
         from trame.widgets import client
@@ -532,7 +532,7 @@ class WebScene:
             self._set(**{f"{name}_error": str(exc)})
             self.refuse(f"{name}: {exc}", keep=(f"{name}_text",))
             if cell:
-                self._set(**{f"{name}_bad": cell, f"{name}_bad_reason": f"{name}: {exc}"})
+                self._set(**{f"{name}_bad": cell})
             return
         except (ArithmeticError, RecursionError, TypeError, MemoryError) as exc:
             return self.refuse(f"{name}: refused ({type(exc).__name__})")

@@ -76,36 +76,23 @@ def bounded(
             # holds Qt, VTK and thread arenas that have nothing to do with the call
             limit = _address_space() + memory
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-            data = pickle.dumps(_run(fn, args, kwargs))
-            view = memoryview(data)
-            while view:
-                view = view[os.write(w, view) :]
+            _write(w, pickle.dumps(_run(fn, args, kwargs)))
         except BaseException:  # noqa: BLE001
             status = 3
         finally:
             os._exit(status)
     os.close(w)
-    chunks = []
     try:
-        deadline = time.monotonic() + seconds
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                os.kill(pid, signal.SIGKILL)
-                raise AssertionError(f"{_name(fn)}{_args(args)} ran past {seconds} s")
-            ready, _, _ = select.select([r], [], [], left)
-            if ready:
-                chunk = os.read(r, 1 << 20)
-                if not chunk:
-                    break
-                chunks.append(chunk)
+        reply = _read(r, time.monotonic() + seconds)
+    except TimeoutError:
+        os.kill(pid, signal.SIGKILL)
+        raise AssertionError(f"{_name(fn)}{_args(args)} ran past {seconds} s") from None
     finally:
         os.close(r)
         _, status = os.waitpid(pid, 0)
-    elapsed = time.perf_counter() - t0
-    if not chunks:
+    if reply is None:
         raise AssertionError(f"{_name(fn)}{_args(args)} crashed (wait status {status})")
-    return _outcome(fn, args, *pickle.loads(b"".join(chunks)), elapsed)
+    return _outcome(fn, args, *pickle.loads(reply), time.perf_counter() - t0)
 
 
 def _outcome(fn: Callable, args: tuple, kind: str, value: Any, elapsed: float) -> Outcome:
