@@ -24,6 +24,7 @@ from vtkmodules.vtkRenderingCore import vtkCellPicker
 from ..core.instruments import VertexStar, vertex_star
 from ..core.pipeline import NetFrame
 from ..core.text import format_number
+from ..scene.meshes import grid_shape
 
 __all__ = ["InspectorPanel", "VertexPicker", "inspect"]
 
@@ -217,7 +218,7 @@ class VertexPicker(QObject):
 
     @staticmethod
     def _vertex(mesh, pid: int) -> tuple[int, int]:
-        nx1 = mesh.dimensions[0]  # VTK's structured order: i fastest
+        nx1 = grid_shape(mesh)[0]  # VTK's structured order: i fastest
         return int(pid % nx1), int(pid // nx1)
 
     def _hit_corner(self, actor, mesh, x: float, y: float) -> tuple[int, int] | None:
@@ -237,8 +238,8 @@ class VertexPicker(QObject):
         xy = self._display(P)
         d2 = ((xy - (x, y)) ** 2).sum(axis=1)
         near = np.flatnonzero(d2 <= self.SLOP**2)
-        dims = mesh.dimensions
-        G = P.reshape(dims[1], dims[0], 3)
+        n1, m1 = grid_shape(mesh)
+        G = P.reshape(m1, n1, 3)
         for pid in near[np.argsort(d2[near])][:16]:
             i, j = self._vertex(mesh, int(pid))
             star = G[max(j - 1, 0) : j + 2, max(i - 1, 0) : i + 2].reshape(-1, 3)

@@ -7,10 +7,10 @@ The names below are imported on first use, so that a light module of the package
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .meshes import grid_mesh, polylines, segments
+    from .meshes import grid_mesh, grid_surface, polylines, segments
     from .scene import KScene
 
-__all__ = ["KScene", "grid_mesh", "polylines", "segments"]
+__all__ = ["KScene", "grid_mesh", "grid_surface", "polylines", "segments"]
 
 
 def __getattr__(name: str):

@@ -16,7 +16,7 @@ from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
 from ..core.pipeline import check_finite
 from ..core.provenance import SESSION_KEY
-from .meshes import grid_mesh, grid_points, polylines
+from .meshes import grid_mesh, grid_points, polylines, quads
 from .offscreen import offscreen_plotter
 
 __all__ = [
@@ -38,11 +38,7 @@ MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")
 def net_polydata(F, phi=None) -> pv.PolyData:
     """The quads of a net as PolyData, points in the net's structured order (i fastest),
     so that point k of every format is the vertex (k mod (n + 1), k div (n + 1))."""
-    n1, m1 = F.shape[:2]
-    k = np.arange(n1 * m1).reshape(m1, n1)  # k[j, i]
-    a, b, c, d = k[:-1, :-1], k[:-1, 1:], k[1:, 1:], k[1:, :-1]
-    faces = np.stack([np.full(a.shape, 4), a, b, c, d], axis=-1).ravel()
-    mesh = pv.PolyData(grid_points(F), faces=faces)
+    mesh = pv.PolyData(grid_points(F), faces=quads(*F.shape[:2]))
     if phi is not None:
         mesh.point_data["phi"] = np.ascontiguousarray(phi.T).ravel()
     return mesh

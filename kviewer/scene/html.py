@@ -53,6 +53,7 @@ from ..core.provenance import SESSION_KEY
 from ..core.session import Session
 from ..core.text import format_number
 from .camera import best_direction, fit_view
+from .meshes import GRID_SHAPE, grid_shape
 from .offscreen import offscreen_plotter
 from .render import show_frames
 from .scene import COLORS, KScene
@@ -162,8 +163,8 @@ def scene_content(scene: KScene) -> dict:
         actor = scene.actors[name]
         prop = actor.prop
         item: dict = {"name": name, "opacity": float(prop.opacity)}
-        if isinstance(mesh, pv.StructuredGrid):
-            nx, ny, _ = mesh.dimensions
+        if GRID_SHAPE in mesh.field_data:
+            nx, ny = grid_shape(mesh)
             item |= {
                 "kind": "grid",
                 "dims": [int(nx), int(ny)],

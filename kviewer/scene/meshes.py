@@ -13,8 +13,11 @@ __all__ = [
     "grid_mesh",
     "grid_normals",
     "grid_points",
+    "grid_shape",
+    "grid_surface",
     "line_points",
     "polylines",
+    "quads",
     "segments",
     "stride_for",
 ]
@@ -25,9 +28,44 @@ def grid_points(F: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(F.transpose(1, 0, 2).reshape(-1, 3))
 
 
+GRID_SHAPE = "grid_shape"  # the field data of grid_surface: (nx + 1, ny + 1)
+
+
+def quads(n1: int, m1: int) -> np.ndarray:
+    """The faces (VTK's legacy cell array) of the quads of an n1 x m1 lattice of points in
+    VTK's structured order (i fastest: point k is the vertex (k mod n1, k div n1))."""
+    k = np.arange(n1 * m1).reshape(m1, n1)  # k[j, i]
+    a, b, c, d = k[:-1, :-1], k[:-1, 1:], k[1:, 1:], k[1:, :-1]
+    return np.stack([np.full(a.shape, 4), a, b, c, d], axis=-1).ravel()
+
+
+def grid_surface(F: np.ndarray, **point_data: np.ndarray) -> pv.PolyData:
+    """The quads of the net as PolyData, to be drawn, with its lattice's shape
+    (:func:`grid_shape`); point_data arrays have F's shape (nx + 1, ny + 1).
+
+    Not a StructuredGrid: VTK's mapper turns a structured grid into polygons again at
+    every render after its points moved (a geometry filter and a new index buffer: a
+    drag frame at 129^2 vertices took 66 ms instead of 37 in software GL); the quads of
+    a PolyData stay, and only the points that moved are sent again."""
+    n1, m1 = F.shape[:2]
+    mesh = pv.PolyData(grid_points(F), faces=quads(n1, m1))
+    mesh.field_data[GRID_SHAPE] = np.array([n1, m1])
+    for name, v in point_data.items():
+        mesh.point_data[name] = np.ascontiguousarray(v.T).ravel()
+    return mesh
+
+
+def grid_shape(mesh: pv.DataSet) -> tuple[int, int]:
+    """(nx + 1, ny + 1) of a mesh of :func:`grid_surface` or :func:`grid_mesh`."""
+    if isinstance(mesh, pv.StructuredGrid):
+        return tuple(int(d) for d in mesh.dimensions[:2])
+    n1, m1 = mesh.field_data[GRID_SHAPE]
+    return int(n1), int(m1)
+
+
 def grid_mesh(F: np.ndarray, **point_data: np.ndarray) -> pv.StructuredGrid:
-    """The quads of the net as a StructuredGrid; point_data arrays have F's shape
-    (nx + 1, ny + 1)."""
+    """The quads of the net as a StructuredGrid (the .vts export; the views draw
+    :func:`grid_surface`); point_data arrays have F's shape (nx + 1, ny + 1)."""
     mesh = pv.StructuredGrid()
     mesh.points = grid_points(F)
     mesh.dimensions = (F.shape[0], F.shape[1], 1)

@@ -14,9 +14,10 @@ from . import _vtk as vtk
 from .camera import BOX, View, apply_view, best_direction, fit_view, off_frame
 from .legend import ColorLegend, sci, text_property
 from .meshes import (
-    grid_mesh,
     grid_normals,
     grid_points,
+    grid_shape,
+    grid_surface,
     line_points,
     polylines,
     segment_points,
@@ -152,7 +153,7 @@ class KScene:
             scal["distance"] = distance
         mesh = self._put(
             "net",
-            lambda: grid_mesh(F, **scal),
+            lambda: grid_surface(F, **scal),
             grid_points(F),
             F.shape[:2],
             scalars="phi",
@@ -268,7 +269,12 @@ class KScene:
         """A smoothly shaded surface on a grid (phong, with the normals of
         :func:`~kviewer.scene.meshes.grid_normals`)."""
         mesh = self._put(
-            name, lambda: grid_mesh(F), grid_points(F), F.shape[:2], interpolation="phong", **style
+            name,
+            lambda: grid_surface(F),
+            grid_points(F),
+            F.shape[:2],
+            interpolation="phong",
+            **style,
         )
         mesh.point_data["Normals"] = grid_points(grid_normals(F))
         mesh.point_data.active_normals_name = "Normals"
@@ -398,8 +404,8 @@ class KScene:
         far = self._far_corner()
         for a, text, F in zip(self._labels, shown, corners):
             if F is None:
-                dims = net.dimensions
-                P = np.asarray(net.points).reshape(dims[1], dims[0], 3).transpose(1, 0, 2)
+                n1, m1 = grid_shape(net)
+                P = np.asarray(net.points).reshape(m1, n1, 3).transpose(1, 0, 2)
             else:
                 P = F
             corner = P[far]  # where the chain's stages part most
@@ -417,7 +423,7 @@ class KScene:
         net = self.meshes.get("net")
         if net is None:
             return -1, -1
-        mx, my = net.dimensions[0] - 1, net.dimensions[1] - 1
+        mx, my = (d - 1 for d in grid_shape(net))
         io, jo = self._origin
         i = mx if mx - io >= io else 0
         j = my if my - jo >= jo else 0

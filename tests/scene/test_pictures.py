@@ -25,6 +25,7 @@ from kviewer.scene.camera import (
     shadow_areas,
 )
 from kviewer.scene.legend import sci
+from kviewer.scene.meshes import grid_shape
 from kviewer.scene.movie import movie_views
 from kviewer.scene.offscreen import offscreen_plotter
 from kviewer.scene.render import show_frames
@@ -396,7 +397,7 @@ def test_a_rectangular_net_replaced_by_its_transpose_is_rebuilt(plotters):
         F = np.stack([x, y, 0.1 * x * y], -1)
         scene.update_net(F, np.ones((nx + 1, ny + 1)))
         scene.update_highlight((F[:, 0], F[0, :]))
-        assert tuple(scene.meshes["net"].dimensions) == (nx + 1, ny + 1, 1)
+        assert grid_shape(scene.meshes["net"]) == (nx + 1, ny + 1)
         lines = _cells_of(scene.meshes["x_lines"])
         assert all(len(L) == nx + 1 for L in lines)
         np.testing.assert_array_equal(lines[0], F[:, 0])
@@ -492,3 +493,23 @@ def test_every_frame_of_a_default_movie_fills_half_the_frame_clear_of_the_legend
             covered = np.abs(stack[k][legend] - reference).max(axis=-1) > 40
             assert covered.sum() <= 20, (k, covered.sum())
     assert min(spans) >= 0.5, (min(spans), int(np.argmin(spans)))
+
+
+def test_an_edit_moves_the_points_of_the_surfaces_drawn_and_keeps_their_quads(plotters):
+    # a StructuredGrid was turned into polygons again at every render after an edit (a
+    # geometry filter and a new index buffer: half of a drag frame in software GL)
+    scene = KScene(plotters(400, 300))
+    x, y = np.meshgrid(np.linspace(0, 1, 9), np.linspace(0, 2, 17), indexing="ij")
+    for t in (0.1, 0.2):
+        F = np.stack([x, y, t * x * y], -1)
+        scene.update_net(F, np.ones(x.shape))
+        scene.update_smooth(F + 0.01, 0.35)
+        if t == 0.1:
+            polys = {k: scene.meshes[k].GetPolys() for k in ("net", "smooth")}
+            stamps = {k: p.GetMTime() for k, p in polys.items()}
+        scene.render()
+    for k in ("net", "smooth"):
+        mesh = scene.meshes[k]
+        assert isinstance(mesh, pv.PolyData) and grid_shape(mesh) == (9, 17)
+        assert mesh.GetPolys() is polys[k] and polys[k].GetMTime() == stamps[k]
+        np.testing.assert_allclose(mesh.points[-1], F[-1, -1] + (0.01 if k == "smooth" else 0))

@@ -18,7 +18,7 @@ from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
 from ..camera import best_direction
 from ..legend import sci
-from ..meshes import grid_mesh, polylines, stride_for
+from ..meshes import grid_surface, polylines, stride_for
 from ..scene import COLORS, push_back
 from ._base import View, ViewResult, fit_3d, line_width, nothing
 from ._text import add_caption, add_line_legend, add_text, bars, font, plain, subscript
@@ -156,7 +156,7 @@ def _net_actors(
     origin: tuple[int, int] = (0, 0),
 ) -> None:
     """A surface's quads in its colour, with its two families of asymptotic lines."""
-    mesh = grid_mesh(F)
+    mesh = grid_surface(F)
     actor = plotter.add_mesh(
         mesh, color=BIANCHI_COLORS[name], smooth_shading=False, ambient=0.25, diffuse=0.75,
         specular=0.1, opacity=opacity, show_scalar_bar=False, reset_camera=False, render=False,

@@ -14,7 +14,7 @@ from ...core.geometry import filled_cells
 from ...core.grid import check_integer
 from ...core.pipeline import Pipeline, check_finite, display_indices
 from ...core.session import Session
-from ..meshes import grid_mesh, stride_for
+from ..meshes import grid_surface, stride_for
 from ..scene import CMAPS, COLORS, push_back
 from ._base import ViewResult, fit_3d, line_width, picture_quality
 from ._text import add_text, bars, font, phi_legend, plain
@@ -213,7 +213,7 @@ class BuildAnimation:
         # the whole of each surface, very faint, to be filled; earlier stages as ghosts
         a["ghosts"], a["done"] = [], []
         for F in self.F:
-            m = grid_mesh(F)
+            m = grid_surface(F)
             for kind, opacity in (("ghosts", 0.08), ("done", 0.25)):
                 actor = plotter.add_mesh(
                     m,

@@ -27,7 +27,7 @@ from ...core.session import Session
 from .. import _vtk as vtk
 from ..camera import fit_view
 from ..legend import sci, text_property
-from ..meshes import grid_mesh
+from ..meshes import grid_surface
 from ._base import View, ViewResult, check_pick, nothing
 from ._text import INK, add_caption, add_text, bars, font, plain, subscript, text_box
 
@@ -158,7 +158,7 @@ def _sample_faces(points: dict[str, np.ndarray]) -> np.ndarray:
 
 def _faces_mesh(points: dict[str, np.ndarray], m: int = 8) -> pv.PolyData:
     """The six faces as bilinear patches of m x m quads each."""
-    return pv.merge([grid_mesh(_bilinear(points, face, m)) for face in CUBE_FACES])
+    return pv.merge([grid_surface(_bilinear(points, face, m)) for face in CUBE_FACES])
 
 
 def _names(plain_text: bool) -> dict[str, str]:

@@ -16,7 +16,7 @@ from ...core.pipeline import Pipeline, display_indices
 from ...core.session import Session
 from .. import _vtk as vtk
 from ..legend import text_property
-from ..meshes import grid_mesh
+from ..meshes import grid_surface
 from ..scene import CMAPS, COLORS
 from ..ticks import nice_ticks
 from ._base import (
@@ -118,7 +118,7 @@ def draw_domain(
     X, Y = np.meshgrid(data.xs, data.ys, indexing="ij")
     plane = np.stack([X, Y, np.zeros_like(X)], axis=-1)
     result = ViewResult("domain", note=NOTE)
-    mesh = grid_mesh(plane, phi=np.arccos(np.cos(data.values)))
+    mesh = grid_surface(plane, phi=np.arccos(np.cos(data.values)))
     plotter.add_mesh(
         mesh, scalars="phi", cmap=CMAPS["phi"], clim=(0, np.pi), show_scalar_bar=False,
         lighting=False, reset_camera=False, render=False,
