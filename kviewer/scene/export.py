@@ -16,7 +16,7 @@ from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
 from ..core.pipeline import check_finite
 from ..core.provenance import SESSION_KEY
-from .meshes import grid_mesh, grid_points, polylines, quads
+from .meshes import grid_mesh, grid_points, net_lines, quads
 from .offscreen import offscreen_plotter
 
 __all__ = [
@@ -47,10 +47,7 @@ def net_polydata(F, phi=None) -> pv.PolyData:
 def lines_polydata(F) -> pv.PolyData:
     """Both families of asymptotic polylines, every line of the net; cell data
     ``family`` is 0 for the a0-lines (y = const) and 1 for the b0-lines (x = const)."""
-    xl, yl = polylines(F, 0), polylines(F, 1)
-    both = xl.merge(yl, merge_points=False)
-    both.cell_data["family"] = np.concatenate([np.zeros(xl.n_cells, int), np.ones(yl.n_cells, int)])
-    return both
+    return net_lines(F)
 
 
 def save_mesh(mesh, path: str, session=None) -> None:

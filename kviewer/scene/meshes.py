@@ -15,7 +15,9 @@ __all__ = [
     "grid_points",
     "grid_shape",
     "grid_surface",
+    "is_curve",
     "line_points",
+    "net_lines",
     "polylines",
     "quads",
     "segments",
@@ -117,6 +119,25 @@ def polylines(F: np.ndarray, axis: int, stride: int = 1, offset: int = 0) -> pv.
     idx = np.arange(n_lines * length).reshape(n_lines, length)
     cells = np.hstack([np.full((n_lines, 1), length), idx]).ravel()
     return pv.PolyData(pts, lines=cells)
+
+
+def net_lines(F: np.ndarray, stride: int = 1) -> pv.PolyData:
+    """Both families of asymptotic polylines, every ``stride``-th line through line 0;
+    cell data ``family`` is 0 for the a0-lines (y = const) and 1 for the b0-lines."""
+    xl, yl = polylines(F, 0, stride), polylines(F, 1, stride)
+    both = xl.merge(yl, merge_points=False)
+    both.cell_data["family"] = np.concatenate([np.zeros(xl.n_cells, int), np.ones(yl.n_cells, int)])
+    return both
+
+
+def is_curve(F: np.ndarray, tol: float = 1e-9) -> bool:
+    """Whether the surface F (float (nx + 1, ny + 1, 3)) has no area: its tangents
+    F_x, F_y parallel or zero at every vertex, |F_x x F_y| <= ``tol`` times the largest
+    |F_x| |F_y| (the vacuum's stage 0 is a straight line: its quads draw nothing)."""
+    Fx, Fy = np.gradient(F, axis=0), np.gradient(F, axis=1)
+    area = np.linalg.norm(np.cross(Fx, Fy), axis=-1)
+    scale = np.linalg.norm(Fx, axis=-1) * np.linalg.norm(Fy, axis=-1)
+    return bool(area.max() <= tol * scale.max())
 
 
 def _sub(F: np.ndarray, stride, offset) -> np.ndarray:

@@ -18,7 +18,9 @@ from .meshes import (
     grid_points,
     grid_shape,
     grid_surface,
+    is_curve,
     line_points,
+    net_lines,
     polylines,
     segment_points,
     segments,
@@ -381,13 +383,28 @@ class KScene:
         entry than ``stages``, for the stage shown (the net). None hides them."""
         stages = stages or []
         for k, F in enumerate(stages):
-            name = f"ghost{k}"
-            self._put_smooth(
-                name, F, color=COLORS["ghost"], opacity=0.28, specular=0.0, ambient=0.3
-            )
-            self.set_visible(name, True)
+            name, curve = f"ghost{k}", f"ghost{k}_curve"
+            flat = is_curve(F)
+            if flat:  # quads without area draw nothing (scattered dots in a browser)
+                k_lines = stride_for(max(F.shape[:2]) - 1, 8)
+                lines = net_lines(F, k_lines)
+                self._put(
+                    curve,
+                    lambda lines=lines: lines,
+                    np.asarray(lines.points),
+                    (F.shape[:2], k_lines),
+                    color=COLORS["ghost"],
+                    line_width=3.0,
+                )
+            else:
+                self._put_smooth(
+                    name, F, color=COLORS["ghost"], opacity=0.28, specular=0.0, ambient=0.3
+                )
+            self.set_visible(curve, flat)
+            self.set_visible(name, not flat)
         for k in range(len(stages), self._ghosts):
             self.set_visible(f"ghost{k}", False)
+            self.set_visible(f"ghost{k}_curve", False)
         self._ghosts = len(stages)
         corners = [F for F in stages]
         net = self.meshes.get("net")

@@ -270,14 +270,39 @@ def test_chain_together_ghosts_earlier_stages_with_labels(plotters):
     s = Session.from_preset("vacuum").replace(show_chain=True)
     scene, net = shown_scene(plotters, s)
     assert net.F_stages is not None and len(net.F_stages) == 2
-    assert scene.is_visible("ghost0")
-    assert scene.actors["ghost0"].prop.opacity < 0.5
+    assert scene.is_visible("ghost0_curve")  # the vacuum's F0 is a line
     labels = [a.GetInput() for a in scene._labels if a.GetVisibility()]
     assert labels == ["F0", "F1"]
     s2 = s.replace(show_chain=False)
     show_frames(scene, s2, Pipeline().net_frame(s2), None)
-    assert not scene.is_visible("ghost0")
+    assert not scene.is_visible("ghost0") and not scene.is_visible("ghost0_curve")
     assert not any(a.GetVisibility() for a in scene._labels)
+
+
+def test_a_stage_that_is_a_curve_is_ghosted_as_its_lines(plotters):
+    """The vacuum's F0 is a straight line: its quads have no area, and it was drawn as
+    nothing in the window and as scattered dots in a browser (a trial)."""
+    from kviewer.scene.html import scene_content
+
+    s = Session.from_preset("vacuum").replace(show_chain=True)
+    s = s.replace(chain=(*s.chain, (1.5, 0.4)))
+    scene, net = shown_scene(plotters, s)
+    F0, F1 = net.F_stages[:2]
+    assert scene.is_visible("ghost0_curve") and not scene.is_visible("ghost0")
+    assert scene.is_visible("ghost1") and not scene.is_visible("ghost1_curve")
+    assert scene.actors["ghost1"].prop.opacity < 0.5
+    img = scene.screenshot()[..., :3].astype(int)
+    h, w = img.shape[:2]
+    bg = np.array(pv.Color(COLORS["background"]).int_rgb)
+    cam = scene.plotter.camera
+    # F0's points off the other surfaces' pictures (the line runs beyond them) are drawn
+    q = ndc(cam, F0.reshape(-1, 3), w / h)[:, :2]
+    px = np.round((q + 1) / 2 * [w - 1, h - 1]).astype(int)
+    inside = np.all((px >= 2) & (px < [w - 2, h - 2]), axis=1)
+    drawn = np.abs(img[h - 1 - px[inside, 1], px[inside, 0]] - bg).sum(axis=-1) > 24
+    assert drawn.mean() > 0.95, drawn.mean()
+    items = {m["name"]: m for m in scene_content(scene)["meshes"]}
+    assert items["ghost0_curve"]["kind"] == "lines" and items["ghost1"]["kind"] == "grid"
 
 
 @pytest.mark.parametrize("name", ["generic", "amsler", "breather"])
