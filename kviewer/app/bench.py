@@ -1,13 +1,14 @@
 """Latency of the app: ``python -m kviewer.app.bench`` (needs an X server; ``make bench``
 runs it under Xvfb).
 
-A knot of a0 is moved programmatically, as a drag moves it, and the time until the window
-has rendered exactly that edit is taken:
+A knot of a0 is moved programmatically, as a drag moves it, and the times until the window
+has drawn exactly that edit in its 3D view and until that picture is on the screen (the
+window composed and swapped after it: the view is an OpenGL widget) are taken:
 
 * during a drag with the smooth overlay off (the net at the preview resolution);
 * during a drag with the smooth overlay on (the net and the smooth preview, extrapolated
   from the nets of n and 2n cells, shown together), and its ratio to the drag with the
-  overlay off (goal: 1.3);
+  overlay off, on the screen (goal: 1.3);
 * finished edits at n = 256 with the smooth overlay off;
 * choosing the Amsler preset: seconds to its exact smooth surface shown, against the
   API's solve of that smooth surface (goal: 1.5x);
@@ -204,14 +205,25 @@ def drags(w, wait, edits: int) -> None:
             return False
         return not smooth or (c.smooth_frame is not None and c.smooth_frame.key == key)
 
+    # the view's pictures composed into the window and swapped to the screen, and their
+    # count when the latest frame was drawn (frameReady: after the window's own slot)
+    swaps, drawn = [0], [0]
+    w.plotter.interactor.frameSwapped.connect(lambda: swaps.__setitem__(0, swaps[0] + 1))
+    c.frameReady.connect(lambda: drawn.__setitem__(0, swaps[0]))
+
     def measure(edit, n, smooth=False, count=edits):
+        """Milliseconds from each edit to its frame drawn in the view and to that picture
+        on the screen (the window composed and swapped after it), solve and smooth
+        milliseconds."""
         lat, solve, smooth_ms = [], [], []
         for k in range(count):
             t = time.perf_counter()
             edit(k)
             key = FrameKey.of(w.model.session, n)
             wait(lambda key=key: shown(key, smooth))
-            lat.append((time.perf_counter() - t) * 1e3)
+            t_drawn = time.perf_counter()
+            wait(lambda: swaps[0] > drawn[0])
+            lat.append(((t_drawn - t) * 1e3, (time.perf_counter() - t) * 1e3))
             solve.append(c.net_frame.solve_ms)
             if smooth:
                 smooth_ms.append(c.smooth_frame.solve_ms)
@@ -250,21 +262,26 @@ def drags(w, wait, edits: int) -> None:
     for _ in range(10):
         w.plotter.render()
     render = (time.perf_counter() - t) / 10 * 1e3
-    print(f"{edits} edits{'':33} {'median':>8} {'p90':>8}   solve median")
+    print(f"{edits} edits, ms{'':21} {'drawn':>8} {'on screen':>10} {'p90':>7}   solve")
     rows = (
         (f"drag, smooth off (n = {preview})", lat_p, solve_p),
         (f"drag, smooth preview on (n = {preview})", lat_s, solve_s),
         ("finished edit (n = 256), smooth off", lat_f, solve_f),
     )
     for label, lat, sol in rows:
+        lat = np.asarray(lat)
         print(
-            f"{label:44} {np.median(lat):8.1f} {np.percentile(lat, 90):8.1f}"
-            f"   {np.median(sol):8.1f}"
+            f"{label:40} {np.median(lat[:, 0]):8.1f} {np.median(lat[:, 1]):10.1f}"
+            f" {np.percentile(lat[:, 1], 90):7.1f}   {np.median(sol):5.1f}"
         )
     alone = np.median(smooth_s)
     print(f"smooth preview alone during the drag (in the net job): median {alone:.1f} ms")
-    ratio = np.median(lat_s) / np.median(lat_p)
-    print(f"drag with the overlay on / off: {ratio:.2f}  (goal 1.30){_over(ratio, 1.3)}")
+    (drawn_p, screen_p), (drawn_s, screen_s) = np.median(lat_p, 0), np.median(lat_s, 0)
+    ratio = screen_s / screen_p
+    print(
+        f"drag with the overlay on / off, on the screen: {ratio:.2f}  (goal 1.30)"
+        f"{_over(ratio, 1.3)}; drawn in the view: {drawn_s / drawn_p:.2f}"
+    )
     print(f"one render of the view: {render:.1f} ms")
 
 
