@@ -304,8 +304,12 @@ class SmoothStore:
     def __init__(self, most: int = 4, surfaces: int = 8) -> None:
         self.most, self.surfaces = most, surfaces
         self._lock = threading.Lock()
-        # (data, degree) -> (solution, the lambdas its elements are sized for, surfaces)
-        self._items: OrderedDict[tuple, tuple[SmoothSolution, tuple, OrderedDict]] = OrderedDict()
+        # (data, degree, the lambdas its elements are sized for) -> (solution, those
+        # lambdas, surfaces, lambdas its frames failed at); a far lambda's solution (finer
+        # elements) is kept beside the one sized for lambda = 1, not instead of it
+        self._items: OrderedDict[tuple, tuple[SmoothSolution, tuple, OrderedDict, list]] = (
+            OrderedDict()
+        )
         self._computing: dict[tuple, threading.Event] = {}
 
     def _once(self, key: tuple, lookup: Callable, compute: Callable):
@@ -330,28 +334,44 @@ class SmoothStore:
             busy.set()
 
     def solution(self, s: Session, lam_range, degree: int) -> tuple[SmoothSolution, tuple]:
-        """The solution of ``s`` at ``degree`` and the lambdas its elements are sized
-        for (solved for ``lam_range`` if none is kept)."""
-        key = (s.a0, s.b0, s.r, s.chain, degree)
+        """A solution of ``s`` at ``degree`` for the lambdas ``lam_range`` and the lambdas
+        its elements are sized for: of those kept, the one with the fewest elements whose
+        frames have not failed at a lambda as far from 1 (frames converge on elements
+        sized for other lambdas too: an animation's next lambda is not solved again),
+        else one solved with elements sized for ``lam_range``."""
+        data = (s.a0, s.b0, s.r, s.chain, degree)
+        lo, hi = min(lam_range), max(lam_range)
+
+        def usable(fails: list) -> bool:
+            return not any(lo <= f if f < 1 else hi >= f for f in fails)
 
         def lookup():
-            have = self._items.get(key)
-            if have is None:
+            kept = [(k, v) for k, v in self._items.items() if k[:-1] == data and usable(v[3])]
+            if not kept:
                 return None
-            self._items.move_to_end(key)
-            return have[0], have[1]
+            k, v = min(kept, key=lambda kv: kv[1][0].x.nodes.size * kv[1][0].y.nodes.size)
+            self._items.move_to_end(k)
+            return v[0], v[1]
 
         def compute():
             sol = solve_smooth(
                 s.a0, s.b0, s.r, backlund=s.chain, lam_range=lam_range, degree=degree
             )
             with self._lock:
-                self._items[key] = (sol, tuple(lam_range), OrderedDict())
+                self._items[(*data, tuple(lam_range))] = (sol, tuple(lam_range), OrderedDict(), [])
                 while len(self._items) > self.most:
                     self._items.popitem(last=False)
             return sol, tuple(lam_range)
 
-        return self._once(("solution", *key), lookup, compute)
+        return self._once(("solution", *data), lookup, compute)
+
+    def failed(self, sol: SmoothSolution, lam: float) -> None:
+        """The frames of ``sol`` did not converge at ``lam``: it is not offered again for
+        lambdas as far from 1 (:meth:`solution` gives another, or solves one)."""
+        with self._lock:
+            for v in self._items.values():
+                if v[0] is sol:
+                    v[3].append(float(lam))
 
     def forget(self, sol: SmoothSolution | None = None) -> None:
         """Forget ``sol`` (every solution when None: the app bench times fresh solves)."""
@@ -567,16 +587,16 @@ class Pipeline:
         self, s: Session, lam: float, stages: list[int], degree: int
     ) -> tuple[SmoothSolution, list[np.ndarray]]:
         """F_lambda of ``stages`` (ascending) at the nodes, one frame march for all."""
-        sol, sized = self._store.solution(s, (lam, 1.0), degree)
-        try:
-            return sol, self._store.surfaces_nodes(sol, lam, stages)
-        except RuntimeError:
-            if lam in sized:
-                raise
-            # elements too long for this lambda: re-solve with elements sized for it
-            self._store.forget(sol)
-            sol = self.smooth(s, (lam, 1.0), degree)
-            return sol, self._store.surfaces_nodes(sol, lam, stages)
+        while True:
+            sol, sized = self._store.solution(s, (lam, 1.0), degree)
+            try:
+                return sol, self._store.surfaces_nodes(sol, lam, stages)
+            except RuntimeError:
+                if lam in sized:
+                    raise
+                # elements too long for this lambda: another kept solution, or one
+                # solved with elements sized for it (kept beside this one)
+                self._store.failed(sol, lam)
 
     def prepare_smooth(
         self, s: Session, n: int | None = None, lam: float | None = None, morph=None

@@ -75,6 +75,35 @@ def test_pipeline_resizes_the_smooth_elements_for_far_lambdas():
     assert np.abs(far.F - direct).max() < 1e-9
 
 
+def test_a_far_lambda_keeps_the_solution_sized_for_lambda_one(monkeypatch):
+    """The far lambda's solution (4x the elements) replaced the one sized for lambda = 1,
+    and every later frame's march took 4x as long (an animation over the family)."""
+    import kviewer.core.pipeline as P
+    from kviewer.core.session import Session
+
+    s = Session.from_preset("generic").replace(n=32)
+    solves = []
+
+    def counted(*args, **kwargs):
+        solves.append(kwargs["lam_range"])
+        return solve_smooth(*args, **kwargs)
+
+    monkeypatch.setattr(P, "solve_smooth", counted)
+    store = P.SmoothStore()
+    pipe = P.Pipeline(store)
+    near = pipe.smooth_frame(s).F
+    coarse, _ = store.solution(s, (1.0,), P.SMOOTH_DEGREE)
+    pipe.smooth_frame(s, lam=0.02)
+    pipe.smooth_frame(s, lam=0.5)  # converges on the elements sized for lambda = 1
+    assert store.solution(s, (1.0,), P.SMOOTH_DEGREE)[0] is coarse
+    again = P.Pipeline(store)
+    np.testing.assert_array_equal(again.smooth_frame(s).F, near)
+    far = again.smooth_frame(s, lam=0.03)  # the far solution, not the coarse one tried
+    assert solves == [(1.0, 1.0), (0.02, 1.0)]
+    direct = solve_smooth(s.a0, s.b0, s.r, lam_range=(0.03,)).surface(32, 0.03)
+    assert np.abs(far.F - direct).max() < 1e-9
+
+
 def test_the_smooth_surface_has_gaussian_curvature_minus_one():
     # measured from the immersion alone (finite differences), not from the construction
     p = get_preset("generic")
