@@ -140,6 +140,9 @@ class Front:
             scene = await task
         finally:
             self._starting -= 1
+        # its browser's idle time starts now: a spare that waited longer than ``idle``
+        # was ended by the reaper while its first page was loading
+        scene.last_seen = time.monotonic()
         token = secrets.token_urlsafe(24)
         self.scenes[token] = scene
         self._top_up()
@@ -154,12 +157,17 @@ class Front:
         """End the scenes whose browsers have been gone for ``idle`` seconds."""
         while not self._stopping:
             await asyncio.sleep(min(5.0, self.idle / 4))
-            now = time.monotonic()
-            for token, scene in list(self.scenes.items()):
-                if not scene.alive or (scene.sockets == 0 and now - scene.last_seen > self.idle):
-                    del self.scenes[token]
-                    await _end(scene.proc)
-            self._top_up()
+            await self.reap()
+
+    async def reap(self) -> None:
+        """End the scenes that died or whose browsers have been gone for ``idle``
+        seconds, and start a spare."""
+        now = time.monotonic()
+        for token, scene in list(self.scenes.items()):
+            if not scene.alive or (scene.sockets == 0 and now - scene.last_seen > self.idle):
+                del self.scenes[token]
+                await _end(scene.proc)
+        self._top_up()
 
     async def stop(self) -> None:
         self._stopping = True

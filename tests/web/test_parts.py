@@ -108,3 +108,37 @@ def test_the_web_package_imports_no_qt():
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
+
+
+def test_a_spare_scene_that_waited_long_is_not_ended_as_its_browser_comes():
+    """A spare scene waited longer than ``--idle`` for a browser, and the reaper ended it
+    while that browser's first page loaded ("the scene did not answer (Connection reset
+    by peer)": a browser test, a quiet classroom server's next student)."""
+    import asyncio
+
+    from kviewer.web import front as F
+
+    class Proc:  # a scene process, alive until ended
+        returncode = None
+        stdin = None
+
+        def terminate(self):
+            self.returncode = -15
+
+        async def wait(self):
+            return self.returncode
+
+    async def run():
+        front = F.Front("{}", idle=0.5)
+        spare = F.Scene(Proc(), 1)
+        spare.last_seen -= 10.0  # started 10 s ago as the spare
+        front._spare = asyncio.get_running_loop().create_task(asyncio.sleep(0, spare))
+        front._top_up = lambda: None  # no process for the next spare
+        token = await front._assign()
+        await front.reap()
+        assert front.scenes.get(token) is spare and spare.alive
+        front.scenes[token].last_seen -= 1.0  # its browser gone for longer than idle
+        await front.reap()
+        assert token not in front.scenes and not spare.alive
+
+    asyncio.run(run())
