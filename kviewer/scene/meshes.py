@@ -47,8 +47,9 @@ def grid_surface(F: np.ndarray, **point_data: np.ndarray) -> pv.PolyData:
 
     Not a StructuredGrid: VTK's mapper turns a structured grid into polygons again at
     every render after its points moved (a geometry filter and a new index buffer: a
-    drag frame at 129^2 vertices took 66 ms instead of 37 in software GL); the quads of
-    a PolyData stay, and only the points that moved are sent again."""
+    fifth of a drag's render in a profile; the overlay drag's frame took 86 ms instead
+    of 75 in software GL); the quads of a PolyData stay, and only the points that moved
+    are sent again."""
     n1, m1 = F.shape[:2]
     mesh = pv.PolyData(grid_points(F), faces=quads(n1, m1))
     mesh.field_data[GRID_SHAPE] = np.array([n1, m1])
