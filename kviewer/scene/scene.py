@@ -394,8 +394,8 @@ class KScene:
                     np.asarray(lines.points),
                     (F.shape[:2], k_lines),
                     color=COLORS["ghost"],
-                    line_width=3.0,
                 )
+                self.actors[curve].prop.line_width = 2.5 * self.line_width  # as the net's
             else:
                 self._put_smooth(
                     name, F, color=COLORS["ghost"], opacity=0.28, specular=0.0, ambient=0.3
