@@ -131,10 +131,13 @@ def net_lines(F: np.ndarray, stride: int = 1) -> pv.PolyData:
     return both
 
 
-def is_curve(F: np.ndarray, tol: float = 1e-9) -> bool:
+def is_curve(F: np.ndarray, tol: float = 1e-9, most: int = 32) -> bool:
     """Whether the surface F (float (nx + 1, ny + 1, 3)) has no area: its tangents
     F_x, F_y parallel or zero at every vertex, |F_x x F_y| <= ``tol`` times the largest
-    |F_x| |F_y| (the vacuum's stage 0 is a straight line: its quads draw nothing)."""
+    |F_x| |F_y| (the vacuum's stage 0 is a straight line: its quads draw nothing).
+    Looked at on at most ``most`` + 1 vertices a side (each ghost of every frame asks:
+    14 ms at 257^2 vertices, 0.2 ms on the sample); a curve is one on every sample."""
+    F = F[:: max(1, (F.shape[0] - 1) // most), :: max(1, (F.shape[1] - 1) // most)]
     Fx, Fy = np.gradient(F, axis=0), np.gradient(F, axis=1)
     area = np.linalg.norm(np.cross(Fx, Fy), axis=-1)
     scale = np.linalg.norm(Fx, axis=-1) * np.linalg.norm(Fy, axis=-1)
