@@ -16,7 +16,7 @@ from ..core.budget import Estimate
 from ..core.files import check_output, write_atomic
 from ..core.pipeline import check_finite
 from ..core.provenance import SESSION_KEY
-from .meshes import grid_mesh, grid_points, net_lines, quads
+from .meshes import grid_mesh, grid_surface, net_lines
 from .offscreen import offscreen_plotter
 
 __all__ = [
@@ -36,12 +36,11 @@ MESH_FORMATS = ("vtp", "vts", "ply", "obj", "stl", "gltf")
 
 
 def net_polydata(F, phi=None) -> pv.PolyData:
-    """The quads of a net as PolyData, points in the net's structured order (i fastest),
-    so that point k of every format is the vertex (k mod (n + 1), k div (n + 1))."""
-    mesh = pv.PolyData(grid_points(F), faces=quads(*F.shape[:2]))
-    if phi is not None:
-        mesh.point_data["phi"] = np.ascontiguousarray(phi.T).ravel()
-    return mesh
+    """The quads of a net as PolyData (:func:`~kviewer.scene.meshes.grid_surface`, as
+    drawn), points in the net's structured order (i fastest), so that point k of every
+    format is the vertex (k mod (n + 1), k div (n + 1)); a VTP file also keeps the
+    lattice's shape (field data ``grid_shape``)."""
+    return grid_surface(F) if phi is None else grid_surface(F, phi=phi)
 
 
 def lines_polydata(F) -> pv.PolyData:

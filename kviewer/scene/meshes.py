@@ -19,7 +19,6 @@ __all__ = [
     "line_points",
     "net_lines",
     "polylines",
-    "quads",
     "segments",
     "stride_for",
 ]
