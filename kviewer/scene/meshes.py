@@ -57,10 +57,8 @@ def grid_surface(F: np.ndarray, **point_data: np.ndarray) -> pv.PolyData:
     return mesh
 
 
-def grid_shape(mesh: pv.DataSet) -> tuple[int, int]:
-    """(nx + 1, ny + 1) of a mesh of :func:`grid_surface` or :func:`grid_mesh`."""
-    if isinstance(mesh, pv.StructuredGrid):
-        return tuple(int(d) for d in mesh.dimensions[:2])
+def grid_shape(mesh: pv.PolyData) -> tuple[int, int]:
+    """(nx + 1, ny + 1) of a mesh of :func:`grid_surface`."""
     n1, m1 = mesh.field_data[GRID_SHAPE]
     return int(n1), int(m1)
 
